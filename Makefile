@@ -1,0 +1,60 @@
+# rotor-sim: `make run` runs the main job, `make test` runs the checks. Both bootstrap .venv
+# (pinned dependencies, ROS 2 Jazzy from PyPI wheels, the rotor_sim_msgs interfaces) on first
+# use and skip every step whose inputs did not change.
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+CONSTRAINTS := requirements/constraints.txt
+MSG_SOURCES := $(wildcard msg_defs/msg/*.msg) msg_defs/CMakeLists.txt msg_defs/package.xml
+
+export ROS_LOG_DIR ?= $(CURDIR)/build/ros_log
+export PIP_DISABLE_PIP_VERSION_CHECK := 1
+
+.PHONY: setup run test lint typecheck pytest clean lock
+
+setup: $(VENV)/.installed
+
+# The virtual environment, the pinned dependencies and the build tools of the interfaces.
+$(VENV)/.deps: pyproject.toml $(CONSTRAINTS)
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q -c $(CONSTRAINTS) \
+	  $$($(BIN)/python -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
+	$(BIN)/python -m pip install -q -c $(CONSTRAINTS) --no-build-isolation -e '.[dev]'
+	touch $@
+
+# The package itself, editable, with msg_defs/ built by CMake into the venv prefix. Reruns
+# only when an interface file changes (the CMake build tree in build/ is kept).
+$(VENV)/.installed: $(VENV)/.deps $(MSG_SOURCES)
+	$(BIN)/python -m pip install -q --no-deps --no-build-isolation -e .
+	touch $@
+
+run: setup
+	$(BIN)/rotor-sim-node
+
+lint: setup
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+
+typecheck: setup
+	$(BIN)/mypy
+
+pytest: setup
+	$(BIN)/pytest
+
+test: lint typecheck pytest
+
+clean:
+	rm -rf $(VENV) build .mypy_cache .pytest_cache .ruff_cache
+
+# Re-pin every dependency: a throw-away venv installs pyproject.toml's requirements without
+# constraints, and its `pip freeze` becomes requirements/constraints.txt.
+lock:
+	rm -rf build/lock-venv && $(PYTHON) -m venv build/lock-venv
+	build/lock-venv/bin/python -m pip install -q \
+	  $$(build/lock-venv/bin/python -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
+	build/lock-venv/bin/python -m pip install -q --no-build-isolation '.[dev]'
+	{ echo '# Exact versions of every package in .venv (pip freeze of a full install), used as pip'; \
+	  echo '# constraints by the Makefile. Regenerate after changing pyproject.toml: `make lock`.'; \
+	  build/lock-venv/bin/python -m pip freeze --exclude-editable | grep -v '^rotor[-_]sim'; } > $(CONSTRAINTS)
+	rm -rf build/lock-venv
