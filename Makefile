@@ -16,11 +16,12 @@ export PIP_DISABLE_PIP_VERSION_CHECK := 1
 setup: $(VENV)/.installed
 
 # The virtual environment, the pinned dependencies and the build tools of the interfaces.
-$(VENV)/.deps: pyproject.toml $(CONSTRAINTS)
+$(VENV)/.deps: pyproject.toml $(CONSTRAINTS) requirements/requirements_of.py
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python requirements/requirements_of.py build > $(VENV)/requirements-build.txt
+	$(BIN)/python requirements/requirements_of.py runtime > $(VENV)/requirements-runtime.txt
 	$(BIN)/python -m pip install -q -c $(CONSTRAINTS) \
-	  $$($(BIN)/python -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
-	$(BIN)/python -m pip install -q -c $(CONSTRAINTS) --no-build-isolation -e '.[dev]'
+	  -r $(VENV)/requirements-build.txt -r $(VENV)/requirements-runtime.txt
 	touch $@
 
 # The package itself, editable, with msg_defs/ built by CMake into the venv prefix. Reruns
@@ -51,10 +52,10 @@ clean:
 # constraints, and its `pip freeze` becomes requirements/constraints.txt.
 lock:
 	rm -rf build/lock-venv && $(PYTHON) -m venv build/lock-venv
-	build/lock-venv/bin/python -m pip install -q \
-	  $$(build/lock-venv/bin/python -c "import tomllib; print(' '.join(tomllib.load(open('pyproject.toml', 'rb'))['build-system']['requires']))")
-	build/lock-venv/bin/python -m pip install -q --no-build-isolation '.[dev]'
+	build/lock-venv/bin/python requirements/requirements_of.py build > build/lock-build.txt
+	build/lock-venv/bin/python requirements/requirements_of.py runtime > build/lock-runtime.txt
+	build/lock-venv/bin/python -m pip install -q -r build/lock-build.txt -r build/lock-runtime.txt
 	{ echo '# Exact versions of every package in .venv (pip freeze of a full install), used as pip'; \
 	  echo '# constraints by the Makefile. Regenerate after changing pyproject.toml: `make lock`.'; \
-	  build/lock-venv/bin/python -m pip freeze --exclude-editable | grep -v '^rotor[-_]sim'; } > $(CONSTRAINTS)
-	rm -rf build/lock-venv
+	  build/lock-venv/bin/python -m pip freeze; } > $(CONSTRAINTS)
+	rm -rf build/lock-venv build/lock-build.txt build/lock-runtime.txt
