@@ -1,0 +1,624 @@
+"""Implicit Newmark time integration with Newton iterations (paper Sec. II-E).
+
+The equations of motion (paper Eq. 15) are one residual that must vanish at every time level,
+
+    r(q, q_dot, q_ddot, t) = 0,                  r, q : shape (n,)
+
+with the sign convention of ``docs/solver-conventions.md`` (``r = f_I + f_E + f_a - Q_A -
+Q_applied``) and the tangents ``M = dr/dq_ddot``, ``C = dr/dq_dot``, ``K = dr/dq``, shape (n, n).
+
+Newmark scheme (Newmark 1959; Hughes, *The Finite Element Method*, Sec. 9.1)
+--------------------------------------------------------------------------
+From the state at ``t_n`` to ``t_{n+1} = t_n + dt``::
+
+    q_{n+1}      = q_n + dt q_dot_n + dt^2 [(1/2 - beta) q_ddot_n + beta q_ddot_{n+1}]
+    q_dot_{n+1}  = q_dot_n + dt [(1 - gamma) q_ddot_n + gamma q_ddot_{n+1}]
+    r(q_{n+1}, q_dot_{n+1}, q_ddot_{n+1}, t_{n+1}) = 0
+
+The unknown is ``q_{n+1}``; velocity and acceleration follow from it, so a Newton correction
+``dq`` of ``q_{n+1}`` changes them by ``a1 dq`` and ``a0 dq`` with ``a0 = 1 / (beta dt^2)`` and
+``a1 = gamma / (beta dt)``. The Newton matrix is the effective tangent
+
+    S = K + a1 C + a0 M,            S dq = -r.
+
+Predictor: constant acceleration, ``q_ddot_{n+1}^(0) = q_ddot_n`` (exact for a uniformly
+accelerated motion). Default ``beta = 1/4, gamma = 1/2`` (average acceleration / trapezoidal
+rule): unconditionally stable, second order, no numerical damping, conserves the energy of a
+linear undamped (also gyroscopic) system exactly; its discrete frequency is
+``(2 / dt) arctan(omega dt / 2)``. Other parameters are accepted with ``0 < beta <= 1/2`` and
+``1/2 <= gamma <= 1``; the scheme is unconditionally stable when ``2 beta >= gamma`` and first
+order when ``gamma > 1/2``. (``beta = 0``, explicit central difference, is not supported by this
+displacement-form iteration.)
+
+Convergence (both tests must pass; either can be switched off with ``inf``)
+--------------------------------------------------------------------------
+- residual: ``max_i |r_i| / r_scale_i <= tol_residual``. ``r_scale`` has the units of ``r``
+  (N for a force DOF, N m for a moment/rotation DOF), so with the default ``r_scale = 1`` the
+  tolerance is an absolute one in N (N m). The blade assembly should pass a typical generalized
+  force magnitude per DOF.
+- increment: ``max_i |dq_i| / q_scale_i <= tol_increment`` on the last Newton correction.
+  ``q_scale`` has the units of ``q`` (m, rad, or - for slopes); default 1, off by default
+  (``tol_increment = inf``). The predictor (no correction yet) is accepted on the residual test
+  alone; with ``tol_residual = inf`` at least one correction is always made.
+
+A step that does not converge within ``max_iter`` corrections raises
+:class:`NewmarkConvergenceError` and leaves the state at ``t_n`` untouched, so the caller may
+retry with a smaller ``dt``.
+
+Fast paths
+----------
+- ``newton="modified"``: tangents are evaluated and ``S`` factorized once per step, at the
+  predictor; later iterations reuse them (linear convergence, cheaper iterations).
+- ``system.is_linear`` true: ``M, C, K`` are constant and ``r`` is affine, so ``S`` is
+  factorized once (at construction or when ``dt`` changes) and each step is one residual
+  evaluation at the predictor plus one triangular solve; no convergence test.
+
+Protocol
+--------
+A system is any object with ``n_dof: int``, ``is_linear: bool`` and ::
+
+    evaluate(t, q, q_dot, q_ddot, r_out, M_out, C_out, K_out) -> None
+
+writing ``r`` into ``r_out`` (shape (n,)) and the tangents into ``M_out, C_out, K_out``
+(shape (n, n)); each tangent argument may be ``None``, meaning "not needed now" (the system
+may skip computing it). Inputs must not be modified.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import get_lapack_funcs
+
+from solver._jit import JIT
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "LinearSystem",
+    "NewmarkConvergenceError",
+    "NewmarkIntegrator",
+    "NewmarkParams",
+    "Scratch",
+    "State",
+    "System",
+    "consistent_initial_acceleration",
+]
+
+
+class System(Protocol):
+    """Residual and tangents of the equations of motion (see module docstring)."""
+
+    n_dof: int
+    is_linear: bool
+
+    def evaluate(
+        self,
+        t: float,
+        q: FloatArray,
+        q_dot: FloatArray,
+        q_ddot: FloatArray,
+        r_out: FloatArray,
+        M_out: FloatArray | None,
+        C_out: FloatArray | None,
+        K_out: FloatArray | None,
+    ) -> None: ...
+
+
+class NewmarkConvergenceError(RuntimeError):
+    """Newton iterations of a Newmark step failed to converge.
+
+    Attributes
+    ----------
+    t : float
+        Time level the step tried to reach, s.
+    iterations : int
+        Newton corrections performed.
+    residual_norm : float
+        Last scaled residual norm ``max_i |r_i| / r_scale_i`` (dimensionless).
+    """
+
+    def __init__(self, t: float, iterations: int, residual_norm: float, detail: str = ""):
+        self.t = t
+        self.iterations = iterations
+        self.residual_norm = residual_norm
+        msg = (
+            f"Newmark step to t = {t:.9g} s did not converge after {iterations} Newton "
+            f"iterations: scaled residual norm {residual_norm:.3e}"
+        )
+        if detail:
+            msg += f" ({detail})"
+        super().__init__(msg)
+
+
+@dataclass(frozen=True)
+class NewmarkParams:
+    """Integrator parameters.
+
+    Attributes
+    ----------
+    beta, gamma : float
+        Newmark parameters (-); default average acceleration 1/4, 1/2.
+    tol_residual : float
+        Tolerance on ``max_i |r_i| / r_scale_i`` (-).
+    tol_increment : float
+        Tolerance on ``max_i |dq_i| / q_scale_i`` (-); ``inf`` disables the test.
+    max_iter : int
+        Maximum Newton corrections per step.
+    newton : str
+        ``"full"`` (tangent at every iterate) or ``"modified"`` (tangent of the predictor).
+    """
+
+    beta: float = 0.25
+    gamma: float = 0.5
+    tol_residual: float = 1e-8
+    tol_increment: float = math.inf
+    max_iter: int = 20
+    newton: str = "full"
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.beta <= 0.5):
+            raise ValueError(f"beta must satisfy 0 < beta <= 1/2, got {self.beta}")
+        if not (0.5 <= self.gamma <= 1.0):
+            raise ValueError(f"gamma must satisfy 1/2 <= gamma <= 1, got {self.gamma}")
+        if not (self.tol_residual > 0.0 and self.tol_increment > 0.0):
+            raise ValueError("tolerances must be positive (use inf to disable one)")
+        if math.isinf(self.tol_residual) and math.isinf(self.tol_increment):
+            raise ValueError("at least one of tol_residual, tol_increment must be finite")
+        if self.max_iter < 1:
+            raise ValueError(f"max_iter must be >= 1, got {self.max_iter}")
+        if self.newton not in ("full", "modified"):
+            raise ValueError(f"newton must be 'full' or 'modified', got {self.newton!r}")
+
+
+@dataclass
+class State:
+    """Kinematic state at one time level.
+
+    Attributes
+    ----------
+    t : float
+        Time, s.
+    q, q_dot, q_ddot : ndarray, shape (n,)
+        Generalized coordinates, rates and accelerations (units of each DOF, per s, per s^2).
+    """
+
+    t: float
+    q: FloatArray
+    q_dot: FloatArray
+    q_ddot: FloatArray
+
+    @classmethod
+    def from_arrays(cls, t: float, q, q_dot, q_ddot) -> State:
+        """Copy the inputs into fresh contiguous float64 arrays (all of one shape (n,))."""
+        arrs = [np.array(a, dtype=np.float64, copy=True).reshape(-1) for a in (q, q_dot, q_ddot)]
+        if not (arrs[0].shape == arrs[1].shape == arrs[2].shape):
+            raise ValueError("q, q_dot, q_ddot must have the same shape (n,)")
+        return cls(float(t), *arrs)
+
+
+@dataclass
+class Scratch:
+    """Work arrays, allocated once (n = number of DOF). Values at ``t_{n+1}`` unless stated.
+
+    Attributes
+    ----------
+    q, q_dot, q_ddot : (n,)  Newton iterate.
+    r : (n,)                 residual at the iterate.
+    M, C, K : (n, n)         tangents (C order, written by the system).
+    S : (n, n)               effective tangent / its LU factors (Fortran order, overwritten).
+    rhs : (n,)               right-hand side ``-r`` / correction ``dq``.
+    r_scale, q_scale : (n,)  norm weights (units of r, of q).
+    residual_history : (max_iter + 1,)  scaled residual norms of the last step, per iterate.
+    """
+
+    q: FloatArray
+    q_dot: FloatArray
+    q_ddot: FloatArray
+    r: FloatArray
+    M: FloatArray
+    C: FloatArray
+    K: FloatArray
+    S: FloatArray
+    rhs: FloatArray
+    r_scale: FloatArray
+    q_scale: FloatArray
+    residual_history: FloatArray
+    piv: NDArray[np.int32] | None = field(default=None)
+
+    @classmethod
+    def allocate(cls, n: int, max_iter: int, r_scale, q_scale) -> Scratch:
+        def weights(w, name: str) -> FloatArray:
+            out = np.empty(n)
+            out[:] = w
+            if not np.all(np.isfinite(out) & (out > 0.0)):
+                raise ValueError(f"{name} must be finite and positive")
+            return out
+
+        return cls(
+            q=np.zeros(n),
+            q_dot=np.zeros(n),
+            q_ddot=np.zeros(n),
+            r=np.zeros(n),
+            M=np.zeros((n, n)),
+            C=np.zeros((n, n)),
+            K=np.zeros((n, n)),
+            S=np.zeros((n, n), order="F"),
+            rhs=np.zeros(n),
+            r_scale=weights(r_scale, "r_scale"),
+            q_scale=weights(q_scale, "q_scale"),
+            residual_history=np.full(max_iter + 1, np.nan),
+        )
+
+
+# --------------------------------------------------------------------------------------------
+# Kernels (no allocation; all outputs caller-provided)
+# --------------------------------------------------------------------------------------------
+
+
+@numba.njit(**JIT)
+def _predict(q_n, qd_n, qdd_n, dt, q, qd, qdd):  # pragma: no cover - jit
+    """Constant-acceleration predictor: q_ddot_{n+1} = q_ddot_n in the Newmark formulas.
+
+    beta and gamma drop out ((1/2 - beta) a_n + beta a_n = a_n / 2, and likewise for gamma).
+    All arrays shape (n,); dt in s; writes q, qd, qdd.
+    """
+    for i in range(q_n.shape[0]):
+        qdd[i] = qdd_n[i]
+        qd[i] = qd_n[i] + dt * qdd_n[i]
+        q[i] = q_n[i] + dt * qd_n[i] + 0.5 * dt * dt * qdd_n[i]
+
+
+@numba.njit(**JIT)
+def _effective_tangent(M, C, K, a0, a1, S):  # pragma: no cover - jit
+    """S = K + a1 C + a0 M; M, C, K, S shape (n, n); a0 in 1/s^2, a1 in 1/s."""
+    n = M.shape[0]
+    for j in range(n):
+        for i in range(n):
+            S[i, j] = K[i, j] + a1 * C[i, j] + a0 * M[i, j]
+
+
+@numba.njit(**JIT)
+def _correct(dq, a0, a1, q, qd, qdd):  # pragma: no cover - jit
+    """Apply a Newton correction dq of q_{n+1}: q += dq, qd += a1 dq, qdd += a0 dq."""
+    for i in range(dq.shape[0]):
+        q[i] += dq[i]
+        qd[i] += a1 * dq[i]
+        qdd[i] += a0 * dq[i]
+
+
+@numba.njit(**JIT)
+def _negate_into(x, out):  # pragma: no cover - jit
+    for i in range(x.shape[0]):
+        out[i] = -x[i]
+
+
+@numba.njit(**JIT)
+def _scaled_inf_norm(x, scale):  # pragma: no cover - jit
+    """max_i |x_i| / scale_i (NaN if any x_i is NaN)."""
+    m = 0.0
+    for i in range(x.shape[0]):
+        v = abs(x[i]) / scale[i]
+        if not v <= m:  # also catches NaN
+            m = v
+    return m
+
+
+# --------------------------------------------------------------------------------------------
+# Integrator
+# --------------------------------------------------------------------------------------------
+
+_getrf, _getrs = get_lapack_funcs(("getrf", "getrs"), (np.zeros((1, 1)),))
+
+
+class NewmarkIntegrator:
+    """Implicit Newmark integrator holding State (at ``t_n``) and Scratch.
+
+    Parameters
+    ----------
+    system : System
+        Residual and tangents (see module docstring).
+    state : State
+        Initial state; copied. Its ``q_ddot`` should be consistent (see
+        :func:`consistent_initial_acceleration`).
+    dt : float
+        Time step, s.
+    params : NewmarkParams, optional
+    r_scale : float or array_like (n,), optional
+        Residual weights, units of r (N, N m). Default 1.
+    q_scale : float or array_like (n,), optional
+        Increment weights, units of q (m, rad, -). Default 1.
+
+    Attributes
+    ----------
+    state : State
+        Current state (time level ``t_n``; advanced in place by :meth:`step`).
+    scratch : Scratch
+    last_iterations : int
+        Newton corrections of the last step (1 on the linear path).
+    n_steps, n_iterations, n_factorizations : int
+        Counters since construction.
+    """
+
+    def __init__(
+        self,
+        system: System,
+        state: State,
+        dt: float,
+        params: NewmarkParams | None = None,
+        r_scale=1.0,
+        q_scale=1.0,
+    ):
+        self.system = system
+        self.params = params if params is not None else NewmarkParams()
+        n = int(system.n_dof)
+        if state.q.shape != (n,):
+            raise ValueError(f"state has shape {state.q.shape}, system has n_dof = {n}")
+        self.state = State.from_arrays(state.t, state.q, state.q_dot, state.q_ddot)
+        self.scratch = Scratch.allocate(n, self.params.max_iter, r_scale, q_scale)
+        self.is_linear = bool(getattr(system, "is_linear", False))
+        self._lu_valid = False
+        self.last_iterations = 0
+        self.n_steps = 0
+        self.n_iterations = 0
+        self.n_factorizations = 0
+        self.dt = dt
+
+    # --- time step --------------------------------------------------------------------------
+    @property
+    def dt(self) -> float:
+        """Time step, s. Setting it invalidates the linear-path factorization."""
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        value = float(value)
+        if not (value > 0.0 and math.isfinite(value)):
+            raise ValueError(f"dt must be positive and finite, got {value}")
+        self._dt = value
+        b, g = self.params.beta, self.params.gamma
+        self._a0 = 1.0 / (b * value * value)  # d q_ddot / d q_{n+1}, 1/s^2
+        self._a1 = g / (b * value)  # d q_dot / d q_{n+1}, 1/s
+        self._lu_valid = False
+
+    # --- helpers ----------------------------------------------------------------------------
+    def _factorize(self) -> None:
+        s = self.scratch
+        _effective_tangent(s.M, s.C, s.K, self._a0, self._a1, s.S)
+        lu, piv, info = _getrf(s.S, overwrite_a=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(
+                f"effective tangent K + a1 C + a0 M is singular (getrf info = {info})"
+            )
+        if lu is not s.S:  # pragma: no cover - only if LAPACK had to copy
+            s.S[...] = lu
+        s.piv = piv
+        self.n_factorizations += 1
+
+    def _solve_correction(self) -> FloatArray:
+        """rhs <- S^{-1} (-r); returns the correction dq (a view of Scratch memory)."""
+        s = self.scratch
+        _negate_into(s.r, s.rhs)
+        x, info = _getrs(s.S, s.piv, s.rhs, overwrite_b=1)
+        if info != 0:  # pragma: no cover - getrs only fails on bad arguments
+            raise np.linalg.LinAlgError(f"getrs info = {info}")
+        return x
+
+    def _commit(self, t1: float) -> None:
+        st, s = self.state, self.scratch
+        st.q[:] = s.q
+        st.q_dot[:] = s.q_dot
+        st.q_ddot[:] = s.q_ddot
+        st.t = t1
+        self.n_steps += 1
+
+    # --- public -----------------------------------------------------------------------------
+    def step(self) -> State:
+        """Advance the state from ``t_n`` to ``t_n + dt``; returns :attr:`state`.
+
+        Raises
+        ------
+        NewmarkConvergenceError
+            No convergence within ``params.max_iter`` corrections (state left at ``t_n``).
+        """
+        st, s, p = self.state, self.scratch, self.params
+        sysm = self.system
+        dt, a0, a1 = self._dt, self._a0, self._a1
+        t1 = st.t + dt
+        _predict(st.q, st.q_dot, st.q_ddot, dt, s.q, s.q_dot, s.q_ddot)
+        s.residual_history[:] = np.nan
+
+        if self.is_linear:
+            if not self._lu_valid:
+                sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
+                self._factorize()
+                self._lu_valid = True
+            else:
+                sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, None, None, None)
+            s.residual_history[0] = _scaled_inf_norm(s.r, s.r_scale)
+            dq = self._solve_correction()
+            _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+            if not math.isfinite(_scaled_inf_norm(s.q, s.q_scale)):
+                raise NewmarkConvergenceError(t1, 1, math.nan, "non-finite solution")
+            self.last_iterations = 1
+            self.n_iterations += 1
+            self._commit(t1)
+            return st
+
+        full = p.newton == "full"
+        inc = 0.0
+        res = math.nan
+        for k in range(p.max_iter + 1):
+            need_tangent = full or k == 0
+            if need_tangent:
+                sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
+            else:
+                sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, None, None, None)
+            res = _scaled_inf_norm(s.r, s.r_scale)
+            s.residual_history[k] = res
+            if not math.isfinite(res):
+                raise NewmarkConvergenceError(t1, k, res, "non-finite residual")
+            # The predictor (k = 0) has no increment: accept it on an active residual test only.
+            inc_ok = inc <= p.tol_increment if k > 0 else math.isfinite(p.tol_residual)
+            if res <= p.tol_residual and inc_ok:
+                self.last_iterations = k
+                self.n_iterations += k
+                self._commit(t1)
+                return st
+            if k == p.max_iter:
+                break
+            if need_tangent:
+                self._factorize()
+            dq = self._solve_correction()
+            inc = _scaled_inf_norm(dq, s.q_scale)
+            _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+        raise NewmarkConvergenceError(
+            t1,
+            p.max_iter,
+            res,
+            f"tol_residual {p.tol_residual:.1e}, last scaled increment {inc:.3e}, "
+            f"tol_increment {p.tol_increment:.1e}",
+        )
+
+    def run(
+        self,
+        n_steps: int,
+        t_out: FloatArray | None = None,
+        q_out: FloatArray | None = None,
+        q_dot_out: FloatArray | None = None,
+        q_ddot_out: FloatArray | None = None,
+        callback: Callable[[State], None] | None = None,
+    ) -> State:
+        """Take ``n_steps`` steps, recording into optional arrays.
+
+        Parameters
+        ----------
+        n_steps : int
+        t_out : ndarray, shape (n_steps + 1,), optional
+            Times, s; row 0 is the initial state.
+        q_out, q_dot_out, q_ddot_out : ndarray, shape (n_steps + 1, n), optional
+        callback : callable, optional
+            Called with the (read-only by contract) state after each step.
+        """
+        outs = (q_out, q_dot_out, q_ddot_out)
+        st = self.state
+        n = st.q.shape[0]
+        for o in outs:
+            if o is not None and o.shape != (n_steps + 1, n):
+                raise ValueError(f"output arrays must have shape ({n_steps + 1}, {n})")
+        if t_out is not None and t_out.shape != (n_steps + 1,):
+            raise ValueError(f"t_out must have shape ({n_steps + 1},)")
+
+        def record(i: int) -> None:
+            if t_out is not None:
+                t_out[i] = st.t
+            for o, v in zip(outs, (st.q, st.q_dot, st.q_ddot), strict=True):
+                if o is not None:
+                    o[i] = v
+
+        record(0)
+        for i in range(1, n_steps + 1):
+            self.step()
+            record(i)
+            if callback is not None:
+                callback(st)
+        return st
+
+
+def consistent_initial_acceleration(
+    system: System,
+    t: float,
+    q,
+    q_dot,
+    tol: float = 1e-12,
+    max_iter: int = 10,
+    q_ddot_guess=None,
+) -> FloatArray:
+    """Acceleration satisfying ``r(q, q_dot, q_ddot, t) = 0`` at given q, q_dot.
+
+    Newton on ``q_ddot`` with tangent ``M``; for ``r`` linear in ``q_ddot`` (all mechanical
+    systems) the first iteration ``M q_ddot = -r(q, q_dot, 0, t)`` is exact.
+
+    Parameters
+    ----------
+    system : System
+    t : float
+        Time, s.
+    q, q_dot : array_like, shape (n,)
+    tol : float
+        Relative tolerance on the residual, ``max|r| <= tol * max(1, max|r(q_ddot=0)|)`` (-).
+    max_iter : int
+    q_ddot_guess : array_like, shape (n,), optional
+        Starting guess (default zero).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        q_ddot, units of q per s^2.
+    """
+    n = int(system.n_dof)
+    q = np.asarray(q, dtype=np.float64).reshape(n)
+    q_dot = np.asarray(q_dot, dtype=np.float64).reshape(n)
+    a = np.zeros(n) if q_ddot_guess is None else np.array(q_ddot_guess, dtype=np.float64)
+    r = np.empty(n)
+    M = np.empty((n, n))
+    ref = None
+    for _ in range(max_iter + 1):
+        system.evaluate(t, q, q_dot, a, r, M, None, None)
+        norm = float(np.max(np.abs(r))) if n else 0.0
+        if ref is None:
+            ref = max(1.0, norm)
+        if norm <= tol * ref:
+            return a
+        a -= np.linalg.solve(M, r)
+    raise NewmarkConvergenceError(float(t), max_iter, norm, "consistent initial acceleration")
+
+
+class LinearSystem:
+    """``r = M q_ddot + C q_dot + K q - f(t)`` with constant matrices (``is_linear = True``).
+
+    Parameters
+    ----------
+    M, C, K : array_like, shape (n, n)
+        Mass (kg, kg m^2), damping (N s/m ...), stiffness (N/m ...) matrices.
+    force : callable ``force(t, f_out) -> None``, optional
+        Writes the applied generalized force at time t (s) into ``f_out``, shape (n,). Default
+        zero.
+    """
+
+    is_linear = True
+
+    def __init__(self, M, C, K, force: Callable[[float, FloatArray], None] | None = None):
+        self.M = np.ascontiguousarray(M, dtype=np.float64)
+        self.C = np.ascontiguousarray(C, dtype=np.float64)
+        self.K = np.ascontiguousarray(K, dtype=np.float64)
+        n = self.M.shape[0]
+        for name, A in (("M", self.M), ("C", self.C), ("K", self.K)):
+            if A.shape != (n, n):
+                raise ValueError(f"{name} must have shape ({n}, {n}), got {A.shape}")
+        self.n_dof = n
+        self.force = force
+        self._f = np.zeros(n)
+        self._tmp = np.zeros(n)
+
+    def evaluate(self, t, q, q_dot, q_ddot, r_out, M_out, C_out, K_out) -> None:
+        np.dot(self.M, q_ddot, out=r_out)
+        np.dot(self.C, q_dot, out=self._tmp)
+        r_out += self._tmp
+        np.dot(self.K, q, out=self._tmp)
+        r_out += self._tmp
+        if self.force is not None:
+            self.force(t, self._f)
+            r_out -= self._f
+        if M_out is not None:
+            M_out[...] = self.M
+        if C_out is not None:
+            C_out[...] = self.C
+        if K_out is not None:
+            K_out[...] = self.K
