@@ -1,0 +1,419 @@
+"""Model parameters: frozen, validated dataclasses in SI units, loaded from TOML presets.
+
+A preset describes one blade-absorber configuration of the paper (Table 1, Table 3, Fig. 17):
+the blade as spanwise segments of constant section properties, the hinges, the absorber, the
+rotor, the structural damping and the discretisation. Every field is in SI units (angles in
+rad) except where its name ends in ``_deg`` or ``_rpm`` (TOML edges only).
+
+Presets ship in ``solver/presets/NAME.toml``; :func:`load_preset` accepts a name or a path.
+Bad values raise :class:`ParameterError` naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+PRESET_DIR = Path(__file__).resolve().parent / "presets"
+
+HingeMode = Literal["locked", "free", "sprung"]
+
+
+class ParameterError(ValueError):
+    """A parameter is missing, of the wrong type or out of range; the message names it."""
+
+
+def _require(condition: bool, name: str, message: str) -> None:
+    if not condition:
+        raise ParameterError(f"{name}: {message}")
+
+
+def _finite(value: float, name: str) -> None:
+    _require(
+        isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value),
+        name,
+        f"must be a finite number, got {value!r}",
+    )
+
+
+def _positive(value: float, name: str) -> None:
+    _finite(value, name)
+    _require(value > 0, name, f"must be > 0, got {value!r}")
+
+
+def _non_negative(value: float, name: str) -> None:
+    _finite(value, name)
+    _require(value >= 0, name, f"must be >= 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class BladeSegment:
+    """A spanwise stretch of the blade with constant section properties.
+
+    Span coordinate ``x`` (m) is measured from the pitch hinge (the beam root).
+    """
+
+    x_start_m: float
+    x_end_m: float
+    mass_kg_m: float
+    """Mass per unit length m (kg/m)."""
+    ea_n: float
+    """Axial stiffness EA (N)."""
+    ei_flap_nm2: float
+    """Flapwise bending stiffness EI (N m^2), bending in w."""
+    ei_lag_nm2: float
+    """Lagwise bending stiffness EI (N m^2), bending in v."""
+    gj_nm2: float
+    """Torsional stiffness GJ (N m^2)."""
+    i_flap_kg_m: float
+    """Flapwise cross-sectional mass moment of inertia per length, int rho zeta^2 dA (kg m)."""
+    i_lag_kg_m: float
+    """Lagwise cross-sectional mass moment of inertia per length, int rho eta^2 dA (kg m)."""
+    cg_offset_m: float = 0.0
+    """Centre of gravity ahead of the elastic axis, toward the leading edge (m)."""
+    ea_ka2_nm2: float = 0.0
+    """Trapeze stiffness EA k_A^2 (N m^2); 0 neglects it."""
+    pretwist_rad: float = 0.0
+    """Pretwist theta_t of the segment (rad), constant along it."""
+
+    def __post_init__(self) -> None:
+        _non_negative(self.x_start_m, "x_start_m")
+        _positive(self.x_end_m - self.x_start_m, "x_end_m - x_start_m")
+        for name in ("mass_kg_m", "ea_n", "ei_flap_nm2", "ei_lag_nm2", "gj_nm2"):
+            _positive(getattr(self, name), name)
+        for name in ("i_flap_kg_m", "i_lag_kg_m", "ea_ka2_nm2"):
+            _non_negative(getattr(self, name), name)
+        _finite(self.cg_offset_m, "cg_offset_m")
+        _finite(self.pretwist_rad, "pretwist_rad")
+
+
+@dataclass(frozen=True)
+class Hinge:
+    """A rigid hinge: locked (a clamp), free, or sprung with a rotational spring and damper."""
+
+    mode: HingeMode = "locked"
+    stiffness_nm_rad: float = 0.0
+    """Rotational spring (N m/rad), used when ``mode == "sprung"``."""
+    damping_nms_rad: float = 0.0
+    """Rotational viscous damper (N m s/rad), used when ``mode`` is free or sprung."""
+
+    def __post_init__(self) -> None:
+        _require(
+            self.mode in ("locked", "free", "sprung"),
+            "mode",
+            f"must be 'locked', 'free' or 'sprung', got {self.mode!r}",
+        )
+        _non_negative(self.stiffness_nm_rad, "stiffness_nm_rad")
+        _non_negative(self.damping_nms_rad, "damping_nms_rad")
+        if self.mode == "sprung":
+            _positive(self.stiffness_nm_rad, "stiffness_nm_rad")
+
+    @property
+    def is_dof(self) -> bool:
+        """True when the hinge angle is a generalized coordinate."""
+        return self.mode != "locked"
+
+
+@dataclass(frozen=True)
+class Hinges:
+    """Hinge sequence hub -> flap -> lag -> pitch -> beam (Eq. 5, Fig. 4)."""
+
+    d_of_m: float = 0.0
+    """Hub centre to flap hinge (m)."""
+    d_fl_m: float = 0.0
+    """Flap hinge to lag hinge (m)."""
+    d_lp_m: float = 0.0
+    """Lag hinge to pitch hinge (the beam root) (m)."""
+    precone_rad: float = 0.0
+    """Precone beta_0 (rad), up positive."""
+    flap: Hinge = field(default_factory=Hinge)
+    lag: Hinge = field(default_factory=Hinge)
+    pitch: Hinge = field(default_factory=Hinge)
+
+    def __post_init__(self) -> None:
+        for name in ("d_of_m", "d_fl_m", "d_lp_m"):
+            _non_negative(getattr(self, name), name)
+        _finite(self.precone_rad, "precone_rad")
+
+    @property
+    def root_offset_m(self) -> float:
+        """Hub centre to beam root along the undeformed blade (m)."""
+        return self.d_of_m + self.d_fl_m + self.d_lp_m
+
+
+@dataclass(frozen=True)
+class Absorber:
+    """The 1-DOF chordwise absorber (Sec. II-D, Eq. 14)."""
+
+    mass_kg: float
+    natural_frequency_hz: float
+    """Nonrotating natural frequency f_a (Hz): k_a = m_a (2 pi f_a)^2."""
+    damping_ratio: float
+    """zeta_a (-): c_a = 2 zeta_a sqrt(k_a m_a)."""
+    station_m: float
+    """Span station x_a from the pitch hinge (m)."""
+    initial_offset_m: float = 0.0
+    """Initial chordwise position y_a0 from the pitch axis, toward the leading edge (m)."""
+
+    def __post_init__(self) -> None:
+        _positive(self.mass_kg, "mass_kg")
+        _positive(self.natural_frequency_hz, "natural_frequency_hz")
+        _non_negative(self.damping_ratio, "damping_ratio")
+        _non_negative(self.station_m, "station_m")
+        _finite(self.initial_offset_m, "initial_offset_m")
+
+    @property
+    def stiffness_n_m(self) -> float:
+        """Spring stiffness k_a (N/m)."""
+        return self.mass_kg * (2.0 * math.pi * self.natural_frequency_hz) ** 2
+
+    @property
+    def damping_ns_m(self) -> float:
+        """Damper c_a (N s/m)."""
+        return 2.0 * self.damping_ratio * math.sqrt(self.stiffness_n_m * self.mass_kg)
+
+
+@dataclass(frozen=True)
+class StructuralDamping:
+    """Modal structural damping on chosen modes of the nonrotating blade (Sec. III, IV-B)."""
+
+    modes: tuple[str, ...] = ()
+    """Mode labels of the nonrotating blade without absorber, e.g. ("1L", "2L")."""
+    ratio: float = 0.0
+    """Damping ratio of each of those modes (-)."""
+
+    def __post_init__(self) -> None:
+        _require(
+            isinstance(self.modes, tuple) and all(isinstance(m, str) for m in self.modes),
+            "modes",
+            "must be a list of mode labels such as '1L'",
+        )
+        _non_negative(self.ratio, "ratio")
+        _require(self.ratio < 1.0, "ratio", f"must be < 1, got {self.ratio}")
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """Rotor data (Table 3)."""
+
+    radius_m: float
+    rotor_speed_rad_s: float = 0.0
+    """Omega (rad/s); 0 for the nonrotating blade."""
+    n_blades: int = 4
+    chord_m: float = 0.4
+
+    def __post_init__(self) -> None:
+        _positive(self.radius_m, "radius_m")
+        _non_negative(self.rotor_speed_rad_s, "rotor_speed_rad_s")
+        _require(
+            isinstance(self.n_blades, int) and self.n_blades >= 1,
+            "n_blades",
+            f"must be an integer >= 1, got {self.n_blades!r}",
+        )
+        _positive(self.chord_m, "chord_m")
+
+
+@dataclass(frozen=True)
+class BladeModel:
+    """Everything the structural model needs, validated as a whole."""
+
+    name: str
+    segments: tuple[BladeSegment, ...]
+    rotor: Rotor
+    hinges: Hinges = field(default_factory=Hinges)
+    absorber: Absorber | None = None
+    damping: StructuralDamping = field(default_factory=StructuralDamping)
+    n_elements: int = 10
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        _require(len(self.segments) > 0, "segments", "at least one blade segment is needed")
+        _require(
+            isinstance(self.n_elements, int) and 1 <= self.n_elements <= 200,
+            "n_elements",
+            f"must be an integer in [1, 200], got {self.n_elements!r}",
+        )
+        _require(
+            abs(self.segments[0].x_start_m) < 1e-12,
+            "segments[0].x_start_m",
+            "the blade must start at the pitch hinge (0 m)",
+        )
+        for i in range(1, len(self.segments)):
+            _require(
+                abs(self.segments[i].x_start_m - self.segments[i - 1].x_end_m) < 1e-9,
+                f"segments[{i}].x_start_m",
+                "segments must be contiguous and ordered by span",
+            )
+        reach = self.hinges.root_offset_m + self.length_m
+        _require(
+            abs(reach - self.rotor.radius_m) <= 1e-6 * self.rotor.radius_m,
+            "rotor.radius_m",
+            f"hinge offsets + blade length = {reach:.6g} m must equal the radius "
+            f"{self.rotor.radius_m:.6g} m",
+        )
+        if self.absorber is not None:
+            _require(
+                self.absorber.station_m <= self.length_m + 1e-12,
+                "absorber.station_m",
+                f"{self.absorber.station_m} m is beyond the blade tip at {self.length_m} m",
+            )
+
+    @property
+    def length_m(self) -> float:
+        """Beam length from the pitch hinge to the tip (m)."""
+        return self.segments[-1].x_end_m
+
+    @property
+    def blade_mass_kg(self) -> float:
+        """Mass of the blade structure, without the absorber (kg)."""
+        return sum(s.mass_kg_m * (s.x_end_m - s.x_start_m) for s in self.segments)
+
+    def segment_at(self, x_m: float) -> BladeSegment:
+        """The segment holding span station ``x_m`` (the outer one at a boundary)."""
+        for segment in reversed(self.segments):
+            if x_m >= segment.x_start_m - 1e-12:
+                return segment
+        return self.segments[0]
+
+    def with_changes(self, **changes: Any) -> BladeModel:
+        """A copy with some fields replaced (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+# ------------------------------------------------------------------------------ TOML loading
+def available_presets() -> list[str]:
+    """Names of the presets shipped in ``solver/presets``."""
+    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+
+
+def preset_path(name_or_path: str | Path) -> Path:
+    """Resolve a preset name (``uniform-blade``) or a path to a TOML file."""
+    candidate = Path(name_or_path)
+    if candidate.suffix == ".toml" or candidate.exists():
+        if not candidate.is_file():
+            raise ParameterError(f"preset file {candidate} does not exist")
+        return candidate
+    path = PRESET_DIR / f"{name_or_path}.toml"
+    if not path.is_file():
+        raise ParameterError(
+            f"unknown preset {str(name_or_path)!r}; available: {', '.join(available_presets())}"
+        )
+    return path
+
+
+def load_preset(name_or_path: str | Path) -> BladeModel:
+    """Load a preset by name or path and validate it.
+
+    Raises
+    ------
+    ParameterError
+        On a missing, unknown or out-of-range field; the message names it.
+    """
+    path = preset_path(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise ParameterError(f"{path}: not valid TOML: {error}") from None
+    try:
+        return model_from_dict(data, default_name=path.stem)
+    except ParameterError as error:
+        raise ParameterError(f"{path.name}: {error}") from None
+
+
+def _build(cls: type, data: Mapping[str, Any], where: str, **extra: Any) -> Any:
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"{where}: must be a table, got {data!r}")
+    names = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - names)
+    if unknown:
+        raise ParameterError(f"{where}: unknown field(s) {unknown}; known: {sorted(names)}")
+    kwargs = {**data, **extra}
+    missing = [
+        f.name
+        for f in dataclasses.fields(cls)
+        if f.name not in kwargs
+        and f.default is dataclasses.MISSING
+        and f.default_factory is dataclasses.MISSING
+    ]
+    if missing:
+        raise ParameterError(f"{where}: missing field(s) {missing}")
+    try:
+        return cls(**kwargs)
+    except ParameterError as error:
+        raise ParameterError(f"{where}.{error}") from None
+    except TypeError as error:
+        raise ParameterError(f"{where}: {error}") from None
+
+
+def _degrees_to_radians(table: dict[str, Any], where: str) -> dict[str, Any]:
+    out = dict(table)
+    for key in list(out):
+        if key.endswith("_deg"):
+            _finite(out[key], f"{where}.{key}")
+            rad_key = key[: -len("_deg")] + "_rad"
+            if rad_key in out:
+                raise ParameterError(f"{where}: give {key} or {rad_key}, not both")
+            out[rad_key] = math.radians(out.pop(key))
+    return out
+
+
+def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> BladeModel:
+    """Build a :class:`BladeModel` from the TOML layout of the presets (see presets/*.toml)."""
+    known = {"name", "description", "rotor", "blade", "hinges", "absorber", "damping", "mesh"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ParameterError(f"unknown top-level table(s) {unknown}; known: {sorted(known)}")
+    rotor_table = dict(data.get("rotor", {}))
+    if "rotor_speed_rpm" in rotor_table:
+        if "rotor_speed_rad_s" in rotor_table:
+            raise ParameterError("rotor: give rotor_speed_rpm or rotor_speed_rad_s, not both")
+        rpm = rotor_table.pop("rotor_speed_rpm")
+        _finite(rpm, "rotor.rotor_speed_rpm")
+        rotor_table["rotor_speed_rad_s"] = rpm * 2.0 * math.pi / 60.0
+    rotor = _build(Rotor, rotor_table, "rotor")
+
+    blade = data.get("blade", {})
+    segment_tables = blade.get("segments", [])
+    if not isinstance(segment_tables, list) or not segment_tables:
+        raise ParameterError("blade.segments: at least one [[blade.segments]] table is needed")
+    segments = tuple(
+        _build(BladeSegment, _degrees_to_radians(s, f"blade.segments[{i}]"), f"blade.segments[{i}]")
+        for i, s in enumerate(segment_tables)
+    )
+
+    hinge_table = _degrees_to_radians(dict(data.get("hinges", {})), "hinges")
+    hinge_parts = {
+        key: _build(Hinge, hinge_table.pop(key), f"hinges.{key}")
+        for key in ("flap", "lag", "pitch")
+        if key in hinge_table
+    }
+    hinges = _build(Hinges, hinge_table, "hinges", **hinge_parts)
+
+    absorber = None
+    if "absorber" in data:
+        absorber = _build(Absorber, data["absorber"], "absorber")
+
+    damping_table = dict(data.get("damping", {}))
+    if "modes" in damping_table:
+        damping_table["modes"] = tuple(damping_table["modes"])
+    damping = _build(StructuralDamping, damping_table, "damping")
+
+    mesh = dict(data.get("mesh", {}))
+    unknown_mesh = sorted(set(mesh) - {"n_elements"})
+    if unknown_mesh:
+        raise ParameterError(f"mesh: unknown field(s) {unknown_mesh}; known: ['n_elements']")
+    return BladeModel(
+        name=str(data.get("name", default_name)),
+        description=str(data.get("description", "")),
+        segments=segments,
+        rotor=rotor,
+        hinges=hinges,
+        absorber=absorber,
+        damping=damping,
+        n_elements=mesh.get("n_elements", 10),
+    )

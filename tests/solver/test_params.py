@@ -1,0 +1,78 @@
+"""Presets load into validated parameters; bad input names the offending field."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from solver.params import ParameterError, available_presets, load_preset
+
+UNIFORM = Path(__file__).resolve().parents[2] / "solver" / "presets" / "uniform-blade.toml"
+
+
+def test_uniform_blade_is_table_1() -> None:
+    model = load_preset("uniform-blade")
+    (segment,) = model.segments
+    assert model.length_m == 6.0
+    assert model.blade_mass_kg == pytest.approx(60.0, rel=1e-15)  # Table 1: 60 kg
+    assert (segment.ea_n, segment.ei_flap_nm2, segment.ei_lag_nm2, segment.gj_nm2) == (
+        1.0e8,
+        1.875e5,
+        1.848e6,
+        8.157e4,
+    )
+    assert (segment.i_flap_kg_m, segment.i_lag_kg_m) == (0.05, 0.2)
+    assert model.absorber is None
+    assert model.damping.modes == ("1L", "2L") and model.damping.ratio == 0.01
+
+
+def test_preset_by_path_equals_preset_by_name() -> None:
+    assert load_preset(UNIFORM) == load_preset("uniform-blade")
+    assert "uniform-blade" in available_presets()
+
+
+def test_unknown_preset_lists_the_known_ones() -> None:
+    with pytest.raises(ParameterError, match=r"unknown preset 'nope'.*uniform-blade"):
+        load_preset("nope")
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "message"),
+    [
+        (
+            "ei_lag_nm2 = 1.848e6",
+            "ei_lag_nm2 = -1.0",
+            r"blade.segments\[0\].ei_lag_nm2: must be > 0",
+        ),
+        ("ea_n = 1.0e8", 'ea_n = "stiff"', r"ea_n: must be a finite number"),
+        ("ea_n = 1.0e8", "ea_n = nan", r"ea_n: must be a finite number"),
+        ("radius_m = 6.0", "radius_m = 7.0", r"rotor.radius_m: .* must equal the radius"),
+        ("n_elements = 10", "n_elements = 0", r"n_elements: must be an integer in \[1, 200\]"),
+        ("ratio = 0.01", "ratio = 1.5", r"damping.ratio: must be < 1"),
+        ('flap = { mode = "locked" }', 'flap = { mode = "loose" }', r"hinges.flap.mode"),
+        (
+            "mass_kg_m = 10.0",
+            "mass_kg_m = 10.0\nmass_kg = 1.0",
+            r"unknown field\(s\) \['mass_kg'\]",
+        ),
+    ],
+)
+def test_bad_values_name_the_field(tmp_path: Path, old: str, new: str, message: str) -> None:
+    text = UNIFORM.read_text()
+    assert old in text
+    path = tmp_path / "bad.toml"
+    path.write_text(text.replace(old, new, 1))
+    with pytest.raises(ParameterError, match=message):
+        load_preset(path)
+
+
+def test_rpm_and_degrees_are_converted_at_the_edge(tmp_path: Path) -> None:
+    text = UNIFORM.read_text().replace("rotor_speed_rpm = 0.0", "rotor_speed_rpm = 300.0")
+    text = text.replace("[hinges]", "[hinges]\nprecone_deg = 2.5")
+    path = tmp_path / "rpm.toml"
+    path.write_text(text)
+    model = load_preset(path)
+    assert model.rotor.rotor_speed_rad_s == pytest.approx(10.0 * math.pi, rel=1e-15)
+    assert model.hinges.precone_rad == pytest.approx(math.radians(2.5), rel=1e-15)
