@@ -1,9 +1,18 @@
-"""The ``rotor-sim`` command line: short shells over functions that return data."""
+"""The ``rotor-sim`` command line: short shells over functions that return data.
+
+Every command has an importable twin in :mod:`solver.commands` that returns a plain dict (the
+same data ``--json`` prints); the shells only parse options, show progress and format output.
+Bad options and presets are usage errors (exit status 2) naming the field, never tracebacks.
+"""
 
 from __future__ import annotations
 
 import importlib.metadata
+import json
 import platform
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated, Any
 
 import typer
 
@@ -12,7 +21,13 @@ app = typer.Typer(
     help="Rotor-blade load simulation with an embedded chordwise absorber.",
     no_args_is_help=True,
     add_completion=False,
+    pretty_exceptions_enable=False,
 )
+
+PresetArg = Annotated[
+    str, typer.Argument(help="Preset name (see `rotor-sim presets`) or path to a TOML file.")
+]
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON.")]
 
 
 def versions() -> dict[str, str]:
@@ -27,11 +42,176 @@ def versions() -> dict[str, str]:
     return found
 
 
+def _run(function: Callable[..., dict[str, Any]], **kwargs: Any) -> dict[str, Any]:
+    """Call a command function; user errors become usage errors (exit 2) with the message."""
+    from solver.params import ParameterError
+
+    try:
+        return function(**kwargs)
+    except (ParameterError, ValueError) as error:
+        raise typer.BadParameter(str(error)) from None
+
+
+def _emit(data: dict[str, Any], as_json: bool, render: Callable[[dict[str, Any]], None]) -> None:
+    if as_json:
+        typer.echo(json.dumps(data, indent=2))
+    else:
+        render(data)
+
+
 @app.command("version")
 def version_cli() -> None:
     """Print the versions of rotor-sim and of the libraries it depends on."""
     for name, value in versions().items():
         typer.echo(f"{name} {value}")
+
+
+@app.command("presets")
+def presets_cli(as_json: JsonOpt = False) -> None:
+    """List the shipped presets with their descriptions."""
+    from solver.commands import presets_command
+
+    data = presets_command()
+
+    def render(d: dict[str, Any]) -> None:
+        for item in d["presets"]:
+            typer.echo(f"{item['name']}: {item['summary']}")
+
+    _emit(data, as_json, render)
+
+
+@app.command("modes")
+def modes_cli(
+    preset: PresetArg,
+    rpm: Annotated[
+        float | None, typer.Option(help="Rotor speed (rpm); default: the preset's.")
+    ] = None,
+    elements: Annotated[
+        int | None, typer.Option(help="Number of beam elements; default: the preset's.")
+    ] = None,
+    count: Annotated[int, typer.Option(help="Number of modes to list.")] = 10,
+    as_json: JsonOpt = False,
+) -> None:
+    """Modes linearized about the equilibrium at a rotor speed, labelled (1F, 1L, 1T, A...)."""
+    from solver.commands import modes_command
+
+    data = _run(modes_command, preset=preset, rpm=rpm, elements=elements, count=count)
+
+    def render(d: dict[str, Any]) -> None:
+        typer.echo(f"{d['preset']} at {d['rotor_speed_rpm']:g} rpm")
+        typer.echo(f"{'mode':>5} {'f (Hz)':>10} {'/rev':>8} {'zeta':>8}")
+        for m in d["modes"]:
+            per_rev = "-" if m["per_rev"] is None else f"{m['per_rev']:.3f}"
+            typer.echo(
+                f"{m['label']:>5} {m['frequency_hz']:10.4f} {per_rev:>8} {m['damping_ratio']:8.4f}"
+            )
+
+    _emit(data, as_json, render)
+
+
+@app.command("shake")
+def shake_cli(
+    preset: PresetArg,
+    force_amplitude: Annotated[float, typer.Option(help="Tip lag force amplitude F0 (N).")],
+    force_frequency: Annotated[float, typer.Option(help="Force frequency (Hz).")],
+    absorber_mass: Annotated[float | None, typer.Option(help="Absorber mass (kg).")] = None,
+    absorber_frequency: Annotated[
+        float | None, typer.Option(help="Absorber nonrotating natural frequency (Hz).")
+    ] = None,
+    absorber_damping: Annotated[
+        float | None, typer.Option(help="Absorber damping ratio (-).")
+    ] = None,
+    absorber_station: Annotated[
+        float | None, typer.Option(help="Absorber span station from the blade root (m).")
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Sec. III: harmonic lag force at the tip of the blade, Newmark to steady state."""
+    from rich.progress import Progress
+
+    from solver.commands import shake_command
+
+    with Progress(transient=True, disable=as_json) as bar:
+        task = bar.add_task("shaking", total=1.0)
+        data = _run(
+            shake_command,
+            preset=preset,
+            force_amplitude=force_amplitude,
+            force_frequency=force_frequency,
+            absorber_mass=absorber_mass,
+            absorber_frequency=absorber_frequency,
+            absorber_damping=absorber_damping,
+            absorber_station=absorber_station,
+            progress=lambda fraction: bar.update(task, completed=fraction),
+        )
+
+    def render(d: dict[str, Any]) -> None:
+        typer.echo(f"root lag moment amplitude   {d['root_lag_moment_amplitude']:.1f} N m")
+        typer.echo(f"baseline (no absorber)      {d['baseline_root_lag_moment_amplitude']:.1f} N m")
+        if d["moment_ratio"] is not None:
+            typer.echo(f"moment ratio                {d['moment_ratio']:.4f}")
+        if d["absorber_stroke_peak_to_peak"] is not None:
+            stroke_cm = 100 * d["absorber_stroke_peak_to_peak"]
+            typer.echo(f"absorber stroke (p-p)       {stroke_cm:.2f} cm")
+
+    _emit(data, as_json, render)
+
+
+@app.command("bench")
+def bench_cli(
+    steps: Annotated[int, typer.Option(help="Timed steps per case.")] = 200,
+    as_json: JsonOpt = False,
+) -> None:
+    """Time per Newmark step of the 10-element blade with absorber (0 and 300 rpm)."""
+    from solver.commands import bench_command
+
+    data = _run(bench_command, steps=steps)
+
+    def render(d: dict[str, Any]) -> None:
+        for case, value in d["step_time_us"].items():
+            typer.echo(f"{case:>12}: {value:9.1f} us per step (median)")
+
+    _emit(data, as_json, render)
+
+
+@app.command("calibrate")
+def calibrate_cli(
+    preset: PresetArg,
+    mode: Annotated[str, typer.Option(help="Mode label to place, e.g. 1L.")],
+    target_per_rev: Annotated[
+        float | None, typer.Option(help="Target frequency (per rev).")
+    ] = None,
+    target_hz: Annotated[float | None, typer.Option(help="Target frequency (Hz).")] = None,
+    field: Annotated[str, typer.Option(help="Stiffness field to scale.")] = "ei_lag_nm2",
+    rpm: Annotated[float | None, typer.Option(help="Rotor speed (rpm).")] = None,
+    output: Annotated[
+        Path | None, typer.Option(help="Write the calibrated preset to this TOML file.")
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Scale a stiffness so that a named mode lands on a target frequency."""
+    from solver.commands import calibrate_command
+
+    data = _run(
+        calibrate_command,
+        preset=preset,
+        mode=mode,
+        target_per_rev=target_per_rev,
+        target_hz=target_hz,
+        field=field,
+        rpm=rpm,
+        output=output,
+    )
+
+    def render(d: dict[str, Any]) -> None:
+        typer.echo(
+            f"{d['field']} x {d['scale']:.6f}: {d['mode']} at {d['frequency_hz']:.4f} Hz"
+            + (f" ({d['per_rev']:.4f}/rev)" if d["per_rev"] is not None else "")
+        )
+        if d.get("output"):
+            typer.echo(f"wrote {d['output']}")
+
+    _emit(data, as_json, render)
 
 
 def main() -> None:

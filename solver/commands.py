@@ -1,0 +1,271 @@
+"""The ``rotor-sim`` commands as functions that return plain data (dicts of JSON types).
+
+Notebooks, tests and the CLI call the same functions; the CLI only adds option parsing,
+progress display and formatting. User errors raise :class:`solver.params.ParameterError`
+naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from solver.params import (
+    Absorber,
+    BladeModel,
+    ParameterError,
+    available_presets,
+    load_preset,
+)
+
+RPM = 2.0 * math.pi / 60.0
+"""rad/s per rpm."""
+
+
+def _check_number(value: float | None, name: str, *, positive: bool = False) -> None:
+    if value is None:
+        return
+    if not math.isfinite(value):
+        raise ParameterError(f"{name}: must be a finite number, got {value!r}")
+    if positive and value <= 0.0:
+        raise ParameterError(f"{name}: must be > 0, got {value!r}")
+    if not positive and value < 0.0:
+        raise ParameterError(f"{name}: must be >= 0, got {value!r}")
+
+
+def _with_rotor_speed(model: BladeModel, rpm: float | None) -> BladeModel:
+    if rpm is None:
+        return model
+    _check_number(rpm, "--rpm")
+    rotor = dataclasses.replace(model.rotor, rotor_speed_rad_s=rpm * RPM)
+    return model.with_changes(rotor=rotor)
+
+
+def _with_elements(model: BladeModel, elements: int | None) -> BladeModel:
+    if elements is None:
+        return model
+    if not 1 <= elements <= 200:
+        raise ParameterError(f"--elements: must be in 1..200, got {elements}")
+    return model.with_changes(n_elements=elements)
+
+
+def presets_command() -> dict[str, Any]:
+    """The shipped presets: ``{"presets": [{"name", "summary", "description"}]}``."""
+    items = []
+    for name in available_presets():
+        model = load_preset(name)
+        text = " ".join(model.description.split())
+        items.append({"name": name, "summary": text.split(". ")[0][:100], "description": text})
+    return {"presets": items}
+
+
+def modes_command(
+    preset: str | Path,
+    rpm: float | None = None,
+    elements: int | None = None,
+    count: int = 10,
+) -> dict[str, Any]:
+    """Labelled modes about the equilibrium at ``rpm`` (default: the preset's rotor speed).
+
+    Returns ``{"preset", "rotor_speed_rpm", "n_elements", "modes": [{"label",
+    "frequency_hz", "per_rev", "damping_ratio"}]}``, ascending in frequency; ``per_rev`` is
+    None at 0 rpm.
+    """
+    from solver.modes import compute_modes
+
+    if count < 1:
+        raise ParameterError(f"--count: must be >= 1, got {count}")
+    model = _with_elements(_with_rotor_speed(load_preset(preset), rpm), elements)
+    modes = compute_modes(model, n_modes=count)
+    return {
+        "preset": model.name,
+        "rotor_speed_rpm": model.rotor.rotor_speed_rad_s / RPM,
+        "n_elements": model.n_elements,
+        "modes": [
+            {
+                "label": m.label,
+                "frequency_hz": m.frequency_hz,
+                "per_rev": m.per_rev,
+                "damping_ratio": m.damping_ratio,
+            }
+            for m in modes
+        ],
+    }
+
+
+def shake_command(
+    preset: str | Path,
+    force_amplitude: float,
+    force_frequency: float,
+    absorber_mass: float | None = None,
+    absorber_frequency: float | None = None,
+    absorber_damping: float | None = None,
+    absorber_station: float | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> dict[str, Any]:
+    """Sec. III experiment on a preset, with an absorber given by the options or the preset.
+
+    An absorber option overrides that field of the preset's absorber; a preset without an
+    absorber needs at least ``absorber_mass`` and ``absorber_frequency`` to get one (damping
+    ratio 0 and the tip station by default). Without any absorber only the baseline is run.
+    """
+    from solver.shake import run_shake
+
+    _check_number(force_amplitude, "--force-amplitude", positive=True)
+    _check_number(force_frequency, "--force-frequency", positive=True)
+    _check_number(absorber_mass, "--absorber-mass", positive=True)
+    _check_number(absorber_frequency, "--absorber-frequency", positive=True)
+    _check_number(absorber_damping, "--absorber-damping")
+    _check_number(absorber_station, "--absorber-station")
+    model = load_preset(preset)
+    absorber = _absorber_from_options(
+        model, absorber_mass, absorber_frequency, absorber_damping, absorber_station
+    )
+    result = run_shake(
+        model,
+        force_amplitude_n=force_amplitude,
+        force_frequency_hz=force_frequency,
+        absorber=absorber,
+        progress=progress,
+    )
+    data = result.to_dict()
+    return {
+        key: data[key]
+        for key in (
+            "root_lag_moment_amplitude",
+            "baseline_root_lag_moment_amplitude",
+            "moment_ratio",
+            "absorber_stroke_peak_to_peak",
+        )
+    } | {k: v for k, v in data.items() if isinstance(v, str | int | float | bool | type(None))}
+
+
+def _absorber_from_options(
+    model: BladeModel,
+    mass: float | None,
+    frequency: float | None,
+    damping: float | None,
+    station: float | None,
+) -> Absorber | None:
+    options = {
+        "mass_kg": mass,
+        "natural_frequency_hz": frequency,
+        "damping_ratio": damping,
+        "station_m": station,
+    }
+    given: dict[str, float] = {k: v for k, v in options.items() if v is not None}
+    if model.absorber is not None:
+        absorber = dataclasses.replace(model.absorber, **given)
+    elif not given:
+        return None
+    else:
+        missing = [
+            option
+            for key, option in (
+                ("mass_kg", "--absorber-mass"),
+                ("natural_frequency_hz", "--absorber-frequency"),
+            )
+            if key not in given
+        ]
+        if missing:
+            raise ParameterError(
+                f"{', '.join(missing)}: needed, the preset {model.name!r} has no absorber"
+            )
+        absorber = Absorber(
+            mass_kg=given["mass_kg"],
+            natural_frequency_hz=given["natural_frequency_hz"],
+            damping_ratio=given.get("damping_ratio", 0.0),
+            station_m=given.get("station_m", model.length_m),
+        )
+    if absorber.station_m > model.length_m:
+        raise ParameterError(
+            f"--absorber-station: {absorber.station_m} m is beyond the blade tip "
+            f"at {model.length_m} m"
+        )
+    return absorber
+
+
+def bench_command(steps: int = 200) -> dict[str, Any]:
+    """``{"step_time_us": {"nonrotating": .., "rotating": ..}, "details": {...}}``."""
+    from solver.bench import run_bench
+
+    if not 1 <= steps <= 100_000:
+        raise ParameterError(f"--steps: must be in 1..100000, got {steps}")
+    details = run_bench(n_steps=steps)
+    return {
+        "step_time_us": {case: d["median_us"] for case, d in details.items()},
+        "details": details,
+    }
+
+
+def calibrate_command(
+    preset: str | Path,
+    mode: str,
+    target_per_rev: float | None = None,
+    target_hz: float | None = None,
+    field: str = "ei_lag_nm2",
+    rpm: float | None = None,
+    output: Path | None = None,
+) -> dict[str, Any]:
+    """Scale ``field`` of every segment so that mode ``mode`` lands on the target."""
+    from solver.calibrate import calibrate_stiffness
+
+    if (target_per_rev is None) == (target_hz is None):
+        raise ParameterError("give exactly one of --target-per-rev and --target-hz")
+    _check_number(target_per_rev, "--target-per-rev", positive=True)
+    _check_number(target_hz, "--target-hz", positive=True)
+    model = _with_rotor_speed(load_preset(preset), rpm)
+    result = calibrate_stiffness(
+        model, mode_label=mode, target_hz=target_hz, target_per_rev=target_per_rev, field=field
+    )
+    if output is not None:
+        write_preset(result.model, output)
+    return {
+        "preset": model.name,
+        "mode": mode,
+        "field": field,
+        "scale": result.scale,
+        "frequency_hz": result.frequency_hz,
+        "per_rev": result.per_rev,
+        "output": str(output) if output is not None else None,
+    }
+
+
+def model_to_dict(model: BladeModel) -> dict[str, Any]:
+    """The TOML layout of a preset (the inverse of `solver.params.model_from_dict`)."""
+    data = dataclasses.asdict(model)
+    out: dict[str, Any] = {"name": data.pop("name"), "description": data.pop("description")}
+    out["rotor"] = data.pop("rotor")
+    out["blade"] = {"segments": data.pop("segments")}
+    out["hinges"] = data.pop("hinges")
+    absorber = data.pop("absorber")
+    if absorber is not None:
+        out["absorber"] = absorber
+    damping = data.pop("damping")
+    out["damping"] = {"modes": list(damping["modes"]), "ratio": damping["ratio"]}
+    out["mesh"] = {"n_elements": data.pop("n_elements")}
+    for key, value in data.items():  # e.g. lists of point masses
+        if value:
+            out[key] = list(value) if isinstance(value, tuple) else value
+    return out
+
+
+def write_preset(model: BladeModel, path: Path) -> None:
+    """Write ``model`` as a preset TOML file that :func:`load_preset` reads back equal."""
+    import tomli_w
+
+    path.write_text(tomli_w.dumps(model_to_dict(model)))
+
+
+__all__ = [
+    "bench_command",
+    "calibrate_command",
+    "model_to_dict",
+    "modes_command",
+    "presets_command",
+    "shake_command",
+    "write_preset",
+]

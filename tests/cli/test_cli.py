@@ -1,0 +1,107 @@
+"""The rotor-sim command line: JSON outputs, and usage errors instead of tracebacks."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner, Result
+
+from rotor_sim_node.cli import app
+from tests.reference.beam_closed_form import cantilever_bending_frequencies, torsion_frequencies
+
+runner = CliRunner(env={"COLUMNS": "240", "NO_COLOR": "1"})
+
+
+def plain(text: str) -> str:
+    """The output with the error box drawn by rich removed and whitespace collapsed."""
+    for ch in "│╭╮╰╯─":
+        text = text.replace(ch, " ")
+    return " ".join(text.split())
+
+
+def invoke(*args: str) -> Result:
+    return runner.invoke(app, list(args), catch_exceptions=False)
+
+
+def test_modes_json_of_the_uniform_blade() -> None:
+    result = invoke("modes", "uniform-blade", "--json")
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["rotor_speed_rpm"] == 0.0
+    assert [m["per_rev"] for m in data["modes"]] == [None] * len(data["modes"])
+    freqs = [m["frequency_hz"] for m in data["modes"]]
+    assert freqs == sorted(freqs)
+    by_label = {m["label"]: m["frequency_hz"] for m in data["modes"]}
+    assert list(by_label)[:4] == ["1F", "1L", "2F", "1T"]
+    # Independent reference: Euler-Bernoulli closed form (no rotary inertia) for 1F and 1L,
+    # St Venant torsion for 1T; 0.5 % covers the rotary inertia of Table 1's mass moments.
+    two_pi = 2.0 * np.pi
+    f_flap = cantilever_bending_frequencies(1.875e5, 10.0, 6.0, 1)[0] / two_pi
+    f_lag = cantilever_bending_frequencies(1.848e6, 10.0, 6.0, 1)[0] / two_pi
+    f_tor = torsion_frequencies(8.157e4, 0.25, 6.0, 1)[0] / two_pi
+    assert by_label["1F"] == pytest.approx(f_flap, rel=5e-3)
+    assert by_label["1L"] == pytest.approx(f_lag, rel=5e-3)
+    assert by_label["1T"] == pytest.approx(f_tor, rel=5e-3)
+
+
+def test_modes_per_rev_when_rotating() -> None:
+    data = json.loads(invoke("modes", "uniform-blade", "--rpm", "300", "--json").output)
+    assert data["rotor_speed_rpm"] == pytest.approx(300.0)
+    for m in data["modes"]:
+        assert m["per_rev"] == pytest.approx(m["frequency_hz"] / 5.0, rel=1e-12)
+
+
+def test_modes_text_output_lists_labels() -> None:
+    result = invoke("modes", "uniform-blade", "--count", "3")
+    assert result.exit_code == 0
+    assert "1F" in result.output and "1L" in result.output and "2F" in result.output
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["modes", "no-such-blade"], "unknown preset 'no-such-blade'"),
+        (["modes", "uniform-blade", "--rpm", "-5"], "--rpm: must be >= 0"),
+        (["modes", "uniform-blade", "--rpm", "nan"], "--rpm: must be a finite number"),
+        (["modes", "uniform-blade", "--elements", "0"], "--elements: must be in 1..200"),
+        (["modes", "uniform-blade", "--count", "0"], "--count: must be >= 1"),
+        (["modes", "uniform-blade", "--rpm", "fast"], "Invalid value for '--rpm'"),
+        (["bench", "--steps", "0"], "--steps: must be in 1..100000"),
+    ],
+)
+def test_bad_options_are_usage_errors(args: list[str], message: str) -> None:
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert message in plain(result.output)
+    assert "Traceback" not in result.output
+
+
+def test_bad_preset_file_is_a_usage_error(tmp_path: Path) -> None:
+    path = tmp_path / "broken.toml"
+    path.write_text("[rotor]\nradius_m = 'six'\n")
+    result = runner.invoke(app, ["modes", str(path)])
+    assert result.exit_code == 2
+    assert "radius_m: must be a finite number" in plain(result.output)
+
+
+def test_presets_lists_the_uniform_blade() -> None:
+    data = json.loads(invoke("presets", "--json").output)
+    assert "uniform-blade" in [p["name"] for p in data["presets"]]
+
+
+def test_bench_json_shape() -> None:
+    data = json.loads(invoke("bench", "--steps", "3", "--json").output)
+    assert set(data["step_time_us"]) == {"nonrotating", "rotating"}
+    assert all(v > 0.0 for v in data["step_time_us"].values())
+    assert data["details"]["rotating"]["n_dof"] == data["details"]["nonrotating"]["n_dof"] == 91
+
+
+def test_console_script_is_installed() -> None:
+    exe = Path(sys.executable).with_name("rotor-sim")
+    result = subprocess.run([exe, "version"], capture_output=True, text=True, check=True)
+    assert result.stdout.startswith("python ")
