@@ -9,12 +9,17 @@ from __future__ import annotations
 
 import importlib.metadata
 import json
+import os
 import platform
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+
+# The solver's matrices are about 100 x 100: a multithreaded BLAS only adds thread hand-offs
+# (1000x slower products measured on a loaded 2-core machine). numpy is not imported yet here.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 app = typer.Typer(
     name="rotor-sim",
