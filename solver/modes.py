@@ -164,6 +164,7 @@ def modes_of(
         magnitude = float(abs(lam[i]))
         frequency = magnitude / (2.0 * math.pi)
         zeta = float(-lam[i].real / magnitude) if magnitude > 0.0 else 0.0
+        zeta = 0.0 if abs(zeta) < 1e-10 else zeta  # round-off of an undamped mode
         k = int(np.argmax(np.abs(x)))
         shape = np.real(x / x[k]) if abs(x[k]) > 0 else np.real(x)
         modes_raw.append((frequency, zeta, _fractions(x, M, groups), shape))
