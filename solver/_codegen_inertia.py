@@ -32,6 +32,10 @@ identically-zero entries of the (sparse) derivative tensors have been dropped. W
 
 For the absorber (Eq. 14) the single generator ``g_0 + (y_a0 + y_a) g_1`` with weight ``m_a`` is
 used, with ``y_a`` as a tenth variable.
+
+``section_inertia_residual_kernel`` and ``absorber_inertia_residual_kernel`` compute ``f``
+alone (derivatives only to second order, no M, C, K): the residual-only path of the Newton
+iterations, which must agree with ``f`` of the full kernels to rounding.
 """
 
 from __future__ import annotations
@@ -216,12 +220,16 @@ def _inertia_body(
     jmat: list[list[sp.Expr]],
     variables: tuple[sp.Symbol, ...],
     n_out: int,
+    tangents: bool = True,
 ) -> list[str]:
-    """Straight-line body computing f, M, C, K (stage A + stage B)."""
+    """Straight-line body computing f, M, C, K (stage A + stage B).
+
+    With ``tangents=False`` only f is computed (stage A to second derivatives only).
+    """
     n = len(variables)
     em = _Emitter()
     em.lines.extend(model.trig_lines)
-    tens = _derivative_tensors(model, em, gens, variables, 3, "")
+    tens = _derivative_tensors(model, em, gens, variables, 3 if tangents else 2, "")
     get = _getter(tens, n)
     ngen = len(gens)
     om, omd = sp.Symbol("Omega"), sp.Symbol("Omega_dot")
@@ -241,7 +249,7 @@ def _inertia_body(
             for j in range(n)
         ]
         yk = []
-        for j in range(n):
+        for j in range(n if tangents else 0):
             row = []
             for c in range(3):
                 s = sp.Integer(0)
@@ -263,7 +271,7 @@ def _inertia_body(
             ak.append(em.let(f"A{k}_{c}", arel + cor[c] + cen[c] + eul[c]))
         acc.append(ak)
         dk, zk = [], []
-        for j in range(n):
+        for j in range(n if tangents else 0):
             gj = [get(k, c, (j,)) for c in range(3)]
             cj = _wx(2 * om, gj)
             dk.append([em.let(f"AD{k}_{c}_{j}", 2 * wk[j][c] + cj[c]) for c in range(3)])
@@ -294,6 +302,8 @@ def _inertia_body(
                 for c in range(3)
             ]
         )
+        if not tangents:
+            continue
         hh.append(
             [
                 [
@@ -326,6 +336,8 @@ def _inertia_body(
     rng = range(ngen)
     for i in range(n_out):
         em.put(f"f[{i}]", sum(bb[ll][c] * get(ll, c, (i,)) for ll in rng for c in range(3)))
+    if not tangents:
+        return em.lines
     for i in range(n_out):
         for j in range(i, n_out):
             e = sum(hh[ll][j][c] * get(ll, c, (i,)) for ll in rng for c in range(3))
@@ -387,6 +399,35 @@ def _absorber_kernel(model: _Model) -> str:
         "Omega, Omega_dot, f, M, C, K)"
     )
     return _function(sig, "Absorber point-mass kernel (Eq. 14); see solver.inertia.", body)
+
+
+def _section_residual_kernel(model: _Model) -> str:
+    s = sp.symbols("m S_eta S_zeta I_eta_eta I_zeta_zeta I_eta_zeta")
+    m, se, sz, iee, izz, iez = s
+    jmat = [[m, se, sz], [se, iee, iez], [sz, iez, izz]]
+    body = _unpack("", "z", 9, Z_NAMES) + _unpack("zd", "z_dot", 9) + _unpack("zdd", "z_ddot", 9)
+    body += _inertia_body(model, [model.g0, model.g1, model.g2], jmat, model.z, 9, False)
+    sig = (
+        "section_inertia_residual_kernel(z, z_dot, z_ddot, x, d_of, d_fl, d_lp, theta_t, m, "
+        "S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f)"
+    )
+    doc = "f only of section_inertia_kernel (no tangents); see solver.inertia."
+    return _function(sig, doc, body)
+
+
+def _absorber_residual_kernel(model: _Model) -> str:
+    y_a, y_a0, m_a = sp.symbols("y_a y_a0 m_a", real=True)
+    gen = model.g0 + (y_a0 + y_a) * model.g1
+    variables = (*model.z, y_a)
+    body = _unpack("", "z", 10, (*Z_NAMES, "y_a"))
+    body += _unpack("zd", "z_dot", 10) + _unpack("zdd", "z_ddot", 10)
+    body += _inertia_body(model, [gen], [[m_a]], variables, 10, False)
+    sig = (
+        "absorber_inertia_residual_kernel(z, z_dot, z_ddot, x, d_of, d_fl, d_lp, theta_t, y_a0, "
+        "m_a, Omega, Omega_dot, f)"
+    )
+    doc = "f only of absorber_inertia_kernel (no tangents); see solver.inertia."
+    return _function(sig, doc, body)
 
 
 def _pitch_axis_kernel(model: _Model) -> str:
@@ -455,6 +496,8 @@ def generate_source() -> str:
         _absorber_kernel(model),
         _pitch_axis_kernel(model),
         _section_frame_kernel(model),
+        _section_residual_kernel(model),
+        _absorber_residual_kernel(model),
     ]
     return _ruff_format("\n".join(parts) + "\n")
 

@@ -7260,3 +7260,1786 @@ def section_frame_kernel(z, theta_t, E, dE_dz):
     dE_dz[2, 2, 7] = G2_2_7
     dE_dz[2, 2, 8] = x59
     return None
+
+
+@numba.njit(**JIT)
+def section_inertia_residual_kernel(
+    z,
+    z_dot,
+    z_ddot,
+    x,
+    d_of,
+    d_fl,
+    d_lp,
+    theta_t,
+    m,
+    S_eta,
+    S_zeta,
+    I_eta_eta,
+    I_zeta_zeta,
+    I_eta_zeta,
+    Omega,
+    Omega_dot,
+    f,
+):
+    """f only of section_inertia_kernel (no tangents); see solver.inertia."""
+    beta = z[0]
+    zeta = z[1]
+    theta = z[2]
+    u = z[3]
+    v = z[4]
+    w = z[5]
+    vp = z[6]
+    wp = z[7]
+    phi = z[8]
+    zd0 = z_dot[0]
+    zd1 = z_dot[1]
+    zd2 = z_dot[2]
+    zd3 = z_dot[3]
+    zd4 = z_dot[4]
+    zd5 = z_dot[5]
+    zd6 = z_dot[6]
+    zd7 = z_dot[7]
+    zd8 = z_dot[8]
+    zdd0 = z_ddot[0]
+    zdd1 = z_ddot[1]
+    zdd2 = z_ddot[2]
+    zdd3 = z_ddot[3]
+    zdd4 = z_ddot[4]
+    zdd5 = z_ddot[5]
+    zdd6 = z_ddot[6]
+    zdd7 = z_ddot[7]
+    zdd8 = z_ddot[8]
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    cz = math.cos(zeta)
+    sz = math.sin(zeta)
+    ct = math.cos(theta)
+    st = math.sin(theta)
+    c1 = math.cos(theta_t + phi)
+    s1 = math.sin(theta_t + phi)
+    x0 = ct * sb
+    x1 = w * x0
+    x2 = sb * st
+    x3 = v * x2
+    x4 = cb * cz
+    x5 = cb * ct
+    x6 = sz * x5
+    x7 = v * x6
+    x8 = cb * st
+    x9 = sz * x8
+    x10 = w * x9
+    x11 = d_lp * x4 + u * x4 + x * x4 - x10 + x7
+    x12 = cb * d_fl - x1 + x11 - x3
+    x13 = w * x5
+    x14 = v * x8
+    x15 = v * x0
+    x16 = -sb * st * sz * w + sz * x15
+    x17 = x13 + x14 + x16
+    x18 = cz * sb
+    x19 = d_lp * x18 + u * x18 + x * x18
+    x20 = d_fl * sb + x17 + x19
+    x21 = -x20
+    x22 = cb * sz
+    x23 = st * x4
+    x24 = cb * ct * cz * v - d_lp * x22 - u * x22 - w * x23 - x * x22
+    x25 = sb * st * w - sz * x13 - sz * x14 - x15
+    x26 = -x2 + x6
+    x27 = -x0 - x9
+    x28 = d_lp * sz
+    x29 = sz * u
+    x30 = sz * x
+    x31 = cz * w * x2 - cz * x15 + sb * x28 + sb * x29 + sb * x30
+    x32 = sz * x1 + sz * x3 - v * x5 + w * x8
+    x33 = sz * x0 + x8
+    x34 = -x33
+    x35 = -sb * st * sz + x5
+    x36 = ct * x4
+    x37 = cz * st
+    x38 = w * x37
+    x39 = ct * cz
+    x40 = v * x39
+    x41 = x28 + x29 + x30 + x38 - x40
+    x42 = ct * sz
+    x43 = -x37
+    x44 = st * sz
+    x45 = sb * sz
+    x46 = c1 * x4
+    x47 = s1 * x4
+    x48 = c1 * sz
+    x49 = x48 * x5
+    x50 = -x49
+    x51 = vp**2
+    x52 = x51 / 2
+    x53 = s1 * sz
+    x54 = x53 * x8
+    x55 = wp**2
+    x56 = x55 / 2
+    x57 = wp * x53
+    x58 = x5 * x57
+    x59 = vp * x58 + x49 * x52 + x50 - x54 * x56
+    x60 = vp * x46 + wp * x47 + x59
+    x61 = c1 * x2
+    x62 = s1 * x0
+    x63 = s1 * x2
+    x64 = wp * x63
+    x65 = x54 + x62
+    x66 = x61 + x65
+    x67 = -vp * x64 - x52 * x61 - x56 * x62 + x66
+    x68 = x60 + x67
+    x69 = -x68
+    x70 = c1 * x18
+    x71 = s1 * x18
+    x72 = x2 * x53
+    x73 = x0 * x48
+    x74 = x0 * x57
+    x75 = vp * x74 + x52 * x73 - x56 * x72 + x72 - x73
+    x76 = vp * x70 + wp * x71 + x75
+    x77 = c1 * x8
+    x78 = s1 * x5
+    x79 = s1 * x8
+    x80 = wp * x79
+    x81 = vp * x80 + x52 * x77 + x56 * x78 - x77 - x78
+    x82 = x76 + x81
+    x83 = c1 * x36
+    x84 = c1 * x22
+    x85 = s1 * x22
+    x86 = s1 * x23
+    x87 = s1 * x36
+    x88 = wp * x87
+    x89 = vp * x84 - vp * x88 + wp * x85 - x52 * x83 + x56 * x86 + x83 - x86
+    x90 = c1 * x0
+    x91 = x48 * x8
+    x92 = x5 * x53
+    x93 = wp * x62
+    x94 = x57 * x8
+    x95 = (
+        vp * x93 + vp * x94 + x52 * x90 + x52 * x91 - x56 * x63 + x56 * x92 + x63 - x90 - x91 - x92
+    )
+    x96 = vp * x48
+    x97 = x5 * x96
+    x98 = x58 - x64
+    x99 = -c1 * sb * st * vp + x46 + x97 + x98
+    x100 = -x99
+    x101 = vp * x63
+    x102 = vp * x53
+    x103 = x102 * x5
+    x104 = x93 + x94
+    x105 = x101 - x103 + x104 - x47
+    x106 = wp * x97 - x52 * x92 - x56 * x91
+    x107 = -vp * x47 + wp * x46 + x106
+    x108 = vp * x61
+    x109 = -x63 + x92
+    x110 = x90 + x91
+    x111 = -wp * x108 + x109 + x110 + x52 * x63 - x56 * x90
+    x112 = x107 + x111
+    x113 = -x112
+    x114 = c1 * cz
+    x115 = x0 * x114
+    x116 = c1 * x45
+    x117 = s1 * x45
+    x118 = cz * s1
+    x119 = x118 * x2
+    x120 = (
+        -c1 * ct * cz * sb * x51 / 2
+        - ct * cz * s1 * sb * vp * wp
+        - cz * s1 * sb * st
+        + vp * x116
+        + wp * x117
+        + x115
+        + x119 * x56
+    )
+    x121 = -x120
+    x122 = x2 * x48
+    x123 = c1 * x5
+    x124 = wp * x78
+    x125 = x0 * x53
+    x126 = x2 * x57
+    x127 = x125 + x79
+    x128 = -x123 + x127
+    x129 = vp * x124 - vp * x126 - x122 * x52 + x122 + x123 * x52 - x125 * x56 + x128 - x56 * x79
+    x130 = x74 + x80
+    x131 = vp * x77
+    x132 = x0 * x96
+    x133 = x131 + x132 + x70
+    x134 = x130 + x133
+    x135 = x124 - x126
+    x136 = vp * x79 + x0 * x102 + x71
+    x137 = x135 + x136
+    x138 = wp * x132 - x122 * x56 + x122 - x125 * x52
+    x139 = -vp * x71 + wp * x70 + x138
+    x140 = wp * x131 + x123 * x56 + x128 - x52 * x79
+    x141 = x139 + x140
+    x142 = c1 * x23
+    x143 = wp * x86
+    x144 = vp * x83
+    x145 = -vp * x87 + x85
+    x146 = (
+        c1 * cb * cz * st * x55 / 2
+        + c1 * cb * sz * wp
+        + cb * ct * cz * s1 * x51 / 2
+        - vp * x85
+        - wp * x144
+        - x142
+        - x87
+    )
+    x147 = vp * x90
+    x148 = x8 * x96
+    x149 = x147 + x148
+    x150 = vp * x62
+    x151 = x102 * x8
+    x152 = wp * x147 + wp * x148 + x49 * x56 + x50 - x52 * x54 - x52 * x62 - x56 * x61 + x66
+    x153 = -x49 + x61
+    x154 = wp * x61
+    x155 = wp * x48
+    x156 = x155 * x5
+    x157 = -x101 + x103 + x154 - x156 + x47
+    x158 = wp * x90 + x155 * x8
+    x159 = x108 + x158 - x46 - x97
+    x160 = c1 * x39
+    x161 = s1 * x37
+    x162 = s1 * x39
+    x163 = wp * x162
+    x164 = vp * x163
+    x165 = x160 * x52
+    x166 = x161 * x56
+    x167 = x160 - x161 - x164 - x165 + x166 + x57 + x96
+    x168 = vp * x114
+    x169 = wp * x118
+    x170 = c1 * x42
+    x171 = s1 * x44
+    x172 = s1 * x42
+    x173 = wp * x172
+    x174 = -x170 + x171
+    x175 = vp * x173 + x168 + x169 + x170 * x52 - x171 * x56 + x174
+    x176 = c1 * x37
+    x177 = -x162
+    x178 = wp * x161
+    x179 = vp * x178 + x162 * x56 + x176 * x52 - x176 + x177
+    x180 = vp * x160
+    x181 = -c1 * sz + x163 + x180
+    x182 = -vp * x162 + x53
+    x183 = x178 + x182
+    x184 = wp * x180 - x162 * x52 + x162 - x176 * x56 + x176
+    x185 = -c1 * sz * wp + x102 + x184
+    x186 = -x185
+    x187 = -x167
+    x188 = wp * x171
+    x189 = c1 * x44
+    x190 = vp * x170
+    x191 = x114 + x190
+    x192 = vp * x172 + x118
+    x193 = wp * x114
+    x194 = vp * x118
+    x195 = wp * x190 - x172 * x52 + x172 - x189 * x56 + x189 + x193 - x194
+    x196 = -x160
+    x197 = x161 + x196
+    x198 = vp * x176
+    x199 = vp * x161
+    x200 = wp * x198 + x160 * x56 - x161 * x52 + x197
+    x201 = wp * x160
+    x202 = -x182 - x201
+    x203 = wp * x176
+    x204 = -x180 + x203 + x48
+    x205 = -x82
+    x206 = -x141
+    x207 = x114 * x2
+    x208 = x0 * x118
+    x209 = x169 * x2
+    x210 = x0 * x168
+    x211 = -x0 * x194 + x117
+    x212 = (
+        -c1 * cz * sb * st * x55 / 2
+        - c1 * sb * sz * wp
+        - ct * cz * s1 * sb * x51 / 2
+        + vp * x117
+        + wp * x210
+        + x207
+        + x208
+    )
+    x213 = -x212
+    x214 = vp * x123
+    x215 = -vp * x78 + x102 * x2
+    x216 = x73 + x77
+    x217 = -x72 + x78
+    x218 = (
+        -c1 * cb * st * x55 / 2
+        - c1 * ct * sb * sz * x55 / 2
+        - c1 * sb * st * sz * vp * wp
+        - cb * ct * s1 * x51 / 2
+        + wp * x214
+        + x216
+        + x217
+        + x52 * x72
+    )
+    x219 = -x218
+    x220 = -x216
+    x221 = wp * x77
+    x222 = x0 * x155
+    x223 = x136 - x221 - x222
+    x224 = -c1 * sb * st * sz * wp + wp * x123
+    x225 = x133 + x224
+    x226 = -x225
+    x227 = wp * x142
+    x228 = wp * x189
+    G0_0 = d_of + x12
+    G0_0_0_0 = -x12
+    G0_0_0_3 = -x18
+    G0_0_0_5 = -x35
+    G0_0_1_1 = -x11
+    G0_0_1_2 = -v * x23 - w * x36
+    G0_0_1_3 = -x22
+    G0_0_1_5 = -x23
+    G0_0_2_2 = x1 + x10 + x3 - x7
+    G0_0_2_5 = -x26
+    G0_1 = -x41
+    G0_1_1 = -cz * d_lp - cz * u - cz * x + st * sz * w - v * x42
+    G0_1_2 = -v * x37 - w * x39
+    G0_1_3 = -sz
+    G0_1_1_2 = v * x44 + w * x42
+    G0_1_1_3 = -cz
+    G0_1_1_4 = -x42
+    G0_1_2_2 = x38 - x40
+    G0_1_2_5 = -x39
+    G0_2_1 = -x31
+    G0_2_2 = -x32
+    G0_2_1_1 = -x16 - x19
+    G0_2_1_2 = -cz * x1 - cz * x3
+    G0_2_1_3 = -x45
+    G0_2_1_4 = cz * x0
+    G0_2_1_5 = -cz * x2
+    G0_2_2_2 = -x17
+    G1_0_1_1 = x54 + x60
+    G1_0_1_2 = vp * x143 + x142 * x52 - x142 + x56 * x87 - x87
+    G1_0_1_6 = c1 * cb * sz - x144 - x88
+    G1_0_1_7 = x143 + x145
+    G1_0_2_2 = x59 + x67
+    G1_0_2_6 = x104 + x149
+    G1_0_2_7 = x150 + x151 + x98
+    G1_0_6_7 = -x109
+    G1_1_6 = -x181
+    G1_1_1_2 = c1 * st * sz + ct * s1 * sz - vp * x188 - x172 * x56 - x189 * x52
+    G1_1_1_6 = x173 + x191
+    G1_1_1_7 = -x188 + x192
+    G1_1_2_2 = x164 + x165 - x166 + x197
+    G1_1_2_6 = x178 + x198
+    G1_1_2_7 = x163 + x199
+    G1_2_2 = -x129
+    G1_2_6 = -x134
+    G1_2_7 = -x137
+    G1_2_1_2 = vp * x209 + x207 * x52 - x207 + x208 * x56 - x208
+    G1_2_1_6 = c1 * sb * sz - x0 * x169 - x210
+    G1_2_1_7 = x209 + x211
+    G1_2_2_2 = x75 + x81
+    G1_2_2_6 = c1 * sb * st * sz * vp - x135 - x214
+    G1_2_2_7 = x130 + x215
+    G1_2_6_7 = -x127
+    G1_2_7_7 = -x217
+    G2_0_0_6 = -x223
+    G2_0_1_1 = x107 + x91 + x92
+    G2_0_1_2 = vp * x227 - x52 * x86 + x56 * x83 - x83 + x86
+    G2_0_1_6 = -wp * x83 - x145
+    G2_0_1_7 = -x144 + x227 + x84
+    G2_0_1_8 = -x89
+    G2_0_2_2 = x106 + x111
+    G2_0_2_6 = -x150 - x151 + x158
+    G2_0_2_7 = x149 - x154 + x156
+    G2_0_2_8 = -x95
+    G2_0_7_8 = -x105
+    G2_1_1_2 = s1 * st * sz * x51 / 2 - vp * x228 - x170 * x56 - x174
+    G2_1_1_6 = c1 * ct * sz * wp - x192
+    G2_1_1_7 = x191 - x228
+    G2_1_1_8 = -x175
+    G2_1_2_6 = -x199 + x203
+    G2_1_2_7 = x198 + x201
+    G2_1_2_8 = -x179
+    G2_1_7_8 = -x183
+    G2_2_1_1 = x125 + x139
+    G2_2_1_2 = wp * x168 * x2 + x115 * x56 - x115 - x119 * x52 + x119
+    G2_2_1_6 = -x0 * x193 - x211
+    G2_2_1_7 = x116 + x193 * x2 - x210
+    G2_2_2_2 = x138 + x140
+    G2_2_2_6 = -x215 - x224
+    G2_2_2_7 = x2 * x96 - x214 + x221 + x222
+    G2_2_7_7 = x122 - x123
+    V0_0 = x21 * zd0 + x24 * zd1 + x25 * zd2 + x26 * zd4 + x27 * zd5 + x4 * zd3
+    V0_1 = G0_1_1 * zd1 + G0_1_2 * zd2 + G0_1_3 * zd3 + x39 * zd4 + x43 * zd5
+    V0_2 = G0_2_1 * zd1 + G0_2_2 * zd2 + x12 * zd0 + x18 * zd3 + x33 * zd4 + x35 * zd5
+    W0_0_0 = G0_0_0_0 * zd0 + G0_0_0_3 * zd3 + G0_0_0_5 * zd5 + x31 * zd1 + x32 * zd2 + x34 * zd4
+    W0_2_0 = x21 * zd0 + x24 * zd1 + x25 * zd2 + x26 * zd4 + x27 * zd5 + x4 * zd3
+    W0_0_1 = (
+        G0_0_1_1 * zd1 + G0_0_1_2 * zd2 + G0_0_1_3 * zd3 + G0_0_1_5 * zd5 + x31 * zd0 + x36 * zd4
+    )
+    W0_1_1 = G0_1_1_2 * zd2 + G0_1_1_3 * zd3 + G0_1_1_4 * zd4 + x41 * zd1 + x44 * zd5
+    W0_2_1 = (
+        G0_2_1_1 * zd1
+        + G0_2_1_2 * zd2
+        + G0_2_1_3 * zd3
+        + G0_2_1_4 * zd4
+        + G0_2_1_5 * zd5
+        + x24 * zd0
+    )
+    W0_0_2 = G0_0_1_2 * zd1 + G0_0_2_2 * zd2 + G0_0_2_5 * zd5 + x27 * zd4 + x32 * zd0
+    W0_1_2 = G0_1_1_2 * zd1 + G0_1_2_2 * zd2 + G0_1_2_5 * zd5 + x43 * zd4
+    W0_2_2 = G0_2_1_2 * zd1 + G0_2_2_2 * zd2 + x25 * zd0 + x34 * zd5 + x35 * zd4
+    W0_0_3 = G0_0_0_3 * zd0 + G0_0_1_3 * zd1
+    W0_1_3 = G0_1_1_3 * zd1
+    W0_2_3 = G0_2_1_3 * zd1 + x4 * zd0
+    W0_0_4 = x27 * zd2 + x34 * zd0 + x36 * zd1
+    W0_1_4 = G0_1_1_4 * zd1 + x43 * zd2
+    W0_2_4 = G0_2_1_4 * zd1 + x26 * zd0 + x35 * zd2
+    W0_0_5 = G0_0_0_5 * zd0 + G0_0_1_5 * zd1 + G0_0_2_5 * zd2
+    W0_1_5 = G0_1_2_5 * zd2 + x44 * zd1
+    W0_2_5 = G0_2_1_5 * zd1 + x27 * zd0 + x34 * zd2
+    A0_0 = (
+        -G0_0 * Omega**2
+        - G0_1 * Omega_dot
+        - 2 * Omega * V0_1
+        + W0_0_0 * zd0
+        + W0_0_1 * zd1
+        + W0_0_2 * zd2
+        + W0_0_3 * zd3
+        + W0_0_4 * zd4
+        + W0_0_5 * zd5
+        + x21 * zdd0
+        + x24 * zdd1
+        + x25 * zdd2
+        + x26 * zdd4
+        + x27 * zdd5
+        + x4 * zdd3
+    )
+    A0_1 = (
+        G0_0 * Omega_dot
+        - G0_1 * Omega**2
+        + G0_1_1 * zdd1
+        + G0_1_2 * zdd2
+        + G0_1_3 * zdd3
+        + 2 * Omega * V0_0
+        + W0_1_1 * zd1
+        + W0_1_2 * zd2
+        + W0_1_3 * zd3
+        + W0_1_4 * zd4
+        + W0_1_5 * zd5
+        + x39 * zdd4
+        + x43 * zdd5
+    )
+    A0_2 = (
+        G0_2_1 * zdd1
+        + G0_2_2 * zdd2
+        + W0_2_0 * zd0
+        + W0_2_1 * zd1
+        + W0_2_2 * zd2
+        + W0_2_3 * zd3
+        + W0_2_4 * zd4
+        + W0_2_5 * zd5
+        + x12 * zdd0
+        + x18 * zdd3
+        + x33 * zdd4
+        + x35 * zdd5
+    )
+    V1_0 = x100 * zd6 + x105 * zd7 + x113 * zd8 + x82 * zd0 + x89 * zd1 + x95 * zd2
+    V1_1 = G1_1_6 * zd6 + x175 * zd1 + x179 * zd2 + x183 * zd7 + x186 * zd8
+    V1_2 = G1_2_2 * zd2 + G1_2_6 * zd6 + G1_2_7 * zd7 + x120 * zd1 + x206 * zd8 + x69 * zd0
+    W1_0_0 = x121 * zd1 + x129 * zd2 + x134 * zd6 + x137 * zd7 + x141 * zd8 + x68 * zd0
+    W1_2_0 = x100 * zd6 + x105 * zd7 + x113 * zd8 + x82 * zd0 + x89 * zd1 + x95 * zd2
+    W1_0_1 = (
+        G1_0_1_1 * zd1 + G1_0_1_2 * zd2 + G1_0_1_6 * zd6 + G1_0_1_7 * zd7 + x121 * zd0 + x146 * zd8
+    )
+    W1_1_1 = G1_1_1_2 * zd2 + G1_1_1_6 * zd6 + G1_1_1_7 * zd7 + x187 * zd1 + x195 * zd8
+    W1_2_1 = G1_2_1_2 * zd2 + G1_2_1_6 * zd6 + G1_2_1_7 * zd7 + x213 * zd8 + x76 * zd1 + x89 * zd0
+    W1_0_2 = (
+        G1_0_1_2 * zd1 + G1_0_2_2 * zd2 + G1_0_2_6 * zd6 + G1_0_2_7 * zd7 + x129 * zd0 + x152 * zd8
+    )
+    W1_1_2 = G1_1_1_2 * zd1 + G1_1_2_2 * zd2 + G1_1_2_6 * zd6 + G1_1_2_7 * zd7 + x200 * zd8
+    W1_2_2 = (
+        G1_2_1_2 * zd1 + G1_2_2_2 * zd2 + G1_2_2_6 * zd6 + G1_2_2_7 * zd7 + x219 * zd8 + x95 * zd0
+    )
+    W1_0_6 = G1_0_1_6 * zd1 + G1_0_2_6 * zd2 + G1_0_6_7 * zd7 + x134 * zd0 + x153 * zd6 + x157 * zd8
+    W1_1_6 = G1_1_1_6 * zd1 + G1_1_2_6 * zd2 + x177 * zd7 + x196 * zd6 + x202 * zd8
+    W1_2_6 = G1_2_1_6 * zd1 + G1_2_2_6 * zd2 + G1_2_6_7 * zd7 + x100 * zd0 + x220 * zd6 + x223 * zd8
+    W1_0_7 = G1_0_1_7 * zd1 + G1_0_2_7 * zd2 + G1_0_6_7 * zd6 + x137 * zd0 + x159 * zd8 + x65 * zd7
+    W1_1_7 = G1_1_1_7 * zd1 + G1_1_2_7 * zd2 + x161 * zd7 + x177 * zd6 + x204 * zd8
+    W1_2_7 = (
+        G1_2_1_7 * zd1 + G1_2_2_7 * zd2 + G1_2_6_7 * zd6 + G1_2_7_7 * zd7 + x105 * zd0 + x226 * zd8
+    )
+    W1_0_8 = x141 * zd0 + x146 * zd1 + x152 * zd2 + x157 * zd6 + x159 * zd7 + x68 * zd8
+    W1_1_8 = x187 * zd8 + x195 * zd1 + x200 * zd2 + x202 * zd6 + x204 * zd7
+    W1_2_8 = x113 * zd0 + x213 * zd1 + x219 * zd2 + x223 * zd6 + x226 * zd7 + x82 * zd8
+    A1_0 = (
+        -(Omega**2) * x69
+        - 2 * Omega * V1_1
+        - Omega_dot * x167
+        + W1_0_0 * zd0
+        + W1_0_1 * zd1
+        + W1_0_2 * zd2
+        + W1_0_6 * zd6
+        + W1_0_7 * zd7
+        + W1_0_8 * zd8
+        + x100 * zdd6
+        + x105 * zdd7
+        + x113 * zdd8
+        + x82 * zdd0
+        + x89 * zdd1
+        + x95 * zdd2
+    )
+    A1_1 = (
+        G1_1_6 * zdd6
+        - Omega**2 * x167
+        + 2 * Omega * V1_0
+        + Omega_dot * x69
+        + W1_1_1 * zd1
+        + W1_1_2 * zd2
+        + W1_1_6 * zd6
+        + W1_1_7 * zd7
+        + W1_1_8 * zd8
+        + x175 * zdd1
+        + x179 * zdd2
+        + x183 * zdd7
+        + x186 * zdd8
+    )
+    A1_2 = (
+        G1_2_2 * zdd2
+        + G1_2_6 * zdd6
+        + G1_2_7 * zdd7
+        + W1_2_0 * zd0
+        + W1_2_1 * zd1
+        + W1_2_2 * zd2
+        + W1_2_6 * zd6
+        + W1_2_7 * zd7
+        + W1_2_8 * zd8
+        + x120 * zdd1
+        + x206 * zdd8
+        + x69 * zdd0
+    )
+    V2_0 = x141 * zd0 + x146 * zd1 + x152 * zd2 + x157 * zd6 + x159 * zd7 + x68 * zd8
+    V2_1 = x187 * zd8 + x195 * zd1 + x200 * zd2 + x202 * zd6 + x204 * zd7
+    V2_2 = x113 * zd0 + x213 * zd1 + x219 * zd2 + x223 * zd6 + x226 * zd7 + x82 * zd8
+    W2_0_0 = G2_0_0_6 * zd6 + x112 * zd0 + x205 * zd8 + x212 * zd1 + x218 * zd2 + x225 * zd7
+    W2_2_0 = x141 * zd0 + x146 * zd1 + x152 * zd2 + x157 * zd6 + x159 * zd7 + x68 * zd8
+    W2_0_1 = (
+        G2_0_1_1 * zd1
+        + G2_0_1_2 * zd2
+        + G2_0_1_6 * zd6
+        + G2_0_1_7 * zd7
+        + G2_0_1_8 * zd8
+        + x212 * zd0
+    )
+    W2_1_1 = G2_1_1_2 * zd2 + G2_1_1_6 * zd6 + G2_1_1_7 * zd7 + G2_1_1_8 * zd8 + x185 * zd1
+    W2_2_1 = (
+        G2_2_1_1 * zd1 + G2_2_1_2 * zd2 + G2_2_1_6 * zd6 + G2_2_1_7 * zd7 + x121 * zd8 + x146 * zd0
+    )
+    W2_0_2 = (
+        G2_0_1_2 * zd1
+        + G2_0_2_2 * zd2
+        + G2_0_2_6 * zd6
+        + G2_0_2_7 * zd7
+        + G2_0_2_8 * zd8
+        + x218 * zd0
+    )
+    W2_1_2 = G2_1_1_2 * zd1 + G2_1_2_6 * zd6 + G2_1_2_7 * zd7 + G2_1_2_8 * zd8 + x184 * zd2
+    W2_2_2 = (
+        G2_2_1_2 * zd1 + G2_2_2_2 * zd2 + G2_2_2_6 * zd6 + G2_2_2_7 * zd7 + x129 * zd8 + x152 * zd0
+    )
+    W2_0_6 = G2_0_0_6 * zd0 + G2_0_1_6 * zd1 + G2_0_2_6 * zd2 + x109 * zd6 + x153 * zd7 + x99 * zd8
+    W2_1_6 = G2_1_1_6 * zd1 + G2_1_2_6 * zd2 + x162 * zd6 + x181 * zd8 + x196 * zd7
+    W2_2_6 = G2_2_1_6 * zd1 + G2_2_2_6 * zd2 + x127 * zd6 + x134 * zd8 + x157 * zd0 + x220 * zd7
+    W2_0_7 = G2_0_1_7 * zd1 + G2_0_2_7 * zd2 + G2_0_7_8 * zd8 + x110 * zd7 + x153 * zd6 + x225 * zd0
+    W2_1_7 = G2_1_1_7 * zd1 + G2_1_2_7 * zd2 + G2_1_7_8 * zd8 + x176 * zd7 + x196 * zd6
+    W2_2_7 = G2_2_1_7 * zd1 + G2_2_2_7 * zd2 + G2_2_7_7 * zd7 + x137 * zd8 + x159 * zd0 + x220 * zd6
+    W2_0_8 = G2_0_1_8 * zd1 + G2_0_2_8 * zd2 + G2_0_7_8 * zd7 + x112 * zd8 + x205 * zd0 + x99 * zd6
+    W2_1_8 = G2_1_1_8 * zd1 + G2_1_2_8 * zd2 + G2_1_7_8 * zd7 + x181 * zd6 + x185 * zd8
+    W2_2_8 = x121 * zd1 + x129 * zd2 + x134 * zd6 + x137 * zd7 + x141 * zd8 + x68 * zd0
+    A2_0 = (
+        -(Omega**2) * x113
+        - 2 * Omega * V2_1
+        - Omega_dot * x186
+        + W2_0_0 * zd0
+        + W2_0_1 * zd1
+        + W2_0_2 * zd2
+        + W2_0_6 * zd6
+        + W2_0_7 * zd7
+        + W2_0_8 * zd8
+        + x141 * zdd0
+        + x146 * zdd1
+        + x152 * zdd2
+        + x157 * zdd6
+        + x159 * zdd7
+        + x68 * zdd8
+    )
+    A2_1 = (
+        -(Omega**2) * x186
+        + 2 * Omega * V2_0
+        + Omega_dot * x113
+        + W2_1_1 * zd1
+        + W2_1_2 * zd2
+        + W2_1_6 * zd6
+        + W2_1_7 * zd7
+        + W2_1_8 * zd8
+        + x187 * zdd8
+        + x195 * zdd1
+        + x200 * zdd2
+        + x202 * zdd6
+        + x204 * zdd7
+    )
+    A2_2 = (
+        W2_2_0 * zd0
+        + W2_2_1 * zd1
+        + W2_2_2 * zd2
+        + W2_2_6 * zd6
+        + W2_2_7 * zd7
+        + W2_2_8 * zd8
+        + x113 * zdd0
+        + x213 * zdd1
+        + x219 * zdd2
+        + x223 * zdd6
+        + x226 * zdd7
+        + x82 * zdd8
+    )
+    B0_0 = A0_0 * m + A1_0 * S_eta + A2_0 * S_zeta
+    B0_1 = A0_1 * m + A1_1 * S_eta + A2_1 * S_zeta
+    B0_2 = A0_2 * m + A1_2 * S_eta + A2_2 * S_zeta
+    B1_0 = A0_0 * S_eta + A1_0 * I_eta_eta + A2_0 * I_eta_zeta
+    B1_1 = A0_1 * S_eta + A1_1 * I_eta_eta + A2_1 * I_eta_zeta
+    B1_2 = A0_2 * S_eta + A1_2 * I_eta_eta + A2_2 * I_eta_zeta
+    B2_0 = A0_0 * S_zeta + A1_0 * I_eta_zeta + A2_0 * I_zeta_zeta
+    B2_1 = A0_1 * S_zeta + A1_1 * I_eta_zeta + A2_1 * I_zeta_zeta
+    B2_2 = A0_2 * S_zeta + A1_2 * I_eta_zeta + A2_2 * I_zeta_zeta
+    f[0] = B0_0 * x21 + B0_2 * x12 + B1_0 * x82 + B1_2 * x69 + B2_0 * x141 + B2_2 * x113
+    f[1] = (
+        B0_0 * x24
+        + B0_1 * G0_1_1
+        + B0_2 * G0_2_1
+        + B1_0 * x89
+        + B1_1 * x175
+        + B1_2 * x120
+        + B2_0 * x146
+        + B2_1 * x195
+        + B2_2 * x213
+    )
+    f[2] = (
+        B0_0 * x25
+        + B0_1 * G0_1_2
+        + B0_2 * G0_2_2
+        + B1_0 * x95
+        + B1_1 * x179
+        + B1_2 * G1_2_2
+        + B2_0 * x152
+        + B2_1 * x200
+        + B2_2 * x219
+    )
+    f[3] = B0_0 * x4 + B0_1 * G0_1_3 + B0_2 * x18
+    f[4] = B0_0 * x26 + B0_1 * x39 + B0_2 * x33
+    f[5] = B0_0 * x27 + B0_1 * x43 + B0_2 * x35
+    f[6] = B1_0 * x100 + B1_1 * G1_1_6 + B1_2 * G1_2_6 + B2_0 * x157 + B2_1 * x202 + B2_2 * x223
+    f[7] = B1_0 * x105 + B1_1 * x183 + B1_2 * G1_2_7 + B2_0 * x159 + B2_1 * x204 + B2_2 * x226
+    f[8] = B1_0 * x113 + B1_1 * x186 + B1_2 * x206 + B2_0 * x68 + B2_1 * x187 + B2_2 * x82
+    return None
+
+
+@numba.njit(**JIT)
+def absorber_inertia_residual_kernel(
+    z, z_dot, z_ddot, x, d_of, d_fl, d_lp, theta_t, y_a0, m_a, Omega, Omega_dot, f
+):
+    """f only of absorber_inertia_kernel (no tangents); see solver.inertia."""
+    beta = z[0]
+    zeta = z[1]
+    theta = z[2]
+    u = z[3]
+    v = z[4]
+    w = z[5]
+    vp = z[6]
+    wp = z[7]
+    phi = z[8]
+    y_a = z[9]
+    zd0 = z_dot[0]
+    zd1 = z_dot[1]
+    zd2 = z_dot[2]
+    zd3 = z_dot[3]
+    zd4 = z_dot[4]
+    zd5 = z_dot[5]
+    zd6 = z_dot[6]
+    zd7 = z_dot[7]
+    zd8 = z_dot[8]
+    zd9 = z_dot[9]
+    zdd0 = z_ddot[0]
+    zdd1 = z_ddot[1]
+    zdd2 = z_ddot[2]
+    zdd3 = z_ddot[3]
+    zdd4 = z_ddot[4]
+    zdd5 = z_ddot[5]
+    zdd6 = z_ddot[6]
+    zdd7 = z_ddot[7]
+    zdd8 = z_ddot[8]
+    zdd9 = z_ddot[9]
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    cz = math.cos(zeta)
+    sz = math.sin(zeta)
+    ct = math.cos(theta)
+    st = math.sin(theta)
+    c1 = math.cos(theta_t + phi)
+    s1 = math.sin(theta_t + phi)
+    x0 = cb * cz
+    x1 = cb * st
+    x2 = sz * x1
+    x3 = cb * ct
+    x4 = sz * x3
+    x5 = c1 * sz
+    x6 = x5 * y_a
+    x7 = x3 * x6
+    x8 = vp**2
+    x9 = x8 / 2
+    x10 = x7 * x9
+    x11 = x5 * y_a0
+    x12 = x11 * x3
+    x13 = x12 * x9
+    x14 = s1 * sz
+    x15 = x14 * y_a
+    x16 = x1 * x15
+    x17 = wp**2
+    x18 = x17 / 2
+    x19 = -x16 * x18
+    x20 = x14 * y_a0
+    x21 = x1 * x20
+    x22 = -x18 * x21
+    x23 = wp * x15
+    x24 = x23 * x3
+    x25 = vp * x24
+    x26 = wp * x20
+    x27 = x26 * x3
+    x28 = vp * x27
+    x29 = -x12 - x7
+    x30 = -v * x4 + w * x2 + x10 + x13 + x19 + x22 + x25 + x28 + x29
+    x31 = c1 * x0
+    x32 = x31 * y_a
+    x33 = x31 * y_a0
+    x34 = s1 * x0
+    x35 = x34 * y_a
+    x36 = x34 * y_a0
+    x37 = vp * x32 + vp * x33 + wp * x35 + wp * x36
+    x38 = -d_lp * x0 - u * x0 - x * x0 + x30 + x37
+    x39 = ct * sb
+    x40 = w * x39
+    x41 = sb * st
+    x42 = v * x41
+    x43 = c1 * x41
+    x44 = x43 * y_a
+    x45 = x43 * y_a0
+    x46 = s1 * x39
+    x47 = x46 * y_a
+    x48 = x46 * y_a0
+    x49 = x16 + x21
+    x50 = x47 + x48 + x49
+    x51 = x44 + x45 + x50
+    x52 = s1 * x41
+    x53 = x52 * y_a
+    x54 = wp * x53
+    x55 = vp * x54
+    x56 = x52 * y_a0
+    x57 = wp * x56
+    x58 = vp * x57
+    x59 = -x18 * x47 - x18 * x48 - x44 * x9 - x45 * x9 - x55 - x58
+    x60 = x40 + x42 + x51 + x59
+    x61 = -cb * d_fl + x38 + x60
+    x62 = cz * sb
+    x63 = w * x41
+    x64 = v * x39
+    x65 = x15 * x41
+    x66 = x20 * x41
+    x67 = x39 * x6
+    x68 = -x67
+    x69 = x11 * x39
+    x70 = -x69
+    x71 = x67 * x9
+    x72 = x69 * x9
+    x73 = -x18 * x65
+    x74 = -x18 * x66
+    x75 = x23 * x39
+    x76 = vp * x75
+    x77 = x26 * x39
+    x78 = vp * x77
+    x79 = sz * x63 - sz * x64 + x65 + x66 + x68 + x70 + x71 + x72 + x73 + x74 + x76 + x78
+    x80 = c1 * x62
+    x81 = x80 * y_a
+    x82 = x80 * y_a0
+    x83 = s1 * x62
+    x84 = x83 * y_a
+    x85 = x83 * y_a0
+    x86 = vp * x81 + vp * x82 + wp * x84 + wp * x85
+    x87 = -d_lp * x62 - u * x62 - x * x62 + x79 + x86
+    x88 = w * x3
+    x89 = v * x1
+    x90 = c1 * x1
+    x91 = x90 * y_a
+    x92 = x90 * y_a0
+    x93 = s1 * x3
+    x94 = x93 * y_a
+    x95 = x93 * y_a0
+    x96 = s1 * x1
+    x97 = x96 * y_a
+    x98 = wp * x97
+    x99 = x96 * y_a0
+    x100 = wp * x99
+    x101 = (
+        vp * x100 + vp * x98 + x18 * x94 + x18 * x95 + x9 * x91 + x9 * x92 - x91 - x92 - x94 - x95
+    )
+    x102 = x101 - x88 - x89
+    x103 = -d_fl * sb + x102 + x87
+    x104 = cb * sz
+    x105 = st * x0
+    x106 = s1 * x105
+    x107 = x106 * y_a
+    x108 = x106 * y_a0
+    x109 = ct * x0
+    x110 = s1 * x109
+    x111 = x110 * y_a
+    x112 = vp * wp
+    x113 = x110 * y_a0
+    x114 = c1 * x109
+    x115 = x114 * y_a
+    x116 = x114 * y_a0
+    x117 = (
+        c1 * cb * ct * cz * y_a
+        + c1 * cb * ct * cz * y_a0
+        + c1 * cb * sz * vp * y_a
+        + c1 * cb * sz * vp * y_a0
+        + cb * ct * cz * v
+        + cb * cz * s1 * st * x17 * y_a / 2
+        + cb * cz * s1 * st * x17 * y_a0 / 2
+        + cb * s1 * sz * wp * y_a
+        + cb * s1 * sz * wp * y_a0
+        - d_lp * x104
+        - u * x104
+        - w * x105
+        - x * x104
+        - x107
+        - x108
+        - x111 * x112
+        - x112 * x113
+        - x115 * x9
+        - x116 * x9
+    )
+    x118 = c1 * x39
+    x119 = x118 * y_a
+    x120 = x118 * y_a0
+    x121 = x1 * x6
+    x122 = x1 * x11
+    x123 = x15 * x3
+    x124 = x20 * x3
+    x125 = wp * x47
+    x126 = vp * x125
+    x127 = wp * x48
+    x128 = vp * x127
+    x129 = x1 * x23
+    x130 = x1 * x26
+    x131 = (
+        -sz * x88
+        - sz * x89
+        + vp * x129
+        + vp * x130
+        + x119 * x9
+        - x119
+        + x120 * x9
+        - x120
+        + x121 * x9
+        - x121
+        + x122 * x9
+        - x122
+        + x123 * x18
+        - x123
+        + x124 * x18
+        - x124
+        + x126
+        + x128
+        - x18 * x53
+        - x18 * x56
+        + x53
+        + x56
+        + x63
+        - x64
+    )
+    x132 = x4 - x41
+    x133 = -x2 - x39
+    x134 = vp * x6
+    x135 = x134 * x3
+    x136 = vp * x11
+    x137 = x136 * x3
+    x138 = x24 + x27 - x54 - x57
+    x139 = c1 * sb * st * vp * y_a + c1 * sb * st * vp * y_a0 - x135 - x137 - x138 - x32 - x33
+    x140 = vp * x53
+    x141 = vp * x56
+    x142 = vp * x15
+    x143 = x142 * x3
+    x144 = vp * x20
+    x145 = x144 * x3
+    x146 = x125 + x127 + x129 + x130
+    x147 = x140 + x141 - x143 - x145 + x146 - x35 - x36
+    x148 = -s1 * sb * st * y_a - s1 * sb * st * y_a0 + x123 + x124
+    x149 = (
+        c1 * cb * st * sz * x17 * y_a / 2
+        + c1 * cb * st * sz * x17 * y_a0 / 2
+        + c1 * ct * sb * x17 * y_a / 2
+        + c1 * ct * sb * x17 * y_a0 / 2
+        + c1 * sb * st * vp * wp * y_a
+        + c1 * sb * st * vp * wp * y_a0
+        + cb * ct * s1 * sz * x8 * y_a / 2
+        + cb * ct * s1 * sz * x8 * y_a0 / 2
+        + cb * cz * s1 * vp * y_a
+        + cb * cz * s1 * vp * y_a0
+        - wp * x135
+        - wp * x137
+        - wp * x32
+        - wp * x33
+        - x119
+        - x120
+        - x121
+        - x122
+        - x148
+        - x53 * x9
+        - x56 * x9
+    )
+    x150 = wp * x14
+    x151 = x150 * x3
+    x152 = (
+        c1 * cb * ct * sz
+        + c1 * sb * st * x8 / 2
+        + cb * s1 * st * sz * x17 / 2
+        + ct * s1 * sb * x17 / 2
+        + s1 * sb * st * vp * wp
+        - vp * x151
+        - vp * x31
+        - wp * x34
+        - x1 * x14
+        - x3 * x5 * x9
+        - x43
+        - x46
+    )
+    x153 = d_lp * sz
+    x154 = sz * u
+    x155 = sz * x
+    x156 = cz * x53
+    x157 = cz * x56
+    x158 = cz * x119
+    x159 = cz * x120
+    x160 = (
+        cz * x126
+        + cz * x128
+        + cz * x63
+        - cz * x64
+        - sb * x134
+        - sb * x136
+        + sb * x153
+        + sb * x154
+        + sb * x155
+        - sb * x23
+        - sb * x26
+        - x156 * x18
+        + x156
+        - x157 * x18
+        + x157
+        + x158 * x9
+        - x158
+        + x159 * x9
+        - x159
+    )
+    x161 = c1 * x3
+    x162 = x161 * y_a
+    x163 = x161 * y_a0
+    x164 = wp * x94
+    x165 = wp * x95
+    x166 = x41 * x6
+    x167 = x11 * x41
+    x168 = x15 * x39
+    x169 = x20 * x39
+    x170 = x23 * x41
+    x171 = x26 * x41
+    x172 = x168 + x169 + x97 + x99
+    x173 = -x162 - x163 + x166 + x167 + x172
+    x174 = (
+        sz * x40
+        + sz * x42
+        - v * x3
+        + vp * x164
+        + vp * x165
+        - vp * x170
+        - vp * x171
+        + w * x1
+        + x162 * x9
+        + x163 * x9
+        - x166 * x9
+        - x167 * x9
+        - x168 * x18
+        - x169 * x18
+        + x173
+        - x18 * x97
+        - x18 * x99
+    )
+    x175 = sz * x39 + x1
+    x176 = -x175
+    x177 = -sb * st * sz + x3
+    x178 = x100 + x75 + x77 + x98
+    x179 = vp * x91
+    x180 = vp * x92
+    x181 = x134 * x39
+    x182 = x136 * x39
+    x183 = x179 + x180 + x181 + x182 + x81 + x82
+    x184 = x178 + x183
+    x185 = x164 + x165 - x170 - x171
+    x186 = vp * x97 + vp * x99 + x142 * x39 + x144 * x39 + x84 + x85
+    x187 = x185 + x186
+    x188 = (
+        -vp * x84
+        - vp * x85
+        + wp * x179
+        + wp * x180
+        + wp * x181
+        + wp * x182
+        + wp * x81
+        + wp * x82
+        + x162 * x18
+        + x163 * x18
+        - x166 * x18
+        - x167 * x18
+        - x168 * x9
+        - x169 * x9
+        + x173
+        - x9 * x97
+        - x9 * x99
+    )
+    x189 = x14 * x41
+    x190 = x39 * x5
+    x191 = wp * x96
+    x192 = x150 * x39
+    x193 = (
+        vp * x191
+        + vp * x192
+        + vp * x80
+        + wp * x83
+        - x18 * x189
+        + x18 * x93
+        + x189
+        + x190 * x9
+        - x190
+        + x9 * x90
+        - x90
+        - x93
+    )
+    x194 = c1 * x105
+    x195 = x194 * y_a
+    x196 = x194 * y_a0
+    x197 = s1 * x104
+    x198 = x197 * y_a
+    x199 = x197 * y_a0
+    x200 = vp * x119
+    x201 = vp * x120
+    x202 = x1 * x134
+    x203 = x1 * x136
+    x204 = vp * x47
+    x205 = vp * x48
+    x206 = x29 + x51
+    x207 = x1 * x5
+    x208 = x14 * x3
+    x209 = wp * x46
+    x210 = vp * x209
+    x211 = x1 * x150
+    x212 = wp * x6
+    x213 = wp * x11
+    x214 = vp * x5
+    x215 = x214 * x3
+    x216 = vp * x14
+    x217 = cz * st
+    x218 = ct * cz
+    x219 = c1 * x218
+    x220 = x219 * y_a
+    x221 = x220 * x9
+    x222 = x219 * y_a0
+    x223 = x222 * x9
+    x224 = s1 * x217
+    x225 = x224 * y_a
+    x226 = x18 * x225
+    x227 = x224 * y_a0
+    x228 = x18 * x227
+    x229 = s1 * x218
+    x230 = x229 * y_a
+    x231 = wp * x230
+    x232 = vp * x231
+    x233 = x229 * y_a0
+    x234 = wp * x233
+    x235 = vp * x234
+    x236 = x225 + x227
+    x237 = -x220 - x222 + x236
+    x238 = -v * x218 + w * x217 + x221 + x223 - x226 - x228 + x232 + x235 + x237
+    x239 = -x134 - x136 + x153 + x154 + x155 - x23 + x238 - x26
+    x240 = st * sz
+    x241 = ct * sz
+    x242 = c1 * cz
+    x243 = x242 * y_a
+    x244 = x242 * y_a0
+    x245 = cz * s1
+    x246 = x245 * y_a
+    x247 = x245 * y_a0
+    x248 = s1 * x240
+    x249 = x248 * y_a
+    x250 = x248 * y_a0
+    x251 = c1 * x241
+    x252 = x251 * y_a
+    x253 = x251 * y_a0
+    x254 = s1 * x241
+    x255 = x254 * y_a
+    x256 = wp * x255
+    x257 = x254 * y_a0
+    x258 = wp * x257
+    x259 = c1 * x217
+    x260 = x259 * y_a
+    x261 = x259 * y_a0
+    x262 = wp * x225
+    x263 = wp * x227
+    x264 = -x217
+    x265 = vp * x220
+    x266 = vp * x222
+    x267 = x231 + x234
+    x268 = x262 + x263
+    x269 = -vp * x230 - vp * x233 + x15 + x20
+    x270 = x230 + x233
+    x271 = wp * x229
+    x272 = wp * x249
+    x273 = wp * x250
+    x274 = c1 * x240
+    x275 = x274 * y_a
+    x276 = x274 * y_a0
+    x277 = vp * x252
+    x278 = vp * x253
+    x279 = wp * x224
+    x280 = x220 + x222
+    x281 = vp * x219
+    x282 = cz * x44
+    x283 = cz * x45
+    x284 = cz * x47
+    x285 = cz * x48
+    x286 = cz * x118
+    x287 = cz * x52
+    x288 = x67 + x69 + x91 + x92
+    x289 = -x65 - x66 + x94 + x95
+    x290 = wp * x93
+    x291 = -c1 * cb * ct + x14 * x39 + x41 * x5 + x96
+    x292 = vp * x90
+    x293 = x214 * x39
+    G0_0 = d_of - x61
+    G0_0_0_3 = -x62
+    G0_0_0_5 = -x177
+    G0_0_1_1 = x38 + x49
+    G0_0_1_2 = (
+        -v * x105
+        - w * x109
+        + x107 * x112
+        + x108 * x112
+        + x111 * x18
+        - x111
+        + x113 * x18
+        - x113
+        + x195 * x9
+        - x195
+        + x196 * x9
+        - x196
+    )
+    G0_0_1_3 = -x104
+    G0_0_1_5 = -x105
+    G0_0_1_6 = (
+        c1 * cb * sz * y_a + c1 * cb * sz * y_a0 - vp * x115 - vp * x116 - wp * x111 - wp * x113
+    )
+    G0_0_1_7 = -vp * x111 - vp * x113 + wp * x107 + wp * x108 + x198 + x199
+    G0_0_1_8 = (
+        c1 * cb * cz * st * x17 * y_a / 2
+        + c1 * cb * cz * st * x17 * y_a0 / 2
+        + c1 * cb * sz * wp * y_a
+        + c1 * cb * sz * wp * y_a0
+        + cb * ct * cz * s1 * x8 * y_a / 2
+        + cb * ct * cz * s1 * x8 * y_a0 / 2
+        - vp * x198
+        - vp * x199
+        - x111
+        - x112 * x115
+        - x112 * x116
+        - x113
+        - x195
+        - x196
+    )
+    G0_0_1_9 = c1 * vp * x104 + wp * x197 + x106 * x18 - x106 - x110 * x112 - x114 * x9 + x114
+    G0_0_2_2 = x30 + x60
+    G0_0_2_5 = -x132
+    G0_0_2_6 = x146 + x200 + x201 + x202 + x203
+    G0_0_2_7 = x1 * x142 + x1 * x144 + x138 + x204 + x205
+    G0_0_2_8 = (
+        wp * x200
+        + wp * x201
+        + wp * x202
+        + wp * x203
+        + x12 * x18
+        - x16 * x9
+        - x18 * x44
+        - x18 * x45
+        + x18 * x7
+        + x206
+        - x21 * x9
+        - x47 * x9
+        - x48 * x9
+    )
+    G0_0_2_9 = (
+        vp * x211 + x118 * x9 - x118 + x18 * x208 - x18 * x52 + x207 * x9 - x207 - x208 + x210 + x52
+    )
+    G0_0_6_6 = -x12 + x44 + x45 - x7
+    G0_0_6_7 = -x148
+    G0_0_6_8 = wp * x44 + wp * x45 - x140 - x141 + x143 + x145 - x212 * x3 - x213 * x3 + x35 + x36
+    G0_0_6_9 = c1 * sb * st * vp + s1 * sb * st * wp - x151 - x215 - x31
+    G0_0_7_8 = (
+        vp * x44
+        + vp * x45
+        + wp * x119
+        + wp * x120
+        + x1 * x212
+        + x1 * x213
+        - x135
+        - x137
+        - x32
+        - x33
+    )
+    G0_0_7_9 = vp * x52 + x209 + x211 - x216 * x3 - x34
+    G0_0_8_8 = x10 + x13 + x19 + x206 + x22 + x25 + x28 + x37 + x59
+    G0_0_8_9 = (
+        c1 * cb * st * sz * x17 / 2
+        + c1 * ct * sb * x17 / 2
+        + c1 * sb * st * vp * wp
+        + cb * ct * s1 * sz * x8 / 2
+        + cb * cz * s1 * vp
+        + s1 * sb * st
+        - wp * x215
+        - wp * x31
+        - x118
+        - x207
+        - x208
+        - x52 * x9
+    )
+    G0_1 = -x239
+    G0_1_1 = (
+        -cz * d_lp
+        - cz * u
+        - cz * x
+        - v * x241
+        + vp * x243
+        + vp * x244
+        + vp * x256
+        + vp * x258
+        + w * x240
+        + wp * x246
+        + wp * x247
+        - x18 * x249
+        - x18 * x250
+        + x249
+        + x250
+        + x252 * x9
+        - x252
+        + x253 * x9
+        - x253
+    )
+    G0_1_2 = (
+        -v * x217
+        + vp * x262
+        + vp * x263
+        - w * x218
+        + x18 * x230
+        + x18 * x233
+        - x230
+        - x233
+        + x260 * x9
+        - x260
+        + x261 * x9
+        - x261
+    )
+    G0_1_3 = -sz
+    G0_1_6 = c1 * sz * y_a + c1 * sz * y_a0 - x265 - x266 - x267
+    G0_1_7 = x268 + x269
+    G0_1_8 = (
+        c1 * cz * st * x17 * y_a / 2
+        + c1 * cz * st * x17 * y_a0 / 2
+        + c1 * sz * wp * y_a
+        + c1 * sz * wp * y_a0
+        + ct * cz * s1 * x8 * y_a / 2
+        + ct * cz * s1 * x8 * y_a0 / 2
+        - wp * x265
+        - wp * x266
+        - x142
+        - x144
+        - x260
+        - x261
+        - x270
+    )
+    G0_1_9 = -vp * x271 + x150 + x18 * x224 + x214 - x219 * x9 + x219 - x224
+    G0_1_1_2 = (
+        c1 * st * sz * y_a
+        + c1 * st * sz * y_a0
+        + ct * s1 * sz * y_a
+        + ct * s1 * sz * y_a0
+        + ct * sz * w
+        + st * sz * v
+        - vp * x272
+        - vp * x273
+        - x18 * x255
+        - x18 * x257
+        - x275 * x9
+        - x276 * x9
+    )
+    G0_1_1_3 = -cz
+    G0_1_1_4 = -x241
+    G0_1_1_6 = x243 + x244 + x256 + x258 + x277 + x278
+    G0_1_1_7 = vp * x255 + vp * x257 + x246 + x247 - x272 - x273
+    G0_1_1_8 = (
+        -vp * x246
+        - vp * x247
+        + wp * x243
+        + wp * x244
+        + wp * x277
+        + wp * x278
+        - x18 * x275
+        - x18 * x276
+        - x255 * x9
+        + x255
+        - x257 * x9
+        + x257
+        + x275
+        + x276
+    )
+    G0_1_1_9 = vp * x242 + wp * x245 + x112 * x254 - x18 * x248 + x248 + x251 * x9 - x251
+    G0_1_2_5 = -x218
+    G0_1_2_6 = vp * x260 + vp * x261 + x268
+    G0_1_2_7 = vp * x225 + vp * x227 + x267
+    G0_1_2_8 = x112 * x260 + x112 * x261 + x18 * x220 + x18 * x222 - x225 * x9 - x227 * x9 + x237
+    G0_1_2_9 = vp * x279 + x18 * x229 - x229 + x259 * x9 - x259
+    G0_1_6_6 = -x280
+    G0_1_6_7 = -x270
+    G0_1_6_8 = -wp * x220 - wp * x222 - x269
+    G0_1_6_9 = c1 * sz - x271 - x281
+    G0_1_7_8 = wp * x260 + wp * x261 + x11 - x265 - x266 + x6
+    G0_1_7_9 = -vp * x229 + x14 + x279
+    G0_1_8_8 = (
+        -x134 - x136 + x221 + x223 + x225 - x226 + x227 - x228 - x23 + x232 + x235 - x26 - x280
+    )
+    G0_1_8_9 = (
+        c1 * cz * st * x17 / 2
+        + c1 * sz * wp
+        + ct * cz * s1 * x8 / 2
+        - wp * x281
+        - x216
+        - x229
+        - x259
+    )
+    G0_2 = -x103
+    G0_2_0 = -x61
+    G0_2_1 = -x160
+    G0_2_2 = -x174
+    G0_2_6 = -x184
+    G0_2_7 = -x187
+    G0_2_8 = -x188
+    G0_2_9 = -x193
+    G0_2_1_2 = (
+        -cz * x40
+        - cz * x42
+        + cz * x55
+        + cz * x58
+        + x18 * x284
+        + x18 * x285
+        + x282 * x9
+        - x282
+        + x283 * x9
+        - x283
+        - x284
+        - x285
+    )
+    G0_2_1_3 = -sb * sz
+    G0_2_1_4 = cz * x39
+    G0_2_1_5 = -cz * x41
+    G0_2_1_6 = (
+        c1 * sb * sz * y_a + c1 * sb * sz * y_a0 - cz * x125 - cz * x127 - vp * x158 - vp * x159
+    )
+    G0_2_1_7 = -cz * x204 - cz * x205 + cz * x54 + cz * x57 + sb * x15 + sb * x20
+    G0_2_1_8 = (
+        c1 * cz * sb * st * x17 * y_a / 2
+        + c1 * cz * sb * st * x17 * y_a0 / 2
+        + c1 * sb * sz * wp * y_a
+        + c1 * sb * sz * wp * y_a0
+        + ct * cz * s1 * sb * x8 * y_a / 2
+        + ct * cz * s1 * sb * x8 * y_a0 / 2
+        - sb * x142
+        - sb * x144
+        - x112 * x158
+        - x112 * x159
+        - x282
+        - x283
+        - x284
+        - x285
+    )
+    G0_2_1_9 = -cz * x210 + sb * x150 + sb * x214 + x18 * x287 - x286 * x9 + x286 - x287
+    G0_2_2_2 = x102 + x79
+    G0_2_2_6 = (
+        c1 * sb * st * sz * vp * y_a + c1 * sb * st * sz * vp * y_a0 - vp * x162 - vp * x163 - x185
+    )
+    G0_2_2_7 = -vp * x94 - vp * x95 + x142 * x41 + x144 * x41 + x178
+    G0_2_2_8 = (
+        c1 * cb * st * x17 * y_a / 2
+        + c1 * cb * st * x17 * y_a0 / 2
+        + c1 * ct * sb * sz * x17 * y_a / 2
+        + c1 * ct * sb * sz * x17 * y_a0 / 2
+        + c1 * sb * st * sz * vp * wp * y_a
+        + c1 * sb * st * sz * vp * wp * y_a0
+        + cb * ct * s1 * x8 * y_a / 2
+        + cb * ct * s1 * x8 * y_a0 / 2
+        - x112 * x162
+        - x112 * x163
+        - x288
+        - x289
+        - x65 * x9
+        - x66 * x9
+    )
+    G0_2_2_9 = (
+        c1 * sb * st * sz * x8 / 2
+        + cb * s1 * st * x17 / 2
+        + ct * s1 * sb * sz * x17 / 2
+        + s1 * sb * st * sz * vp * wp
+        - vp * x290
+        - x161 * x9
+        - x291
+    )
+    G0_2_6_6 = -x288
+    G0_2_6_7 = -x172
+    G0_2_6_8 = -wp * x91 - wp * x92 + x186 - x212 * x39 - x213 * x39
+    G0_2_6_9 = -x191 - x192 - x292 - x293 - x80
+    G0_2_7_7 = -x289
+    G0_2_7_8 = (
+        c1 * sb * st * sz * wp * y_a + c1 * sb * st * sz * wp * y_a0 - wp * x162 - wp * x163 - x183
+    )
+    G0_2_7_9 = s1 * sb * st * sz * wp - vp * x96 - x216 * x39 - x290 - x83
+    G0_2_8_8 = x101 + x65 + x66 + x68 + x70 + x71 + x72 + x73 + x74 + x76 + x78 + x86
+    G0_2_8_9 = (
+        c1 * sb * st * sz * x17 / 2
+        + cb * s1 * st * x8 / 2
+        + ct * s1 * sb * sz * x8 / 2
+        + cz * s1 * sb * vp
+        - wp * x292
+        - wp * x293
+        - wp * x80
+        - x161 * x18
+        - x291
+    )
+    V0_0 = (
+        x0 * zd3
+        + x103 * zd0
+        + x117 * zd1
+        + x131 * zd2
+        + x132 * zd4
+        + x133 * zd5
+        + x139 * zd6
+        + x147 * zd7
+        + x149 * zd8
+        + x152 * zd9
+    )
+    V0_1 = (
+        G0_1_1 * zd1
+        + G0_1_2 * zd2
+        + G0_1_3 * zd3
+        + G0_1_6 * zd6
+        + G0_1_7 * zd7
+        + G0_1_8 * zd8
+        + G0_1_9 * zd9
+        + x218 * zd4
+        + x264 * zd5
+    )
+    V0_2 = (
+        G0_2_0 * zd0
+        + G0_2_1 * zd1
+        + G0_2_2 * zd2
+        + G0_2_6 * zd6
+        + G0_2_7 * zd7
+        + G0_2_8 * zd8
+        + G0_2_9 * zd9
+        + x175 * zd4
+        + x177 * zd5
+        + x62 * zd3
+    )
+    W0_0_0 = (
+        G0_0_0_3 * zd3
+        + G0_0_0_5 * zd5
+        + x160 * zd1
+        + x174 * zd2
+        + x176 * zd4
+        + x184 * zd6
+        + x187 * zd7
+        + x188 * zd8
+        + x193 * zd9
+        + x61 * zd0
+    )
+    W0_2_0 = (
+        x0 * zd3
+        + x103 * zd0
+        + x117 * zd1
+        + x131 * zd2
+        + x132 * zd4
+        + x133 * zd5
+        + x139 * zd6
+        + x147 * zd7
+        + x149 * zd8
+        + x152 * zd9
+    )
+    W0_0_1 = (
+        G0_0_1_1 * zd1
+        + G0_0_1_2 * zd2
+        + G0_0_1_3 * zd3
+        + G0_0_1_5 * zd5
+        + G0_0_1_6 * zd6
+        + G0_0_1_7 * zd7
+        + G0_0_1_8 * zd8
+        + G0_0_1_9 * zd9
+        + x109 * zd4
+        + x160 * zd0
+    )
+    W0_1_1 = (
+        G0_1_1_2 * zd2
+        + G0_1_1_3 * zd3
+        + G0_1_1_4 * zd4
+        + G0_1_1_6 * zd6
+        + G0_1_1_7 * zd7
+        + G0_1_1_8 * zd8
+        + G0_1_1_9 * zd9
+        + x239 * zd1
+        + x240 * zd5
+    )
+    W0_2_1 = (
+        G0_2_1_2 * zd2
+        + G0_2_1_3 * zd3
+        + G0_2_1_4 * zd4
+        + G0_2_1_5 * zd5
+        + G0_2_1_6 * zd6
+        + G0_2_1_7 * zd7
+        + G0_2_1_8 * zd8
+        + G0_2_1_9 * zd9
+        + x117 * zd0
+        + x87 * zd1
+    )
+    W0_0_2 = (
+        G0_0_1_2 * zd1
+        + G0_0_2_2 * zd2
+        + G0_0_2_5 * zd5
+        + G0_0_2_6 * zd6
+        + G0_0_2_7 * zd7
+        + G0_0_2_8 * zd8
+        + G0_0_2_9 * zd9
+        + x133 * zd4
+        + x174 * zd0
+    )
+    W0_1_2 = (
+        G0_1_1_2 * zd1
+        + G0_1_2_5 * zd5
+        + G0_1_2_6 * zd6
+        + G0_1_2_7 * zd7
+        + G0_1_2_8 * zd8
+        + G0_1_2_9 * zd9
+        + x238 * zd2
+        + x264 * zd4
+    )
+    W0_2_2 = (
+        G0_2_1_2 * zd1
+        + G0_2_2_2 * zd2
+        + G0_2_2_6 * zd6
+        + G0_2_2_7 * zd7
+        + G0_2_2_8 * zd8
+        + G0_2_2_9 * zd9
+        + x131 * zd0
+        + x176 * zd5
+        + x177 * zd4
+    )
+    W0_0_3 = G0_0_0_3 * zd0 + G0_0_1_3 * zd1
+    W0_1_3 = G0_1_1_3 * zd1
+    W0_2_3 = G0_2_1_3 * zd1 + x0 * zd0
+    W0_0_4 = x109 * zd1 + x133 * zd2 + x176 * zd0
+    W0_1_4 = G0_1_1_4 * zd1 + x264 * zd2
+    W0_2_4 = G0_2_1_4 * zd1 + x132 * zd0 + x177 * zd2
+    W0_0_5 = G0_0_0_5 * zd0 + G0_0_1_5 * zd1 + G0_0_2_5 * zd2
+    W0_1_5 = G0_1_2_5 * zd2 + x240 * zd1
+    W0_2_5 = G0_2_1_5 * zd1 + x133 * zd0 + x176 * zd2
+    W0_0_6 = (
+        G0_0_1_6 * zd1
+        + G0_0_2_6 * zd2
+        + G0_0_6_6 * zd6
+        + G0_0_6_7 * zd7
+        + G0_0_6_8 * zd8
+        + G0_0_6_9 * zd9
+        + x184 * zd0
+    )
+    W0_1_6 = (
+        G0_1_1_6 * zd1
+        + G0_1_2_6 * zd2
+        + G0_1_6_6 * zd6
+        + G0_1_6_7 * zd7
+        + G0_1_6_8 * zd8
+        + G0_1_6_9 * zd9
+    )
+    W0_2_6 = (
+        G0_2_1_6 * zd1
+        + G0_2_2_6 * zd2
+        + G0_2_6_6 * zd6
+        + G0_2_6_7 * zd7
+        + G0_2_6_8 * zd8
+        + G0_2_6_9 * zd9
+        + x139 * zd0
+    )
+    W0_0_7 = (
+        G0_0_1_7 * zd1
+        + G0_0_2_7 * zd2
+        + G0_0_6_7 * zd6
+        + G0_0_7_8 * zd8
+        + G0_0_7_9 * zd9
+        + x187 * zd0
+        + x50 * zd7
+    )
+    W0_1_7 = (
+        G0_1_1_7 * zd1
+        + G0_1_2_7 * zd2
+        + G0_1_6_7 * zd6
+        + G0_1_7_8 * zd8
+        + G0_1_7_9 * zd9
+        + x236 * zd7
+    )
+    W0_2_7 = (
+        G0_2_1_7 * zd1
+        + G0_2_2_7 * zd2
+        + G0_2_6_7 * zd6
+        + G0_2_7_7 * zd7
+        + G0_2_7_8 * zd8
+        + G0_2_7_9 * zd9
+        + x147 * zd0
+    )
+    W0_0_8 = (
+        G0_0_1_8 * zd1
+        + G0_0_2_8 * zd2
+        + G0_0_6_8 * zd6
+        + G0_0_7_8 * zd7
+        + G0_0_8_8 * zd8
+        + G0_0_8_9 * zd9
+        + x188 * zd0
+    )
+    W0_1_8 = (
+        G0_1_1_8 * zd1
+        + G0_1_2_8 * zd2
+        + G0_1_6_8 * zd6
+        + G0_1_7_8 * zd7
+        + G0_1_8_8 * zd8
+        + G0_1_8_9 * zd9
+    )
+    W0_2_8 = (
+        G0_2_1_8 * zd1
+        + G0_2_2_8 * zd2
+        + G0_2_6_8 * zd6
+        + G0_2_7_8 * zd7
+        + G0_2_8_8 * zd8
+        + G0_2_8_9 * zd9
+        + x149 * zd0
+    )
+    W0_0_9 = (
+        G0_0_1_9 * zd1
+        + G0_0_2_9 * zd2
+        + G0_0_6_9 * zd6
+        + G0_0_7_9 * zd7
+        + G0_0_8_9 * zd8
+        + x193 * zd0
+    )
+    W0_1_9 = G0_1_1_9 * zd1 + G0_1_2_9 * zd2 + G0_1_6_9 * zd6 + G0_1_7_9 * zd7 + G0_1_8_9 * zd8
+    W0_2_9 = (
+        G0_2_1_9 * zd1
+        + G0_2_2_9 * zd2
+        + G0_2_6_9 * zd6
+        + G0_2_7_9 * zd7
+        + G0_2_8_9 * zd8
+        + x152 * zd0
+    )
+    A0_0 = (
+        -G0_0 * Omega**2
+        - G0_1 * Omega_dot
+        - 2 * Omega * V0_1
+        + W0_0_0 * zd0
+        + W0_0_1 * zd1
+        + W0_0_2 * zd2
+        + W0_0_3 * zd3
+        + W0_0_4 * zd4
+        + W0_0_5 * zd5
+        + W0_0_6 * zd6
+        + W0_0_7 * zd7
+        + W0_0_8 * zd8
+        + W0_0_9 * zd9
+        + x0 * zdd3
+        + x103 * zdd0
+        + x117 * zdd1
+        + x131 * zdd2
+        + x132 * zdd4
+        + x133 * zdd5
+        + x139 * zdd6
+        + x147 * zdd7
+        + x149 * zdd8
+        + x152 * zdd9
+    )
+    A0_1 = (
+        G0_0 * Omega_dot
+        - G0_1 * Omega**2
+        + G0_1_1 * zdd1
+        + G0_1_2 * zdd2
+        + G0_1_3 * zdd3
+        + G0_1_6 * zdd6
+        + G0_1_7 * zdd7
+        + G0_1_8 * zdd8
+        + G0_1_9 * zdd9
+        + 2 * Omega * V0_0
+        + W0_1_1 * zd1
+        + W0_1_2 * zd2
+        + W0_1_3 * zd3
+        + W0_1_4 * zd4
+        + W0_1_5 * zd5
+        + W0_1_6 * zd6
+        + W0_1_7 * zd7
+        + W0_1_8 * zd8
+        + W0_1_9 * zd9
+        + x218 * zdd4
+        + x264 * zdd5
+    )
+    A0_2 = (
+        G0_2_0 * zdd0
+        + G0_2_1 * zdd1
+        + G0_2_2 * zdd2
+        + G0_2_6 * zdd6
+        + G0_2_7 * zdd7
+        + G0_2_8 * zdd8
+        + G0_2_9 * zdd9
+        + W0_2_0 * zd0
+        + W0_2_1 * zd1
+        + W0_2_2 * zd2
+        + W0_2_3 * zd3
+        + W0_2_4 * zd4
+        + W0_2_5 * zd5
+        + W0_2_6 * zd6
+        + W0_2_7 * zd7
+        + W0_2_8 * zd8
+        + W0_2_9 * zd9
+        + x175 * zdd4
+        + x177 * zdd5
+        + x62 * zdd3
+    )
+    B0_0 = A0_0 * m_a
+    B0_1 = A0_1 * m_a
+    B0_2 = A0_2 * m_a
+    f[0] = B0_0 * x103 + B0_2 * G0_2_0
+    f[1] = B0_0 * x117 + B0_1 * G0_1_1 + B0_2 * G0_2_1
+    f[2] = B0_0 * x131 + B0_1 * G0_1_2 + B0_2 * G0_2_2
+    f[3] = B0_0 * x0 + B0_1 * G0_1_3 + B0_2 * x62
+    f[4] = B0_0 * x132 + B0_1 * x218 + B0_2 * x175
+    f[5] = B0_0 * x133 + B0_1 * x264 + B0_2 * x177
+    f[6] = B0_0 * x139 + B0_1 * G0_1_6 + B0_2 * G0_2_6
+    f[7] = B0_0 * x147 + B0_1 * G0_1_7 + B0_2 * G0_2_7
+    f[8] = B0_0 * x149 + B0_1 * G0_1_8 + B0_2 * G0_2_8
+    f[9] = B0_0 * x152 + B0_1 * G0_1_9 + B0_2 * G0_2_9
+    return None

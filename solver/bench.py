@@ -1,10 +1,20 @@
 """Time per Newmark step of the 10-element blade with absorber (``rotor-sim bench``).
 
 What a user sizing a hardware-in-the-loop machine wants to know: how long one implicit
-Newmark step (Newton iterations on the full nonlinear model, tangents and LU included) takes
-on this machine, nonrotating and rotating at 300 rpm. Each case starts from the static
-equilibrium at its rotor speed with a small lag disturbance, warms up (JIT compilation, caches)
-and then times single steps; the median is reported with the spread.
+Newmark step (Newton iterations on the full nonlinear model to ``tol_residual = 1e-6``,
+tangents and LU included when the strategy asks for them) takes on this machine, nonrotating
+and rotating at 300 rpm, dt = 1/360 rev at 300 rpm.
+
+Each case is a pluck test: the blade is deflected from its static equilibrium at its rotor
+speed by the static shape of a tip lag force (linearized stiffness) scaled to 1 mm of tip lag,
+and released from rest with the consistent initial acceleration. (A single nodal DOF displaced
+with zero acceleration, the earlier set-up, is inconsistent with the equations of motion and
+excites every mode up to the axial ones, which then ring undamped under the trapezoidal rule
+with accelerations ~1e5 m/s^2: far from any run a user makes, and much harder for Newton.)
+After a warm-up (JIT compilation, caches, the first factorization) single steps are timed
+with the wall clock; median, mean and spread are reported. The default Newton strategy is
+``newton="reuse"`` (`solver.newmark`), the recommended one for the blade; ``"full"`` is the
+reference.
 """
 
 from __future__ import annotations
@@ -16,13 +26,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from solver.modes import static_equilibrium
-from solver.newmark import NewmarkIntegrator, NewmarkParams, State
+from solver.modes import linearized_matrices, static_equilibrium
+from solver.newmark import (
+    NewmarkIntegrator,
+    NewmarkParams,
+    State,
+    consistent_initial_acceleration,
+)
 from solver.params import Absorber, BladeModel, Rotor, load_preset
 from solver.system import BladeSystem
 
 BENCH_RPM = 300.0
 """Rotor speed of the rotating case (rpm), Table 3."""
+BENCH_TOL_RESIDUAL = 1e-6
+"""Newton tolerance on max |r_i| (N, N m; r_scale = 1)."""
+PLUCK_TIP_LAG_M = 1e-3
+"""Initial tip lag deflection from the equilibrium (m)."""
 
 
 @dataclass(frozen=True)
@@ -30,13 +49,16 @@ class StepTiming:
     """Timing of one case (microseconds per step)."""
 
     median_us: float
+    mean_us: float
     p10_us: float
     p90_us: float
     newton_iterations_per_step: float
+    factorizations_per_step: float
     n_steps: int
     n_dof: int
+    newton: str
 
-    def to_dict(self) -> dict[str, float | int]:
+    def to_dict(self) -> dict[str, float | int | str]:
         return dict(self.__dict__)
 
 
@@ -57,31 +79,49 @@ def bench_model(rotor_speed_rpm: float = 0.0, n_elements: int = 10) -> BladeMode
     )
 
 
+def pluck_state(system: BladeSystem, tip_lag_m: float = PLUCK_TIP_LAG_M) -> State:
+    """Equilibrium plus the static tip-lag-force shape with ``tip_lag_m`` (m) at the tip, at
+    rest, with the consistent acceleration (t = 0)."""
+    n = system.n_dof
+    q_eq = static_equilibrium(system)
+    _, _, K = linearized_matrices(system, q_eq)
+    tip = system.dofs.node_dof(system.model.n_elements, "v")
+    load = np.zeros(n)
+    load[tip] = 1.0
+    shape = np.linalg.solve(K, load)
+    q0 = q_eq + shape * (tip_lag_m / shape[tip])
+    a0 = consistent_initial_acceleration(system, 0.0, q0, np.zeros(n))
+    return State.from_arrays(0.0, q0, np.zeros(n), a0)
+
+
 def time_steps(
-    model: BladeModel, *, n_steps: int = 200, n_warmup: int = 20, steps_per_rev: int = 360
+    model: BladeModel,
+    *,
+    n_steps: int = 200,
+    n_warmup: int = 20,
+    steps_per_rev: int = 360,
+    newton: str = "reuse",
 ) -> StepTiming:
-    """Median wall time of one Newmark step of ``model`` (us).
+    """Wall time of one Newmark step of ``model`` (us), from the pluck state (`pluck_state`).
 
     The step is 1/``steps_per_rev`` of a revolution at 300 rpm (also for the nonrotating case,
-    so both use the same dt = 0.556 ms).
+    so both use the same dt = 0.556 ms); ``newton`` is `NewmarkParams.newton`.
     """
     if n_steps < 1 or n_warmup < 0:
         raise ValueError("n_steps must be >= 1 and n_warmup >= 0")
     system = BladeSystem(model)
-    q0 = static_equilibrium(system)
-    q0[system.dofs.node_dof(model.n_elements, "v")] += 1e-3  # a 1 mm lag disturbance
-    n = system.n_dof
     dt = 60.0 / BENCH_RPM / steps_per_rev
     integrator = NewmarkIntegrator(
         system,
-        State.from_arrays(0.0, q0, np.zeros(n), np.zeros(n)),
+        pluck_state(system),
         dt,
-        NewmarkParams(tol_residual=1e-6),
+        NewmarkParams(tol_residual=BENCH_TOL_RESIDUAL, newton=newton),
     )
     for _ in range(n_warmup):
         integrator.step()
     samples = np.empty(n_steps)
     iterations_before = integrator.n_iterations
+    factorizations_before = integrator.n_factorizations
     for k in range(n_steps):
         start = time.perf_counter()
         integrator.step()
@@ -89,17 +129,20 @@ def time_steps(
     samples *= 1e6
     return StepTiming(
         median_us=float(statistics.median(samples)),
+        mean_us=float(np.mean(samples)),
         p10_us=float(np.percentile(samples, 10)),
         p90_us=float(np.percentile(samples, 90)),
         newton_iterations_per_step=(integrator.n_iterations - iterations_before) / n_steps,
+        factorizations_per_step=(integrator.n_factorizations - factorizations_before) / n_steps,
         n_steps=n_steps,
-        n_dof=n,
+        n_dof=system.n_dof,
+        newton=newton,
     )
 
 
-def run_bench(n_steps: int = 200) -> dict[str, dict[str, float | int]]:
+def run_bench(n_steps: int = 200, newton: str = "reuse") -> dict[str, dict[str, float | int | str]]:
     """Both cases; ``{"nonrotating": {...}, "rotating": {...}}`` (see :class:`StepTiming`)."""
     return {
-        "nonrotating": time_steps(bench_model(0.0), n_steps=n_steps).to_dict(),
-        "rotating": time_steps(bench_model(BENCH_RPM), n_steps=n_steps).to_dict(),
+        "nonrotating": time_steps(bench_model(0.0), n_steps=n_steps, newton=newton).to_dict(),
+        "rotating": time_steps(bench_model(BENCH_RPM), n_steps=n_steps, newton=newton).to_dict(),
     }

@@ -102,8 +102,9 @@ def linearized_matrices(
     return M, C, K
 
 
-def _fractions(x: np.ndarray, M: np.ndarray, groups: np.ndarray) -> dict[str, float]:
-    energy = np.real(np.conj(x) * (M @ x))
+def _fractions(x: np.ndarray, Mx: np.ndarray, groups: np.ndarray) -> dict[str, float]:
+    """Kinetic-energy fraction of each motion group of mode ``x``, given ``Mx = M @ x``."""
+    energy = np.real(np.conj(x) * Mx)
     total = float(np.sum(energy))
     out = {}
     for g in ("F", "L", "T", "U", "A"):
@@ -158,8 +159,9 @@ def modes_of(
                 continue
         chosen.append(i)
     groups = dofs.groups()
+    MV = M @ vec[:n, chosen]
     modes_raw = []
-    for i in chosen:
+    for col, i in enumerate(chosen):
         x = vec[:n, i]
         magnitude = float(abs(lam[i]))
         frequency = magnitude / (2.0 * math.pi)
@@ -167,7 +169,7 @@ def modes_of(
         zeta = 0.0 if abs(zeta) < 1e-10 else zeta  # round-off of an undamped mode
         k = int(np.argmax(np.abs(x)))
         shape = np.real(x / x[k]) if abs(x[k]) > 0 else np.real(x)
-        modes_raw.append((frequency, zeta, _fractions(x, M, groups), shape))
+        modes_raw.append((frequency, zeta, _fractions(x, MV[:, col], groups), shape))
     modes_raw.sort(key=lambda m: m[0])
     labels = label_modes([m[2] for m in modes_raw])
     omega = rotor_speed_rad_s
@@ -249,7 +251,8 @@ def bare_blade_modes(
     M, _, K = linearized_matrices(system, np.zeros(system.n_dof))
     omega, Phi = normal_modes(M, K)
     groups = system.dofs.groups()
-    labels = label_modes([_fractions(Phi[:, i], M, groups) for i in range(omega.size)])
+    MPhi = M @ Phi
+    labels = label_modes([_fractions(Phi[:, i], MPhi[:, i], groups) for i in range(omega.size)])
     return omega, Phi, labels, M, K
 
 

@@ -49,6 +49,22 @@ Fast paths
 ----------
 - ``newton="modified"``: tangents are evaluated and ``S`` factorized once per step, at the
   predictor; later iterations reuse them (linear convergence, cheaper iterations).
+- ``newton="reuse"``: the factorized ``S`` is kept across steps and iterations evaluate only
+  residuals (``evaluate`` with ``None`` tangents). The tangent is re-evaluated at the current
+  iterate and refactorized at once when a correction reduces the scaled residual norm by less
+  than a factor ``1 / reuse_ratio`` (``r_k > reuse_ratio r_{k-1}``: slow convergence or
+  divergence), and at the predictor of the next step when a step needed more corrections
+  with one factorization than ``max(reuse_max_iter, n_fresh)``, ``n_fresh`` being the
+  corrections of the last step that began with a fresh tangent (a stale tangent may cost
+  what a fresh one costs, no more); also on the first step, after ``dt`` changes, after a
+  failed step and after :meth:`NewmarkIntegrator.invalidate_tangent`.
+  The accuracy is that of full Newton: it is set by the convergence tests, not by the
+  tangent (a stale tangent changes the path, not the tolerance the solution meets). Defaults
+  for the blade, ``reuse_ratio = 0.1`` and ``reuse_max_iter = 2``: there a fresh tangent
+  converges in two corrections and a stale one in three after some steps; refreshing then (a
+  tangent evaluation and LU cost about four residual evaluations) was the fastest of
+  ``reuse_max_iter`` = 2, 3, 4 in ``solver/bench.py`` (about 2.2 corrections and 0.1-0.2
+  factorizations per step).
 - ``system.is_linear`` true: ``M, C, K`` are constant and ``r`` is affine, so ``S`` is
   factorized once (at construction or when ``dt`` changes) and each step is one residual
   evaluation at the predictor plus one triangular solve; no convergence test.
@@ -152,7 +168,15 @@ class NewmarkParams:
     max_iter : int
         Maximum Newton corrections per step.
     newton : str
-        ``"full"`` (tangent at every iterate) or ``"modified"`` (tangent of the predictor).
+        ``"full"`` (tangent at every iterate), ``"modified"`` (tangent of the predictor) or
+        ``"reuse"`` (factorized tangent kept across steps; see the module docstring).
+    reuse_ratio : float
+        ``"reuse"`` only: refactorize when a correction leaves ``r_k > reuse_ratio r_{k-1}``
+        (scaled residual norms), 0 < reuse_ratio < 1.
+    reuse_max_iter : int
+        ``"reuse"`` only: a step that needs more corrections than this (and than the last
+        step begun with a fresh tangent) with one factorization makes the next step start
+        with a fresh tangent (>= 1).
     """
 
     beta: float = 0.25
@@ -161,6 +185,8 @@ class NewmarkParams:
     tol_increment: float = math.inf
     max_iter: int = 20
     newton: str = "full"
+    reuse_ratio: float = 0.1
+    reuse_max_iter: int = 2
 
     def __post_init__(self) -> None:
         if not (0.0 < self.beta <= 0.5):
@@ -173,8 +199,14 @@ class NewmarkParams:
             raise ValueError("at least one of tol_residual, tol_increment must be finite")
         if self.max_iter < 1:
             raise ValueError(f"max_iter must be >= 1, got {self.max_iter}")
-        if self.newton not in ("full", "modified"):
-            raise ValueError(f"newton must be 'full' or 'modified', got {self.newton!r}")
+        if self.newton not in ("full", "modified", "reuse"):
+            raise ValueError(f"newton must be 'full', 'modified' or 'reuse', got {self.newton!r}")
+        if not (0.0 < self.reuse_ratio < 1.0):
+            raise ValueError(
+                f"reuse_ratio must satisfy 0 < reuse_ratio < 1, got {self.reuse_ratio}"
+            )
+        if self.reuse_max_iter < 1:
+            raise ValueError(f"reuse_max_iter must be >= 1, got {self.reuse_max_iter}")
 
 
 @dataclass
@@ -364,6 +396,8 @@ class NewmarkIntegrator:
         self.scratch = Scratch.allocate(n, self.params.max_iter, r_scale, q_scale)
         self.is_linear = bool(getattr(system, "is_linear", False))
         self._lu_valid = False
+        self._tangent_valid = False  # S holds a factorized (possibly stale) effective tangent
+        self._fresh_iterations = 0  # corrections of the last step begun with a fresh tangent
         self.last_iterations = 0
         self.n_steps = 0
         self.n_iterations = 0
@@ -386,10 +420,21 @@ class NewmarkIntegrator:
         self._a0 = 1.0 / (b * value * value)  # d q_ddot / d q_{n+1}, 1/s^2
         self._a1 = g / (b * value)  # d q_dot / d q_{n+1}, 1/s
         self._lu_valid = False
+        self._tangent_valid = False
+
+    def invalidate_tangent(self) -> None:
+        """Make the next ``newton="reuse"`` step start with a fresh tangent.
+
+        Never needed for accuracy (the residual test decides convergence); useful after a
+        large change of the system (rotor speed, absorber tuning) to save the slow iterations
+        that would detect the stale tangent.
+        """
+        self._tangent_valid = False
 
     # --- helpers ----------------------------------------------------------------------------
     def _factorize(self) -> None:
         s = self.scratch
+        self._tangent_valid = False
         _effective_tangent(s.M, s.C, s.K, self._a0, self._a1, s.S)
         lu, piv, info = _getrf(s.S, overwrite_a=1)
         if info != 0:
@@ -399,6 +444,7 @@ class NewmarkIntegrator:
         if lu is not s.S:  # pragma: no cover - only if LAPACK had to copy
             s.S[...] = lu
         s.piv = piv
+        self._tangent_valid = True
         self.n_factorizations += 1
 
     def _solve_correction(self) -> FloatArray:
@@ -452,10 +498,16 @@ class NewmarkIntegrator:
             return st
 
         full = p.newton == "full"
+        reuse = p.newton == "reuse"
         inc = 0.0
-        res = math.nan
+        res = prev = math.nan
+        since = 0  # corrections with the current factorization ("reuse")
+        fresh_start = reuse and not self._tangent_valid
         for k in range(p.max_iter + 1):
-            need_tangent = full or k == 0
+            if reuse:
+                need_tangent = k == 0 and not self._tangent_valid
+            else:
+                need_tangent = full or k == 0
             if need_tangent:
                 sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
             else:
@@ -463,21 +515,35 @@ class NewmarkIntegrator:
             res = _scaled_inf_norm(s.r, s.r_scale)
             s.residual_history[k] = res
             if not math.isfinite(res):
+                self._tangent_valid = False
                 raise NewmarkConvergenceError(t1, k, res, "non-finite residual")
             # The predictor (k = 0) has no increment: accept it on an active residual test only.
             inc_ok = inc <= p.tol_increment if k > 0 else math.isfinite(p.tol_residual)
             if res <= p.tol_residual and inc_ok:
+                if fresh_start:
+                    self._fresh_iterations = k
+                elif reuse and since > max(p.reuse_max_iter, self._fresh_iterations):
+                    self._tangent_valid = False  # slower than with a fresh tangent: refresh
                 self.last_iterations = k
                 self.n_iterations += k
                 self._commit(t1)
                 return st
             if k == p.max_iter:
                 break
+            if reuse and not need_tangent and k > 0:
+                if res > p.reuse_ratio * prev:
+                    # convergence slowed: fresh tangent at this iterate (r is recomputed)
+                    sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
+                    need_tangent = True
             if need_tangent:
                 self._factorize()
+                since = 0
             dq = self._solve_correction()
+            since += 1
+            prev = res
             inc = _scaled_inf_norm(dq, s.q_scale)
             _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+        self._tangent_valid = False
         raise NewmarkConvergenceError(
             t1,
             p.max_iter,

@@ -179,6 +179,26 @@ class Absorber:
 
 
 @dataclass(frozen=True)
+class PointMass:
+    """A concentrated mass fixed to a blade section (a tip or balance mass), no rotary inertia.
+
+    It sits at span station ``station_m`` on the section's chordwise axis, ``eta_m`` ahead of the
+    elastic axis (toward the leading edge), ``zeta_s = 0``; it moves with the section (Eq. 5).
+    """
+
+    mass_kg: float
+    station_m: float
+    """Span station x from the pitch hinge (m)."""
+    eta_m: float = 0.0
+    """Chordwise offset from the elastic axis, toward the leading edge (m)."""
+
+    def __post_init__(self) -> None:
+        _positive(self.mass_kg, "mass_kg")
+        _non_negative(self.station_m, "station_m")
+        _finite(self.eta_m, "eta_m")
+
+
+@dataclass(frozen=True)
 class StructuralDamping:
     """Modal structural damping on chosen modes of the nonrotating blade (Sec. III, IV-B)."""
 
@@ -227,6 +247,8 @@ class BladeModel:
     rotor: Rotor
     hinges: Hinges = field(default_factory=Hinges)
     absorber: Absorber | None = None
+    point_masses: tuple[PointMass, ...] = ()
+    """Concentrated masses fixed to the blade (TOML ``[[point_masses]]``)."""
     damping: StructuralDamping = field(default_factory=StructuralDamping)
     n_elements: int = 10
     description: str = ""
@@ -261,6 +283,18 @@ class BladeModel:
                 self.absorber.station_m <= self.length_m + 1e-12,
                 "absorber.station_m",
                 f"{self.absorber.station_m} m is beyond the blade tip at {self.length_m} m",
+            )
+        _require(
+            isinstance(self.point_masses, tuple)
+            and all(isinstance(p, PointMass) for p in self.point_masses),
+            "point_masses",
+            "must be a tuple of PointMass",
+        )
+        for i, pm in enumerate(self.point_masses):
+            _require(
+                pm.station_m <= self.length_m + 1e-12,
+                f"point_masses[{i}].station_m",
+                f"{pm.station_m} m is beyond the blade tip at {self.length_m} m",
             )
 
     @property
@@ -364,7 +398,17 @@ def _degrees_to_radians(table: dict[str, Any], where: str) -> dict[str, Any]:
 
 def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> BladeModel:
     """Build a :class:`BladeModel` from the TOML layout of the presets (see presets/*.toml)."""
-    known = {"name", "description", "rotor", "blade", "hinges", "absorber", "damping", "mesh"}
+    known = {
+        "name",
+        "description",
+        "rotor",
+        "blade",
+        "hinges",
+        "absorber",
+        "point_masses",
+        "damping",
+        "mesh",
+    }
     unknown = sorted(set(data) - known)
     if unknown:
         raise ParameterError(f"unknown top-level table(s) {unknown}; known: {sorted(known)}")
@@ -398,6 +442,13 @@ def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> Bl
     if "absorber" in data:
         absorber = _build(Absorber, data["absorber"], "absorber")
 
+    point_tables = data.get("point_masses", [])
+    if not isinstance(point_tables, list):
+        raise ParameterError("point_masses: must be an array of tables [[point_masses]]")
+    point_masses = tuple(
+        _build(PointMass, t, f"point_masses[{i}]") for i, t in enumerate(point_tables)
+    )
+
     damping_table = dict(data.get("damping", {}))
     if "modes" in damping_table:
         damping_table["modes"] = tuple(damping_table["modes"])
@@ -414,6 +465,7 @@ def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> Bl
         rotor=rotor,
         hinges=hinges,
         absorber=absorber,
+        point_masses=point_masses,
         damping=damping,
         n_elements=mesh.get("n_elements", 10),
     )

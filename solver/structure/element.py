@@ -316,6 +316,75 @@ def _element_elastic(q_e, length, gauss_xi, gauss_w, props, theta_t, f_out, K_ou
 
 
 @numba.njit(**JIT)
+def _section_gradient(z, props, theta_t, g_out):
+    """g_out (10,) = dU'/dz of `_section_density` alone (the same operations, no Hessian)."""
+    ea, ei_flap, ei_lag, gj, ea_ka2 = props[0], props[1], props[2], props[3], props[4]
+    ct, st = np.cos(theta_t), np.sin(theta_t)
+    up, vp, vpp, wp, wpp, ph, php = z[1], z[3], z[4], z[6], z[7], z[8], z[9]
+    IU, IV, IVV, IW, IWW, IP, IPP = 1, 3, 4, 6, 7, 8, 9
+
+    e0 = up + 0.5 * (vp * vp + wp * wp)
+    vb = ct * vpp + st * wpp
+    wb = -st * vpp + ct * wpp
+    c = 1.0 - 0.5 * ph * ph
+    k_lag = vb * c + wb * ph
+    k_flap = -vb * ph + wb * c
+    tau = php + vpp * wp
+    m_lag = ei_lag * k_lag
+    m_flap = ei_flap * k_flap
+    n_ax = ea * e0 + 0.5 * ea_ka2 * php * php
+    t_q = gj * tau
+
+    kl_v = c * ct - ph * st
+    kl_w = c * st + ph * ct
+    kl_p = -ph * vb + wb
+    kf_v = -ph * ct - c * st
+    kf_w = -ph * st + c * ct
+    kf_p = -vb - ph * wb
+
+    g_out[:] = 0.0
+    g_out[IU] = n_ax
+    g_out[IV] = n_ax * vp
+    g_out[IVV] = m_lag * kl_v + m_flap * kf_v + t_q * wp
+    g_out[IW] = n_ax * wp + t_q * vpp
+    g_out[IWW] = m_lag * kl_w + m_flap * kf_w
+    g_out[IP] = m_lag * kl_p + m_flap * kf_p
+    g_out[IPP] = ea_ka2 * e0 * php + t_q
+
+
+@numba.njit(**JIT)
+def _element_elastic_force(q_e, S_g, wl_g, props, theta_t, f_out, z, g):
+    """f_E of `_element_elastic` alone (no tangent; the same floating-point operations for f).
+
+    Parameters
+    ----------
+    q_e : ndarray, shape (15,)
+        Element DOFs (m, rad).
+    S_g : ndarray, shape (n_gauss, 10, 15)
+        Shape matrices at the Gauss points (`_shape_matrix` of each ``gauss_xi``).
+    wl_g : ndarray, shape (n_gauss,)
+        Gauss weights times the element length, ``gauss_w * length`` (m).
+    props, theta_t : as in `_element_elastic`.
+    f_out : ndarray, shape (15,)
+        Overwritten with f_E (N, N m).
+    z, g : ndarray, shape (10,)
+        Scratch (local variables, section gradient).
+    """
+    f_out[:] = 0.0
+    n_act = _ACTIVE.shape[0]
+    for k in range(S_g.shape[0]):
+        S = S_g[k]
+        _local_vars(S, q_e, z)
+        wl = wl_g[k]
+        _section_gradient(z, props[k], theta_t[k], g)
+        for ii in range(n_act):
+            i = _ACTIVE[ii]
+            gi = wl * g[i]
+            for a in range(_ROW_START[i], _ROW_START[i] + _ROW_COUNT[i]):
+                f_out[a] += gi * S[i, a]
+
+
+@numba.njit(**JIT)
 def _element_energy(q_e, length, gauss_xi, gauss_w, props, theta_t, work):
     """Element elastic energy U (J); arguments as in `_element_elastic`. No allocation."""
     S = work[:, :N_DOF]

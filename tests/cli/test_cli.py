@@ -105,3 +105,74 @@ def test_console_script_is_installed() -> None:
     exe = Path(sys.executable).with_name("rotor-sim")
     result = subprocess.run([exe, "version"], capture_output=True, text=True, check=True)
     assert result.stdout.startswith("python ")
+
+
+@pytest.mark.slow
+def test_shake_reproduces_section_iii_through_the_cli() -> None:
+    """The issue's Section III command. Reference: the closed-form frequency-domain solution
+    (tests/reference/absorber_beam.py: 32.78 cm stroke, ratio 0.377 for the Euler-Bernoulli
+    beam); the preset keeps the 0.2 kg m lagwise rotary inertia, which moves the ratio by
+    < 1 %, inside the 3 % asked for. The paper's own figure is 33.6 cm and "below 0.5"."""
+    result = invoke(
+        "shake", "uniform-blade", "--force-amplitude", "1000", "--force-frequency", "5",
+        "--absorber-mass", "6", "--absorber-frequency", "5", "--absorber-damping", "0.1",
+        "--json",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["steady"] and data["baseline_steady"]
+    assert data["absorber_stroke_peak_to_peak"] == pytest.approx(0.3278, rel=0.03)
+    assert data["moment_ratio"] == pytest.approx(0.3766, rel=0.03)
+    assert data["moment_ratio"] < 0.5
+    assert data["root_lag_moment_amplitude"] == pytest.approx(
+        data["moment_ratio"] * data["baseline_root_lag_moment_amplitude"], rel=1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--force-amplitude", "-1", "--force-frequency", "5"], "--force-amplitude: must be > 0"),
+        (["--force-amplitude", "1000", "--force-frequency", "inf"], "--force-frequency: must be"),
+        (
+            ["--force-amplitude", "1", "--force-frequency", "5", "--absorber-mass", "6"],
+            "--absorber-frequency: needed, the preset 'uniform-blade' has no absorber",
+        ),
+        (
+            ["--force-amplitude", "1", "--force-frequency", "5", "--absorber-mass", "6",
+             "--absorber-frequency", "5", "--absorber-station", "7"],
+            "--absorber-station: 7.0 m is beyond the blade tip",
+        ),
+    ],
+)  # fmt: skip
+def test_shake_bad_options_are_usage_errors(args: list[str], message: str) -> None:
+    result = runner.invoke(app, ["shake", "uniform-blade", *args])
+    assert result.exit_code == 2, result.output
+    assert message in plain(result.output)
+
+
+def test_calibrate_writes_a_preset_that_puts_the_mode_on_target(tmp_path: Path) -> None:
+    """Reference: for the nonrotating, unpitched cantilever the lag stiffness matrix is
+    proportional to EI_lag and the mass matrix does not depend on it, so f_1L ~ sqrt(EI_lag)
+    exactly and the scale must be (target / f_0)^2 (to the solver's 1e-10 tolerance)."""
+    before = json.loads(invoke("modes", "uniform-blade", "--count", "2", "--json").output)
+    f0 = next(m["frequency_hz"] for m in before["modes"] if m["label"] == "1L")
+    out = tmp_path / "tuned.toml"
+    result = invoke(
+        "calibrate", "uniform-blade", "--mode", "1L", "--target-hz", "7.5",
+        "--output", str(out), "--json",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    assert data["scale"] == pytest.approx((7.5 / f0) ** 2, rel=1e-8)
+    after = json.loads(invoke("modes", str(out), "--count", "3", "--json").output)
+    f1 = next(m["frequency_hz"] for m in after["modes"] if m["label"] == "1L")
+    assert f1 == pytest.approx(7.5, rel=1e-8)
+
+
+def test_calibrate_needs_exactly_one_target() -> None:
+    result = runner.invoke(app, ["calibrate", "uniform-blade", "--mode", "1L"])
+    assert result.exit_code == 2
+    assert "give exactly one of --target-per-rev and --target-hz" in plain(result.output)
+    result = runner.invoke(app, ["calibrate", "uniform-blade", "--mode", "9Q", "--target-hz", "3"])
+    assert result.exit_code == 2 and "9Q" in plain(result.output)

@@ -1,0 +1,237 @@
+"""The Section III shake experiment (solver.shake) against the exact frequency-domain solution.
+
+Reference: ``tests/reference/absorber_beam.py`` (independent of the solver): the steady response
+of a uniform Euler-Bernoulli cantilever (Table 1 lag data, EI = 1.848e6 N m^2, m = 10 kg/m,
+L = 6 m) with a point absorber, driven by ``1000 sin(10 pi t)`` N at the tip, with 1 % modal
+damping on the first two lag modes of the bare beam (the same definition as the solver's
+`structural_damping_matrix`). Its numbers for the paper's cases:
+
+=====================================  ==========================  =========================
+case                                   reference (exact, linear)   paper
+=====================================  ==========================  =========================
+baseline root moment amplitude         14 660 N m                  (Fig. 8)
+6 kg, 5 Hz, zeta_a 0.1, tip: stroke    32.78 cm peak to peak       33.6 cm (+2.5 %)
+6 kg ... : moment ratio                0.377                       (Fig. 12)
+10 kg, 5 Hz, zeta_a 0.1, tip: ratio    0.231                       "< 50 %" (Fig. 10)
+Fig. 9 sweep (10 kg): f_a 4.0 / 6.5    0.431 / 0.954               (Fig. 9)
+6 kg at x_a = 5 m (Fig. 16)            0.596, stroke 39.1 cm       (Fig. 16)
+=====================================  ==========================  =========================
+
+The paper's 33.6 cm is 2.5 % above the exact linear 32.78 cm (which is 2.4 % below the paper's
+number); these tests match the exact value, not the paper's.
+
+The finite-element model differs from the reference by (a) rotary inertia, I_lag = 0.2 kg m in
+Table 1: the test model sets it to 0 (with it the FE baseline rises by 0.3 %, 14 741 against
+14 694 N m, measured); (b) the geometric and inertial nonlinear terms (second order in the
+tip amplitude of a few cm; not measured separately); (c) the 10-element mesh; (d) the Newmark
+time step, 64 per period: the discrete steady state is the exact response at the warped
+frequency ``(2 / dt) tan(w dt / 2)``, 0.08 % high, amplified about 2.5x near the 1L resonance
+(estimate, < 0.3 %). Tolerance 3 % on amplitudes, ratios and strokes (the brief's), which
+covers all four with a wide margin. Measured (rtol 1e-3): baseline +0.19 %; 6 kg tip: moment
+-0.4 %, ratio -0.6 %, stroke -0.3 %; 10 kg: ratio -0.4 %; f_a = 4 Hz: ratio +0.01 %;
+f_a = 6.5 Hz: ratio -1.0 %, stroke -0.6 %; x_a = 5 m: ratio -0.7 %, stroke -0.4 %.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from solver.params import Absorber, BladeModel, ParameterError, load_preset
+from solver.shake import ShakeResult, root_lag_moment, run_shake, steady_response
+from solver.system import BladeSystem
+from tests.reference.absorber_beam import (
+    Absorber as RefAbsorber,
+)
+from tests.reference.absorber_beam import (
+    absorber_response,
+    table1_lag_beam,
+)
+
+F0 = 1000.0  # N, the paper's force amplitude
+F_HZ = 5.0  # Hz, the paper's forcing frequency
+RTOL_MATCH = 0.03  # the brief's tolerance on amplitudes, ratios, strokes
+RTOL_STEADY = 1e-3  # steady-state test of the runs (period-to-period change of the harmonics)
+
+
+def _lag_beam_model() -> BladeModel:
+    """The uniform-blade preset with negligible (zero) lagwise rotary inertia."""
+    model = load_preset("uniform-blade")
+    segment = dataclasses.replace(model.segments[0], i_lag_kg_m=0.0)
+    return model.with_changes(segments=(segment,))
+
+
+REF_BEAM = table1_lag_beam()  # EI_lag, m, L of Table 1; 1 % on lag modes 1 and 2
+
+
+def _reference(m_a: float, f_a: float, zeta_a: float, x_a: float):
+    return absorber_response(REF_BEAM, RefAbsorber(m_a, f_a, zeta_a, x_a), F0, F_HZ)
+
+
+REF_BARE = absorber_response(REF_BEAM, None, F0, F_HZ)
+
+
+@pytest.fixture(scope="module")
+def model() -> BladeModel:
+    return _lag_beam_model()
+
+
+@pytest.fixture(scope="module")
+def six_kg(model: BladeModel) -> ShakeResult:
+    """The paper's Fig. 14/15 case through the public entry point (baseline included)."""
+    return run_shake(
+        model,
+        force_amplitude_n=F0,
+        force_frequency_hz=F_HZ,
+        absorber=Absorber(6.0, 5.0, 0.1, 6.0),
+        rtol=RTOL_STEADY,
+    )
+
+
+def _rel(a: float, b: float) -> float:
+    return abs(a - b) / abs(b)
+
+
+# ---------------------------------------------------------------------------------- sign, API
+def test_root_moment_sign_static_tip_force() -> None:
+    """A static +v tip force F gives M_lag = +F L: the cubic Hermite cantilever is exact for a
+    tip load (EI v'' linear), so the tolerance is round-off (1e-9 relative); F = 1 N keeps the
+    nonlinear terms at 1e-12."""
+    model = _lag_beam_model()
+    system = BladeSystem(model, structural_damping=np.zeros((0, 0)))
+    n = system.n_dof
+    r = np.zeros(n)
+    M, C, K = (np.zeros((n, n)) for _ in range(3))
+    system.evaluate(0.0, np.zeros(n), np.zeros(n), np.zeros(n), r, M, C, K)
+    force = np.zeros(n)
+    force[system.dofs.node_dof(model.n_elements, "v")] = 1.0
+    q = np.linalg.solve(K, force)
+    assert root_lag_moment(system, q) == pytest.approx(1.0 * model.length_m, rel=1e-9)
+
+
+@pytest.mark.slow
+def test_baseline_matches_reference(six_kg: ShakeResult) -> None:
+    """Bare blade: 14 660 N m (reference) within 3 %; phase of the sine response within
+    0.03 rad; the last period is a pure 5 Hz harmonic (residual < 1 % of the amplitude)."""
+    assert six_kg.baseline_steady
+    amp = six_kg.baseline_root_lag_moment_amplitude
+    assert _rel(amp, REF_BARE.root_moment_amp) < RTOL_MATCH
+    assert abs(REF_BARE.root_moment_amp - 14660.0) < 1.0  # the number quoted in the brief
+    # reference phasor is for F0 cos(wt); the force is F0 sin(wt) = Re(-i F0 e^{iwt})
+    t, m = six_kg.baseline_time_s, six_kg.baseline_root_lag_moment_nm
+    w = 2.0 * math.pi * F_HZ
+    ref_t = np.real(-1j * REF_BARE.root_moment * np.exp(1j * w * t))
+    assert np.max(np.abs(m - ref_t)) < RTOL_MATCH * REF_BARE.root_moment_amp
+
+
+@pytest.mark.slow
+def test_six_kg_tip_absorber(six_kg: ShakeResult) -> None:
+    """6 kg, 5 Hz, zeta_a 0.1 at the tip: stroke 32.78 cm p-p and ratio 0.377 (reference)
+    within 3 %; the paper's '< 0.5' holds; the run reached the steady state."""
+    ref = _reference(6.0, 5.0, 0.1, 6.0)
+    assert six_kg.steady
+    assert six_kg.absorber_stroke_peak_to_peak is not None
+    assert six_kg.absorber_stroke_amplitude is not None
+    assert _rel(six_kg.absorber_stroke_peak_to_peak, ref.stroke_p2p) < RTOL_MATCH
+    assert _rel(2.0 * six_kg.absorber_stroke_amplitude, ref.stroke_p2p) < RTOL_MATCH
+    assert _rel(six_kg.root_lag_moment_amplitude, ref.root_moment_amp) < RTOL_MATCH
+    ratio_ref = ref.root_moment_amp / REF_BARE.root_moment_amp
+    assert _rel(six_kg.moment_ratio, ratio_ref) < RTOL_MATCH
+    assert six_kg.moment_ratio < 0.5
+    # the paper's 33.6 cm is 2.5 % above the exact linear value (which is 2.4 % below it)
+    assert 0.336 / ref.stroke_p2p - 1.0 == pytest.approx(0.025, abs=0.002)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("m_a", "f_a", "x_a"),
+    [
+        (10.0, 5.0, 6.0),  # Fig. 10: ratio 0.231
+        (10.0, 4.0, 6.0),  # Fig. 9 sweep: 0.431
+        (10.0, 6.5, 6.0),  # Fig. 9 sweep: 0.954
+        (6.0, 5.0, 5.0),  # Fig. 16, inboard station: 0.596
+    ],
+)
+def test_absorber_cases(
+    model: BladeModel, six_kg: ShakeResult, m_a: float, f_a: float, x_a: float
+) -> None:
+    """Root moment amplitude, moment ratio (against the shared baseline run) and stroke
+    within 3 % of the reference, zeta_a = 0.1."""
+    ref = _reference(m_a, f_a, 0.1, x_a)
+    run = steady_response(
+        model.with_changes(absorber=Absorber(m_a, f_a, 0.1, x_a)), F0, F_HZ, rtol=RTOL_STEADY
+    )
+    assert run.steady
+    assert run.stroke_p2p is not None
+    assert _rel(run.amplitude, ref.root_moment_amp) < RTOL_MATCH
+    ratio = run.amplitude / six_kg.baseline_root_lag_moment_amplitude
+    assert _rel(ratio, ref.root_moment_amp / REF_BARE.root_moment_amp) < RTOL_MATCH
+    assert _rel(run.stroke_p2p, ref.stroke_p2p) < RTOL_MATCH
+
+
+# ----------------------------------------------------------------------------- bookkeeping
+def test_not_steady_is_reported() -> None:
+    """Two periods cannot reach rtol 1e-6 from rest: steady False, periods == max_periods."""
+    res = run_shake(
+        _lag_beam_model(),
+        force_amplitude_n=F0,
+        force_frequency_hz=F_HZ,
+        absorber=None,
+        steps_per_period=16,
+        max_periods=2,
+        rtol=1e-6,
+    )
+    assert not res.steady and not res.baseline_steady
+    assert res.periods == 2 and res.steps == 32
+    assert res.absorber_stroke_peak_to_peak is None
+    assert res.moment_ratio == 1.0
+    d = res.to_dict()
+    assert d["absorber"] is None and len(d["time_s"]) == 16
+    assert d["steps_per_period"] == 16
+
+
+def test_progress_and_shapes() -> None:
+    """progress is monotone in [0, 1] and ends at 1; histories have N samples per period."""
+    seen: list[float] = []
+    model = _lag_beam_model()
+    res = run_shake(
+        model,
+        force_amplitude_n=F0,
+        force_frequency_hz=F_HZ,
+        absorber=Absorber(6.0, 5.0, 0.1, 6.0),
+        steps_per_period=16,
+        max_periods=3,
+        progress=seen.append,
+    )
+    assert seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in itertools.pairwise(seen))
+    assert res.time_s.shape == (16,) and res.absorber_stroke_m is not None
+    assert res.absorber_stroke_m.shape == (16,)
+    assert np.allclose(np.diff(res.time_s), 1.0 / (16 * F_HZ))
+    assert res.to_dict()["absorber"]["mass_kg"] == 6.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field"),
+    [
+        (dict(force_amplitude_n=0.0), "force_amplitude_n"),
+        (dict(force_amplitude_n=math.nan), "force_amplitude_n"),
+        (dict(force_frequency_hz=-5.0), "force_frequency_hz"),
+        (dict(force_frequency_hz=math.inf), "force_frequency_hz"),
+        (dict(steps_per_period=4), "steps_per_period"),
+        (dict(steps_per_period=64.0), "steps_per_period"),
+        (dict(max_periods=1), "max_periods"),
+        (dict(rtol=0.0), "rtol"),
+        (dict(rtol=1.5), "rtol"),
+        (dict(absorber="tip"), "absorber"),
+        (dict(absorber=Absorber(6.0, 5.0, 0.1, 7.0)), "absorber.station_m"),
+    ],
+)
+def test_invalid_inputs_name_the_field(kwargs: dict, field: str) -> None:
+    args = dict(force_amplitude_n=F0, force_frequency_hz=F_HZ)
+    args.update(kwargs)
+    with pytest.raises(ParameterError, match=field.replace(".", r"\.")):
+        run_shake(_lag_beam_model(), **args)  # type: ignore[arg-type]
