@@ -42,6 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solver.harmonics import harmonic_content, steady_state_reached
+from solver.loads import root_lag_moment
 from solver.newmark import NewmarkIntegrator, NewmarkParams, State
 from solver.params import Absorber, BladeModel, ParameterError
 from solver.system import BladeSystem
@@ -161,14 +162,6 @@ class ShakeResult:
             out[name] = value
         out["time_per_step_s"] = self.time_per_step_s
         return out
-
-
-def root_lag_moment(system: BladeSystem, q: np.ndarray) -> float:
-    """Structural lag bending moment at the blade root, ``-dU_0/dv'(0)`` (N m).
-
-    See the module docstring for the sign (``+F0 L`` for a static tip force ``+F0`` in v).
-    """
-    return -float(system.element_elastic_force(q, 0)[5])
 
 
 @dataclass(frozen=True)
