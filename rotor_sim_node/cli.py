@@ -48,13 +48,18 @@ def versions() -> dict[str, str]:
 
 
 def _run(function: Callable[..., dict[str, Any]], **kwargs: Any) -> dict[str, Any]:
-    """Call a command function; user errors become usage errors (exit 2) with the message."""
+    """Call a command function; user errors become usage errors (exit 2) with the message,
+    a time step that fails to converge an error message (exit 1)."""
+    from solver.newmark import NewmarkConvergenceError
     from solver.params import ParameterError
 
     try:
         return function(**kwargs)
     except (ParameterError, ValueError) as error:
         raise typer.BadParameter(str(error)) from None
+    except NewmarkConvergenceError as error:  # a failed run, not a usage error: exit 1
+        typer.echo(f"Error: {error}", err=True)
+        raise typer.Exit(1) from None
 
 
 def _emit(data: dict[str, Any], as_json: bool, render: Callable[[dict[str, Any]], None]) -> None:

@@ -176,3 +176,25 @@ def test_calibrate_needs_exactly_one_target() -> None:
     assert "give exactly one of --target-per-rev and --target-hz" in plain(result.output)
     result = runner.invoke(app, ["calibrate", "uniform-blade", "--mode", "9Q", "--target-hz", "3"])
     assert result.exit_code == 2 and "9Q" in plain(result.output)
+
+
+def test_a_diverging_run_is_an_error_message_not_a_traceback(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Whatever makes a Newmark step fail, the user sees the integrator's message (time,
+    iterations, residual) and exit status 1."""
+    import solver.commands
+    from solver.newmark import NewmarkConvergenceError
+
+    def failing(**_: object) -> dict[str, object]:
+        raise NewmarkConvergenceError(t=1.25, iterations=20, residual_norm=3.5e2)
+
+    monkeypatch.setattr(solver.commands, "shake_command", failing)
+    result = runner.invoke(
+        app, ["shake", "uniform-blade", "--force-amplitude", "1", "--force-frequency", "5"]
+    )
+    assert result.exit_code == 1
+    assert "Newmark step to t = 1.25 s did not converge after 20 Newton iterations" in (
+        result.output + (result.stderr if result.stderr_bytes is not None else "")
+    )
+    assert "Traceback" not in result.output
