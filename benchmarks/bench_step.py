@@ -1,7 +1,8 @@
 """Per-step time of the 10-element blade with absorber against the 50 us goal (not a test).
 
 Runs the `solver.bench` cases (pluck from the equilibrium, dt = 1/360 rev at 300 rpm,
-``tol_residual = 1e-6``) for the recommended ``newton="reuse"`` and for full Newton, and
+the Newton tolerance of `solver.bench.blade_newton_tolerance`) for the recommended
+``newton="reuse"`` and for full Newton, and
 prints the median / mean wall time per step, the Newton work per step and the ratio of the
 median to the goal. Also prints the cost of the pieces of a step (residual-only and
 tangent evaluations of ``BladeSystem``, the LU of the effective tangent) as the minimum over

@@ -1,9 +1,34 @@
 """Time per Newmark step of the 10-element blade with absorber (``rotor-sim bench``).
 
 What a user sizing a hardware-in-the-loop machine wants to know: how long one implicit
-Newmark step (Newton iterations on the full nonlinear model to ``tol_residual = 1e-6``,
+Newmark step (Newton iterations on the full nonlinear model to the tolerance below,
 tangents and LU included when the strategy asks for them) takes on this machine, nonrotating
 and rotating at 300 rpm, dt = 1/360 rev at 300 rpm.
+
+Newton tolerance (`blade_newton_tolerance`)
+-------------------------------------------
+``max_i |r_i| / r_scale_i <= BENCH_TOL_RESIDUAL = 1e-4`` with ``r_scale`` =
+``BladeSystem.residual_scale(W)``, ``W = m_blade g`` the blade weight (589 N here; the
+predictor residuals of the pluck are 200-400 N): every residual below 0.06 N (N m per element
+length on the moment DOFs). The Newton error it leaves must be far below the Newmark
+truncation error at this dt, which is what a user accepts by choosing dt. Measured from the
+pluck (reference: the same run to 1e-8 N absolute; truncation: the change when dt is halved,
+about 3/4 of the error of the dt run for a second-order scheme), max over all DOFs and steps:
+
+=========== ======= ===================== ======================= =============
+case        steps   dt-halving change (m) tolerance change (m)    ratio
+=========== ======= ===================== ======================= =============
+nonrotating 90      4.1e-6                1.7e-9                  4e-4
+rotating    90      5.8e-6                2.9e-9                  5e-4
+nonrotating 360     6.6e-6                3.8e-9                  6e-4
+rotating    360     1.1e-5                3.4e-8                  3e-3
+=========== ======= ===================== ======================= =============
+
+(``tests/solver/test_compiled_step.py`` asserts a ratio below 0.05 over 90 steps.) The
+former absolute 1e-6 N (relative 1e-11 of the 1e5 N centrifugal forces, ratio 2e-7) needed
+2.1-2.3 corrections and 0.1-0.2 factorizations per step; 1e-4 W needs 1.6-2.0 corrections
+and about 0.01 factorizations (a stale tangent rarely needs a third correction). 3e-4 W
+would save more corrections but reaches a ratio of 1e-2 in one revolution.
 
 Each case is a pluck test: the blade is deflected from its static equilibrium at its rotor
 speed by the static shape of a tip lag force (linearized stiffness) scaled to 1 mm of tip lag,
@@ -38,8 +63,10 @@ from solver.system import BladeSystem
 
 BENCH_RPM = 300.0
 """Rotor speed of the rotating case (rpm), Table 3."""
-BENCH_TOL_RESIDUAL = 1e-6
-"""Newton tolerance on max |r_i| (N, N m; r_scale = 1)."""
+BENCH_TOL_RESIDUAL = 1e-4
+"""Newton tolerance on ``max |r_i| / r_scale_i`` (-), r_scale of `blade_newton_tolerance`."""
+GRAVITY_M_S2 = 9.80665
+"""Standard gravity (m/s^2), for the force scale ``W = m_blade g``."""
 PLUCK_TIP_LAG_M = 1e-3
 """Initial tip lag deflection from the equilibrium (m)."""
 
@@ -79,6 +106,20 @@ def bench_model(rotor_speed_rpm: float = 0.0, n_elements: int = 10) -> BladeMode
     )
 
 
+def blade_newton_tolerance(
+    system: BladeSystem, newton: str = "reuse", **params
+) -> tuple[NewmarkParams, np.ndarray]:
+    """Recommended Newton settings for stepping the blade: ``(params, r_scale)``.
+
+    ``tol_residual = BENCH_TOL_RESIDUAL`` on ``r_scale = system.residual_scale(W)``, ``W`` the
+    blade weight (N); see the module docstring for the accuracy argument. Extra keyword
+    arguments go to `NewmarkParams`.
+    """
+    weight = system.model.blade_mass_kg * GRAVITY_M_S2
+    p = NewmarkParams(tol_residual=BENCH_TOL_RESIDUAL, newton=newton, **params)
+    return p, system.residual_scale(weight)
+
+
 def pluck_state(system: BladeSystem, tip_lag_m: float = PLUCK_TIP_LAG_M) -> State:
     """Equilibrium plus the static tip-lag-force shape with ``tip_lag_m`` (m) at the tip, at
     rest, with the consistent acceleration (t = 0)."""
@@ -111,12 +152,8 @@ def time_steps(
         raise ValueError("n_steps must be >= 1 and n_warmup >= 0")
     system = BladeSystem(model)
     dt = 60.0 / BENCH_RPM / steps_per_rev
-    integrator = NewmarkIntegrator(
-        system,
-        pluck_state(system),
-        dt,
-        NewmarkParams(tol_residual=BENCH_TOL_RESIDUAL, newton=newton),
-    )
+    params, r_scale = blade_newton_tolerance(system, newton)
+    integrator = NewmarkIntegrator(system, pluck_state(system), dt, params, r_scale=r_scale)
     for _ in range(n_warmup):
         integrator.step()
     samples = np.empty(n_steps)

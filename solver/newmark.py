@@ -65,6 +65,14 @@ Fast paths
   tangent evaluation and LU cost about four residual evaluations) was the fastest of
   ``reuse_max_iter`` = 2, 3, 4 in ``solver/bench.py`` (about 2.2 corrections and 0.1-0.2
   factorizations per step).
+- compiled reuse iterations: for ``newton="reuse"`` a system may provide
+  ``newton_reuse(t1, predict, k, prev, inc, since, a0, a1, dt, params, state, scratch) ->
+  (status, k, res, prev, inc, since)`` (`solver.system.BladeSystem` does): the residual-only
+  iterations (predictor, residual, tests, correction with the stored factors ``scratch.S,
+  scratch.piv``) in one compiled call, returning ``STEP_CONVERGED``, ``STEP_MAX_ITER``,
+  ``STEP_NON_FINITE`` or ``STEP_NEED_TANGENT`` (ratio test failed: the integrator evaluates
+  the tangent at the iterate, refactorizes and calls again). Same tests, decisions and
+  errors as the Python loop; ``NewmarkIntegrator(..., compiled=False)`` forces the latter.
 - ``system.is_linear`` true: ``M, C, K`` are constant and ``r`` is affine, so ``S`` is
   factorized once (at construction or when ``dt`` changes) and each step is one residual
   evaluation at the predictor plus one triangular solve; no convergence test.
@@ -289,6 +297,10 @@ class Scratch:
         )
 
 
+#: Outcomes of a system's compiled ``newton_reuse`` iterations (see the module docstring).
+STEP_CONVERGED, STEP_NEED_TANGENT, STEP_MAX_ITER, STEP_NON_FINITE = 0, 1, 2, 3
+
+
 # --------------------------------------------------------------------------------------------
 # Kernels (no allocation; all outputs caller-provided)
 # --------------------------------------------------------------------------------------------
@@ -342,6 +354,35 @@ def _scaled_inf_norm(x, scale):  # pragma: no cover - jit
     return m
 
 
+@numba.njit(**JIT)
+def _lu_solve(lu, piv, b):  # pragma: no cover - jit
+    """b <- A^{-1} b from the LU factors of LAPACK getrf (as scipy returns them).
+
+    ``lu`` (n, n), Fortran order: unit lower L below the diagonal, U on and above it;
+    ``piv`` (n,) int32, 0-based: row i was interchanged with row piv[i], in order i = 0..n-1.
+    Column-oriented substitutions (contiguous in Fortran order); the same operations as the
+    reference dgetrs up to the order of the sums.
+    """
+    n = b.shape[0]
+    for i in range(n):
+        p = piv[i]
+        if p != i:
+            tmp = b[i]
+            b[i] = b[p]
+            b[p] = tmp
+    for j in range(n):
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(j + 1, n):
+                b[i] -= lu[i, j] * bj
+    for j in range(n - 1, -1, -1):
+        b[j] /= lu[j, j]
+        bj = b[j]
+        if bj != 0.0:
+            for i in range(j):
+                b[i] -= lu[i, j] * bj
+
+
 # --------------------------------------------------------------------------------------------
 # Integrator
 # --------------------------------------------------------------------------------------------
@@ -366,6 +407,9 @@ class NewmarkIntegrator:
         Residual weights, units of r (N, N m). Default 1.
     q_scale : float or array_like (n,), optional
         Increment weights, units of q (m, rad, -). Default 1.
+    compiled : bool, optional
+        Use the system's compiled ``newton_reuse`` iterations for ``newton="reuse"`` when it
+        has them (default); False forces the Python iteration (the reference path).
 
     Attributes
     ----------
@@ -386,8 +430,10 @@ class NewmarkIntegrator:
         params: NewmarkParams | None = None,
         r_scale=1.0,
         q_scale=1.0,
+        compiled: bool = True,
     ):
         self.system = system
+        self.compiled = compiled
         self.params = params if params is not None else NewmarkParams()
         n = int(system.n_dof)
         if state.q.shape != (n,):
@@ -477,6 +523,14 @@ class NewmarkIntegrator:
         sysm = self.system
         dt, a0, a1 = self._dt, self._a0, self._a1
         t1 = st.t + dt
+        if (
+            not self.is_linear
+            and self._tangent_valid
+            and p.newton == "reuse"
+            and self.compiled
+            and hasattr(sysm, "newton_reuse")
+        ):
+            return self._step_compiled(t1)  # predictor and history reset in compiled code
         _predict(st.q, st.q_dot, st.q_ddot, dt, s.q, s.q_dot, s.q_ddot)
         s.residual_history[:] = np.nan
 
@@ -497,6 +551,8 @@ class NewmarkIntegrator:
             self._commit(t1)
             return st
 
+        if p.newton == "reuse" and self.compiled and hasattr(sysm, "newton_reuse"):
+            return self._step_compiled(t1)
         full = p.newton == "full"
         reuse = p.newton == "reuse"
         inc = 0.0
@@ -551,6 +607,73 @@ class NewmarkIntegrator:
             f"tol_residual {p.tol_residual:.1e}, last scaled increment {inc:.3e}, "
             f"tol_increment {p.tol_increment:.1e}",
         )
+
+    def _step_compiled(self, t1: float) -> State:
+        """``newton="reuse"`` step through ``system.newton_reuse`` (see the module docstring).
+
+        The same iteration, tests and bookkeeping as the Python loop of :meth:`step`; only the
+        (rare) fresh tangents are evaluated and factorized here in Python.
+        """
+        st, s, p = self.state, self.scratch, self.params
+        sysm = self.system
+        a0, a1 = self._a0, self._a1
+        fresh_start = not self._tangent_valid
+        k, since, prev, inc = 0, 0, math.nan, 0.0
+        predict = True
+        if fresh_start:  # predictor made by step(); fresh tangent at it
+            sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
+            predict = False
+            res = _scaled_inf_norm(s.r, s.r_scale)
+            s.residual_history[0] = res
+            if not math.isfinite(res):
+                raise NewmarkConvergenceError(t1, 0, res, "non-finite residual")
+            if res <= p.tol_residual and math.isfinite(p.tol_residual):
+                self._fresh_iterations = 0
+                return self._accept(t1, 0)
+            self._factorize()
+            prev, inc, since, k = self._correct_once(res, a0, a1)
+        while True:
+            status, k, res, prev, inc, since = sysm.newton_reuse(  # type: ignore[attr-defined]
+                t1, predict, k, prev, inc, since, a0, a1, self._dt, p, st, s
+            )
+            predict = False
+            if status == STEP_CONVERGED:
+                if fresh_start:
+                    self._fresh_iterations = k
+                elif since > max(p.reuse_max_iter, self._fresh_iterations):
+                    self._tangent_valid = False  # slower than with a fresh tangent: refresh
+                return self._accept(t1, k)
+            if status == STEP_NON_FINITE:
+                self._tangent_valid = False
+                raise NewmarkConvergenceError(t1, k, res, "non-finite residual")
+            if status == STEP_MAX_ITER:
+                self._tangent_valid = False
+                raise NewmarkConvergenceError(
+                    t1,
+                    p.max_iter,
+                    res,
+                    f"tol_residual {p.tol_residual:.1e}, last scaled increment {inc:.3e}, "
+                    f"tol_increment {p.tol_increment:.1e}",
+                )
+            # STEP_NEED_TANGENT: convergence slowed; fresh tangent at this iterate
+            sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
+            self._factorize()
+            prev, inc, since, k1 = self._correct_once(res, a0, a1)
+            k += k1
+
+    def _correct_once(self, res: float, a0: float, a1: float) -> tuple[float, float, int, int]:
+        """One correction with the current factors; returns (prev, inc, since, 1)."""
+        s = self.scratch
+        dq = self._solve_correction()
+        inc = _scaled_inf_norm(dq, s.q_scale)
+        _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+        return res, inc, 1, 1
+
+    def _accept(self, t1: float, k: int) -> State:
+        self.last_iterations = k
+        self.n_iterations += k
+        self._commit(t1)
+        return self.state
 
     def run(
         self,

@@ -39,6 +39,19 @@ from solver._inertia_generated import (
 from solver._jit import JIT
 from solver.dofs import DofMap, build_dof_map
 from solver.inertia import point_mass_inertia_kernel
+from solver.newmark import (
+    STEP_CONVERGED,
+    STEP_MAX_ITER,
+    STEP_NEED_TANGENT,
+    STEP_NON_FINITE,
+    NewmarkParams,
+    Scratch,
+    State,
+    _correct,
+    _lu_solve,
+    _predict,
+    _scaled_inf_norm,
+)
 from solver.params import BladeModel
 from solver.structure.element import (
     N_DOF,
@@ -308,6 +321,215 @@ def _add_point_masses(
         _scatter(loc_idx[:18], f_loc[:18], M_loc, C_loc, K_loc, tangents, r, M, C, K)
 
 
+# ------------------------------------------------------------------ packed residual and step
+# The compiled step (`BladeSystem.newton_reuse`) takes the model as one float and one int
+# array (numba dispatch costs ~0.15 us per argument; ~50 separate arrays would cost ~8 us per
+# call). Layout, written by `BladeSystem._pack` and read by `_unpack_model`:
+#   mi[0:9]   n_el, n_gauss_elastic, n_gauss_inertia, n_point_masses, n_dof, absorber
+#             element, absorber DOF (or 0), absorber DOF (or -1, no absorber), has C_s
+#   mi[9:9+_N_PACKED]  offsets in mf of the packed float arrays (order of `_unpack_model`)
+#   then hinge_index (3), element_dofs (n_el * 15), point-mass elements (n_pm)
+#   mf[0:9]   length, precone, d_of, d_fl, d_lp, ab_x, ab_y0, ab_m, ab_twist (SI); the
+#             packed C_s is its transpose (for unit-stride columns in `_blade_residual`)
+# The step inputs (may change between steps) travel in ``ctrl`` (indices _C_*).
+_N_PACKED = 21
+_MI_HEAD = 9
+_C_DT, _C_A0, _C_A1, _C_TOLR, _C_TOLI, _C_RATIO, _C_MAXIT, _C_PREDICT = range(8)
+_C_TH, _C_THD, _C_THDD, _C_OMEGA, _C_KA, _C_CA, _C_HASF = range(8, 15)
+_C_K, _C_PREV, _C_INC, _C_SINCE, _C_RES = range(15, 20)
+_N_CTRL = 20
+# Work buffer (float): element_work (10 x 27), loc, loc_d, loc_dd (19), z, zd, zdd, fz (10),
+# Mz, Cz, Kz (10 x 10), J (10 x 19), f_loc (19), M_loc, C_loc, K_loc (19 x 19), fe (15),
+# Ke (15 x 15), T (3 x 10 x 19); then n_dof for the C_s q_dot accumulator.
+_WORK_SIZES = (270, 19, 19, 19, 10, 10, 10, 10, 100, 100, 100, 190, 19, 361, 361, 361, 15, 225)
+_WORK_SIZE = sum(_WORK_SIZES) + 570
+
+
+@numba.njit(**JIT)
+def _unpack_model(mf, mi):  # pragma: no cover - numba
+    """Views of the packed model arrays (see the layout above)."""
+    n_el, n_ge, n_gi, n_pm, n = mi[0], mi[1], mi[2], mi[3], mi[4]
+    o = mi[_MI_HEAD : _MI_HEAD + _N_PACKED]
+    x_start = mf[o[0] : o[0] + n_el]
+    el_xi = mf[o[1] : o[1] + n_ge]
+    el_w = mf[o[2] : o[2] + n_ge]
+    el_S = mf[o[3] : o[3] + n_ge * 150].reshape((n_ge, 10, 15))
+    el_wl = mf[o[4] : o[4] + n_ge]
+    el_props = mf[o[5] : o[5] + n_el * n_ge * 5].reshape((n_el, n_ge, 5))
+    el_twist = mf[o[6] : o[6] + n_el * n_ge].reshape((n_el, n_ge))
+    in_w = mf[o[7] : o[7] + n_gi]
+    in_x = mf[o[8] : o[8] + n_el * n_gi].reshape((n_el, n_gi))
+    in_J = mf[o[9] : o[9] + n_el * n_gi * 162].reshape((n_el, n_gi, 9, 18))
+    in_props = mf[o[10] : o[10] + n_el * n_gi * 6].reshape((n_el, n_gi, 6))
+    in_twist = mf[o[11] : o[11] + n_el * n_gi].reshape((n_el, n_gi))
+    ab_S = mf[o[12] : o[12] + 150].reshape((10, 15))
+    pm_S = mf[o[13] : o[13] + n_pm * 150].reshape((n_pm, 10, 15))
+    pm_x = mf[o[14] : o[14] + n_pm]
+    pm_eta = mf[o[15] : o[15] + n_pm]
+    pm_m = mf[o[16] : o[16] + n_pm]
+    pm_twist = mf[o[17] : o[17] + n_pm]
+    hinge_k = mf[o[18] : o[18] + 3]
+    hinge_c = mf[o[19] : o[19] + 3]
+    Cs = mf[o[20] : o[20] + n * n].reshape((n, n))
+    i0 = _MI_HEAD + _N_PACKED
+    hinge_idx = mi[i0 : i0 + 3]
+    emap = mi[i0 + 3 : i0 + 3 + n_el * 15].reshape((n_el, 15))
+    pm_elem = mi[i0 + 3 + n_el * 15 : i0 + 3 + n_el * 15 + n_pm]
+    return (
+        x_start, el_xi, el_w, el_S, el_wl, el_props, el_twist,
+        in_w, in_x, in_J, in_props, in_twist, ab_S,
+        pm_S, pm_x, pm_eta, pm_m, pm_twist, hinge_k, hinge_c, Cs, hinge_idx, emap, pm_elem,
+    )  # fmt: skip
+
+
+@numba.njit(**JIT)
+def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no cover
+    """r (N, N m) of `BladeSystem.evaluate` without tangents, in one compiled call.
+
+    ``mf, mi`` the packed model, ``wb`` (float) and ``li`` (int, 19) work buffers, ``ctrl``
+    the step inputs (pitch, Omega, k_a, c_a, whether ``applied`` (n,) is subtracted).
+    """
+    (
+        x_start, el_xi, el_w, el_S, el_wl, el_props, el_twist,
+        in_w, in_x, in_J, in_props, in_twist, ab_S,
+        pm_S, pm_x, pm_eta, pm_m, pm_twist, hinge_k, hinge_c, Cs, hinge_idx, emap, pm_elem,
+    ) = _unpack_model(mf, mi)  # fmt: skip
+    o = 0
+    work = wb[o : o + 270].reshape((10, 27))
+    o += 270
+    loc = wb[o : o + 19]
+    loc_d = wb[o + 19 : o + 38]
+    loc_dd = wb[o + 38 : o + 57]
+    o += 57
+    z = wb[o : o + 10]
+    zd = wb[o + 10 : o + 20]
+    zdd = wb[o + 20 : o + 30]
+    fz = wb[o + 30 : o + 40]
+    o += 40
+    Mz = wb[o : o + 100].reshape((10, 10))
+    Cz = wb[o + 100 : o + 200].reshape((10, 10))
+    Kz = wb[o + 200 : o + 300].reshape((10, 10))
+    o += 300
+    J = wb[o : o + 190].reshape((10, 19))
+    o += 190
+    f_loc = wb[o : o + 19]
+    o += 19
+    M_loc = wb[o : o + 361].reshape((19, 19))
+    C_loc = wb[o + 361 : o + 722].reshape((19, 19))
+    K_loc = wb[o + 722 : o + 1083].reshape((19, 19))
+    o += 1083
+    fe = wb[o : o + 15]
+    o += 15
+    Ke = wb[o : o + 225].reshape((15, 15))
+    o += 225
+    T = wb[o : o + 570].reshape((3, 10, 19))
+    length, precone, d_of, d_fl, d_lp = mf[0], mf[1], mf[2], mf[3], mf[4]
+    ab_x, ab_y0, ab_m, ab_twist = mf[5], mf[6], mf[7], mf[8]
+    ab_elem, ab_idx, ia, has_cs = mi[5], mi[6], mi[7], mi[8]
+    th, th_d, th_dd, Omega = ctrl[_C_TH], ctrl[_C_THD], ctrl[_C_THDD], ctrl[_C_OMEGA]
+    for i in range(r.shape[0]):
+        r[i] = 0.0
+    _assemble(
+        q, qd, qdd, hinge_idx, precone, th, th_d, th_dd,
+        emap, length, x_start,
+        el_xi, el_w, el_S, el_wl, el_props, el_twist,
+        in_w, in_x, in_J, in_props, in_twist,
+        d_of, d_fl, d_lp, Omega, 0.0,
+        ab_elem, ab_S, ab_x, ab_idx, ab_y0, ab_m, ab_twist,
+        False, r, Mz, Mz, Mz,
+        work, loc, loc_d, loc_dd, z, zd, zdd, fz, Mz, Cz, Kz, J,
+        f_loc, M_loc, C_loc, K_loc, fe, Ke, li, T,
+    )  # fmt: skip
+    if pm_elem.shape[0] > 0:
+        _add_point_masses(
+            q, qd, qdd, hinge_idx, precone, th, th_d, th_dd, emap,
+            pm_elem, pm_S, pm_x, pm_eta, pm_m, pm_twist,
+            d_of, d_fl, d_lp, Omega, 0.0,
+            False, r, Mz, Mz, Mz,
+            loc, loc_d, loc_dd, z, zd, zdd, fz, Mz, Cz, Kz, J, f_loc, M_loc, C_loc, K_loc, li, T,
+        )  # fmt: skip
+    for h in range(3):
+        i = hinge_idx[h]
+        if i >= 0:
+            r[i] += hinge_k[h] * q[i] + hinge_c[h] * qd[i]
+    if ia >= 0:
+        r[ia] += ctrl[_C_KA] * q[ia] + ctrl[_C_CA] * qd[ia]
+    if has_cs:  # r += C_s q_dot, with Cs holding C_s^T: unit-stride (vectorized) columns
+        n = r.shape[0]
+        acc = wb[_WORK_SIZE : _WORK_SIZE + n]
+        for i in range(n):
+            acc[i] = 0.0
+        for j in range(n):
+            qj = qd[j]
+            if qj != 0.0:
+                for i in range(n):
+                    acc[i] += Cs[j, i] * qj
+        for i in range(n):
+            r[i] += acc[i]
+    if ctrl[_C_HASF] != 0.0:
+        for i in range(r.shape[0]):
+            r[i] -= applied[i]
+
+
+@numba.njit(**JIT)
+def _blade_newton(
+    mf, mi, wb, li, ctrl, applied, q_n, qd_n, qdd_n, q, qd, qdd, r, rhs, lu, piv, r_scale,
+    q_scale, history,
+):  # fmt: skip  # pragma: no cover - numba
+    """Residual-only Newton iterations of a ``newton="reuse"`` Newmark step, compiled.
+
+    From iterate ``ctrl[_C_K]`` (the predictor, made here from ``q_n, qd_n, qdd_n`` when
+    ``ctrl[_C_PREDICT]``) with the factorized effective tangent ``lu, piv``: evaluate r,
+    test, correct, as `solver.newmark.NewmarkIntegrator.step`, until convergence
+    (STEP_CONVERGED), ``max_iter`` corrections (STEP_MAX_ITER), a non-finite residual
+    (STEP_NON_FINITE) or a correction that reduced the scaled residual by less than
+    ``1 / reuse_ratio`` (STEP_NEED_TANGENT: the caller refactorizes at the iterate). The
+    counters k, prev, inc, since and the last scaled residual go back in ``ctrl``.
+    """
+    dt, a0, a1 = ctrl[_C_DT], ctrl[_C_A0], ctrl[_C_A1]
+    tol_r, tol_i, ratio = ctrl[_C_TOLR], ctrl[_C_TOLI], ctrl[_C_RATIO]
+    max_iter = int(ctrl[_C_MAXIT])
+    if ctrl[_C_PREDICT] != 0.0:
+        _predict(q_n, qd_n, qdd_n, dt, q, qd, qdd)
+        for i in range(history.shape[0]):
+            history[i] = np.nan
+    k = int(ctrl[_C_K])
+    prev, inc, since = ctrl[_C_PREV], ctrl[_C_INC], int(ctrl[_C_SINCE])
+    res = np.nan
+    status = STEP_MAX_ITER
+    while True:
+        _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r)
+        res = _scaled_inf_norm(r, r_scale)
+        history[k] = res
+        if not math.isfinite(res):
+            status = STEP_NON_FINITE
+            break
+        inc_ok = inc <= tol_i if k > 0 else math.isfinite(tol_r)
+        if res <= tol_r and inc_ok:
+            status = STEP_CONVERGED
+            break
+        if k == max_iter:
+            status = STEP_MAX_ITER
+            break
+        if k > 0 and res > ratio * prev:
+            status = STEP_NEED_TANGENT
+            break
+        for i in range(r.shape[0]):
+            rhs[i] = -r[i]
+        _lu_solve(lu, piv, rhs)
+        since += 1
+        prev = res
+        inc = _scaled_inf_norm(rhs, q_scale)
+        _correct(rhs, a0, a1, q, qd, qdd)
+        k += 1
+    ctrl[_C_K] = k
+    ctrl[_C_PREV] = prev
+    ctrl[_C_INC] = inc
+    ctrl[_C_SINCE] = since
+    ctrl[_C_RES] = res
+    return status
+
+
 # ------------------------------------------------------------------------------------ system
 class BladeSystem:
     """The assembled blade-absorber structure: a `solver.newmark.System`.
@@ -376,6 +598,7 @@ class BladeSystem:
             )
         self.structural_damping = np.ascontiguousarray(structural_damping, dtype=np.float64)
         self._has_structural_damping = bool(np.any(self.structural_damping))
+        self._pack()
 
     # --- set-up ------------------------------------------------------------------------------
     def _section_rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -495,6 +718,115 @@ class BladeSystem:
         self._dummy = np.zeros((1, 1))
         self._tangent_scratch: np.ndarray | None = None
 
+    def _pack(self) -> None:
+        """The packed model of the compiled residual (layout above `_unpack_model`)."""
+        h = self.model.hinges
+        floats = [
+            self._x_start, self._el_xi, self._el_w, self._el_S, self._el_wl, self._el_props,
+            self._el_twist, self._in_w, self._in_x, self._in_J, self._in_props, self._in_twist,
+            self._ab_S, self._pm_S, self._pm_x, self._pm_eta, self._pm_m, self._pm_twist,
+            self._hinge_k, self._hinge_c, np.ascontiguousarray(self.structural_damping.T),
+        ]  # fmt: skip
+        assert len(floats) == _N_PACKED
+        head = [self.element_length_m, h.precone_rad, h.d_of_m, h.d_fl_m, h.d_lp_m]
+        head += [self._ab_x, self._ab_y0, self._ab_m, self._ab_twist]
+        offsets, pos = [], len(head)
+        for a in floats:
+            offsets.append(pos)
+            pos += a.size
+        self._mf = np.concatenate(
+            [np.asarray(head, dtype=np.float64)] + [a.ravel() for a in floats]
+        )
+        ints = [
+            self.model.n_elements, self._el_xi.size, self._in_w.size, self._pm_elem.size,
+            self.n_dof, self._ab_elem, self._ab_idx, self.dofs.absorber_index,
+            int(self._has_structural_damping),
+        ]  # fmt: skip
+        assert len(ints) == _MI_HEAD
+        self._mi = np.concatenate(
+            [
+                np.asarray(ints + offsets, dtype=np.int64),
+                np.asarray(self.dofs.hinge_index, dtype=np.int64),
+                np.asarray(self.dofs.element_dofs, dtype=np.int64).ravel(),
+                self._pm_elem,
+            ]
+        )
+        self._packed_damping = self.structural_damping
+        self._wb = np.zeros(_WORK_SIZE + self.n_dof)  # + the C_s q_dot accumulator
+        self._li = np.zeros(19, dtype=np.int64)
+        self._ctrl = np.zeros(_N_CTRL)
+
+    def _step_inputs(self, t: float) -> np.ndarray:
+        """``ctrl`` with the inputs at time t (s): pitch, Omega, k_a, c_a, applied force."""
+        if self._packed_damping is not self.structural_damping:
+            self._has_structural_damping = bool(np.any(self.structural_damping))
+            self._pack()
+        c = self._ctrl
+        c[_C_TH], c[_C_THD], c[_C_THDD] = self.pitch(t)
+        c[_C_OMEGA] = self.rotor_speed_rad_s
+        c[_C_KA] = self.absorber_stiffness_n_m
+        c[_C_CA] = self.absorber_damping_ns_m
+        if self.applied_force is not None:
+            self._applied[:] = 0.0
+            self.applied_force(t, self._applied)
+            c[_C_HASF] = 1.0
+        else:
+            c[_C_HASF] = 0.0
+        return c
+
+    def newton_reuse(
+        self,
+        t1: float,
+        predict: bool,
+        k: int,
+        prev: float,
+        inc: float,
+        since: int,
+        a0: float,
+        a1: float,
+        dt: float,
+        params: NewmarkParams,
+        state: State,
+        scratch: Scratch,
+    ) -> tuple[int, int, float, float, float, int]:
+        """Compiled residual-only Newton iterations of a ``newton="reuse"`` Newmark step.
+
+        The optional fast path of `solver.newmark.NewmarkIntegrator` (see its module
+        docstring): from iterate ``k`` (made from ``state`` by the predictor when
+        ``predict``) with the factorized tangent in ``scratch.S, scratch.piv``, iterate with
+        residuals only until convergence, ``params.max_iter``, a non-finite residual or a
+        slow correction. ``prev, inc`` are the last scaled residual and increment, ``since``
+        the corrections with this factorization; ``a0, a1`` (1/s^2, 1/s) and ``dt`` (s) the
+        Newmark coefficients. Returns ``(status, k, res, prev, inc, since)``, status one of
+        `solver.newmark.STEP_CONVERGED` .. `STEP_NON_FINITE`, ``res`` the last scaled norm.
+        """
+        c = self._step_inputs(t1)
+        c[_C_DT], c[_C_A0], c[_C_A1] = dt, a0, a1
+        c[_C_TOLR], c[_C_TOLI] = params.tol_residual, params.tol_increment
+        c[_C_RATIO], c[_C_MAXIT] = params.reuse_ratio, params.max_iter
+        c[_C_PREDICT] = 1.0 if predict else 0.0
+        c[_C_K], c[_C_PREV], c[_C_INC], c[_C_SINCE] = k, prev, inc, since
+        s = scratch
+        status = _blade_newton(
+            self._mf, self._mi, self._wb, self._li, c, self._applied,
+            state.q, state.q_dot, state.q_ddot, s.q, s.q_dot, s.q_ddot, s.r, s.rhs, s.S, s.piv,
+            s.r_scale, s.q_scale, s.residual_history,
+        )  # fmt: skip
+        return status, int(c[_C_K]), c[_C_RES], c[_C_PREV], c[_C_INC], int(c[_C_SINCE])
+
+    def residual_scale(self, force_n: float) -> np.ndarray:
+        """Residual weights ``r_scale`` (n_dof,) for a typical generalized force ``force_n`` (N).
+
+        ``force_n`` (N) on the force DOFs (u, v, w, y_a) and ``force_n`` times the element
+        length (N m) on the moment DOFs (slopes, twist, hinge angles): a nodal moment of
+        ``F l_e`` deflects an element about as much as a force ``F``, so ``max |r_i| /
+        r_scale_i <= tol`` bounds every DOF's residual by the same force ``tol * force_n``.
+        """
+        if not (math.isfinite(force_n) and force_n > 0.0):
+            raise ValueError(f"force_n must be finite and positive, got {force_n}")
+        moment = np.array([k not in ("u", "v", "w", "y_a") for k in self.dofs.kinds])
+        return np.where(moment, force_n * self.element_length_m, force_n)
+
     # --- inputs ------------------------------------------------------------------------------
     def azimuth(self, t: float) -> float:
         """Blade azimuth psi (rad) at time t (s): psi_0 + Omega (t - t_0), unwrapped."""
@@ -537,6 +869,12 @@ class BladeSystem:
         if some but not all are given, the missing ones go to internal scratch.
         """
         tangents = M_out is not None or C_out is not None or K_out is not None
+        if not tangents:
+            c = self._step_inputs(t)
+            _blade_residual(
+                self._mf, self._mi, self._wb, self._li, c, self._applied, q, q_dot, q_ddot, r_out
+            )
+            return
         if tangents and (M_out is None or C_out is None or K_out is None):
             if self._tangent_scratch is None:
                 self._tangent_scratch = np.zeros((3, self.n_dof, self.n_dof))
@@ -548,9 +886,9 @@ class BladeSystem:
         K = K_out if tangents else self._dummy
         r_out[:] = 0.0
         if tangents:
-            M[:, :] = 0.0  # type: ignore[index]
-            C[:, :] = 0.0  # type: ignore[index]
-            K[:, :] = 0.0  # type: ignore[index]
+            M[:, :] = 0.0
+            C[:, :] = 0.0
+            K[:, :] = 0.0
         th, th_d, th_dd = self.pitch(t)
         _assemble(
             q, q_dot, q_ddot, self.dofs.hinge_index, self.model.hinges.precone_rad,
@@ -585,21 +923,21 @@ class BladeSystem:
             if i >= 0:
                 r_out[i] += self._hinge_k[h] * q[i] + self._hinge_c[h] * q_dot[i]
                 if tangents:
-                    K[i, i] += self._hinge_k[h]  # type: ignore[index]
-                    C[i, i] += self._hinge_c[h]  # type: ignore[index]
+                    K[i, i] += self._hinge_k[h]
+                    C[i, i] += self._hinge_c[h]
         ia = self.dofs.absorber_index
         if ia >= 0:
             r_out[ia] += (
                 self.absorber_stiffness_n_m * q[ia] + self.absorber_damping_ns_m * q_dot[ia]
             )
             if tangents:
-                K[ia, ia] += self.absorber_stiffness_n_m  # type: ignore[index]
-                C[ia, ia] += self.absorber_damping_ns_m  # type: ignore[index]
+                K[ia, ia] += self.absorber_stiffness_n_m
+                C[ia, ia] += self.absorber_damping_ns_m
         if self._has_structural_damping:
             np.dot(self.structural_damping, q_dot, out=self._damping_force)
             r_out += self._damping_force
             if tangents:
-                C += self.structural_damping  # type: ignore[operator]
+                C += self.structural_damping
         if self.applied_force is not None:
             self._applied[:] = 0.0
             self.applied_force(t, self._applied)

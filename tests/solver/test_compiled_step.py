@@ -1,0 +1,200 @@
+"""The compiled ``newton="reuse"`` step of the blade and the bench Newton tolerance.
+
+1. ``BladeSystem.newton_reuse`` (compiled residual-only iterations, `solver.system`) against
+   the Python iteration of `NewmarkIntegrator.step` (``compiled=False``; the reference path).
+   Both evaluate the same residual kernel and take the same decisions, so they must report the
+   same iterations and factorizations and agree to round-off: the only difference is the
+   triangular solve (numba loops against LAPACK dgetrs, other order of the sums). Tolerance
+   ``1e-12 max|q|`` (measured <= 4e-15 relative). Cases: the bench blade at 0 and 300 rpm,
+   the "rich" blade of ``test_fast_paths`` (hinges, pitch, point masses) with an applied tip
+   force, and a mid-step refactorization forced by retuning the absorber under a stale
+   tangent.
+2. ``_lu_solve`` against ``scipy.linalg.lu_solve`` on the same getrf factors (1e-12 relative).
+3. A failing compiled step raises `NewmarkConvergenceError` with the time level, the number
+   of corrections and the scaled residual of the Python path, and leaves the state at t_n.
+4. The bench tolerance (`solver.bench.blade_newton_tolerance`) changes the trajectory by much
+   less than halving dt does: ratio below 0.05 over 90 steps of the pluck (measured 4e-4 and
+   5e-4; reference trajectory to 1e-8 N absolute).
+5. ``residual_scale``: the force scale on force DOFs, times the element length on moment DOFs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from solver.bench import BENCH_RPM, bench_model, blade_newton_tolerance, pluck_state
+from solver.modes import static_equilibrium
+from solver.newmark import (
+    NewmarkConvergenceError,
+    NewmarkIntegrator,
+    NewmarkParams,
+    State,
+    _getrf,
+    _lu_solve,
+    consistent_initial_acceleration,
+)
+from solver.system import BladeSystem
+from tests.solver.test_fast_paths import _rich_system
+
+DT = 60.0 / BENCH_RPM / 360.0  # s
+
+
+def _copy(st: State) -> State:
+    return State.from_arrays(st.t, st.q, st.q_dot, st.q_ddot)
+
+
+def _pair(system: BladeSystem, state: State, **kw) -> tuple[NewmarkIntegrator, NewmarkIntegrator]:
+    params, r_scale = blade_newton_tolerance(system, **kw)
+    fast = NewmarkIntegrator(system, _copy(state), DT, params, r_scale=r_scale)
+    slow = NewmarkIntegrator(system, _copy(state), DT, params, r_scale=r_scale, compiled=False)
+    return fast, slow
+
+
+def _assert_same(fast: NewmarkIntegrator, slow: NewmarkIntegrator) -> None:
+    assert fast.n_iterations == slow.n_iterations
+    assert fast.n_factorizations == slow.n_factorizations
+    assert fast.state.t == slow.state.t
+    # q_dot = a1 dq + ...: its round-off is a1 (= 2 / dt) times that of q
+    q_tol = 1e-12 * float(np.max(np.abs(slow.state.q)))
+    assert float(np.max(np.abs(fast.state.q - slow.state.q))) <= q_tol
+    qd_tol = 1e-12 * float(np.max(np.abs(slow.state.q_dot))) + slow._a1 * q_tol
+    assert float(np.max(np.abs(fast.state.q_dot - slow.state.q_dot))) <= qd_tol
+
+
+@pytest.mark.parametrize("rpm", [0.0, 300.0])
+def test_compiled_step_equals_python_step(rpm: float) -> None:
+    system = BladeSystem(bench_model(rpm))
+    fast, slow = _pair(system, pluck_state(system))
+    for _ in range(40):
+        fast.step()
+        slow.step()
+        _assert_same(fast, slow)
+        np.testing.assert_array_equal(
+            np.isnan(fast.scratch.residual_history), np.isnan(slow.scratch.residual_history)
+        )
+    assert fast.n_factorizations < fast.n_steps / 4  # the compiled iterations really ran
+
+
+def test_compiled_step_with_applied_force_hinges_and_point_masses() -> None:
+    system = _rich_system()
+    tip = system.dofs.node_dof(system.model.n_elements, "v")
+
+    def force(t: float, out: np.ndarray) -> None:
+        out[tip] += 50.0 * math.sin(2.0 * math.pi * 20.0 * t)
+
+    system.applied_force = force
+    n = system.n_dof
+    q0 = static_equilibrium(system)
+    a0 = consistent_initial_acceleration(system, 0.0, q0, np.zeros(n), tol=1e-9)
+    fast, slow = _pair(system, State.from_arrays(0.0, q0, np.zeros(n), a0))
+    for _ in range(30):
+        fast.step()
+        slow.step()
+        _assert_same(fast, slow)
+    assert abs(fast.state.q[tip] - q0[tip]) > 1e-6  # the force moved the tip
+
+
+def test_compiled_step_refactorizes_mid_step_like_python() -> None:
+    system = BladeSystem(bench_model(300.0))
+    fast, slow = _pair(system, pluck_state(system), max_iter=30)
+    for _ in range(10):
+        fast.step()
+        slow.step()
+    before = fast.n_factorizations
+    k_a = system.absorber_stiffness_n_m
+    system.absorber_stiffness_n_m = 400.0 * k_a  # the kept tangent is now far off
+    for _ in range(3):
+        fast.step()
+        slow.step()
+        _assert_same(fast, slow)
+    assert fast.n_factorizations > before
+    system.absorber_stiffness_n_m = k_a
+
+
+def test_lu_solve_equals_scipy() -> None:
+    rng = np.random.default_rng(5)
+    n = 91
+    A = rng.standard_normal((n, n)) + n * np.eye(n) * rng.uniform(0.5, 1.5, n)
+    lu, piv, info = _getrf(np.asfortranarray(A))
+    assert info == 0
+    b = rng.standard_normal(n)
+    x = b.copy()
+    _lu_solve(lu, piv, x)
+    ref = scipy.linalg.lu_solve((lu, piv), b)
+    assert float(np.max(np.abs(x - ref))) <= 1e-12 * float(np.max(np.abs(ref)))
+    assert float(np.max(np.abs(A @ x - b))) <= 1e-10 * float(np.max(np.abs(b)))
+
+
+def test_compiled_step_failure_raises_like_python() -> None:
+    system = BladeSystem(bench_model(300.0))
+    params, r_scale = blade_newton_tolerance(system)
+    state = pluck_state(system)
+    errors = []
+    for compiled in (True, False):
+        ig = NewmarkIntegrator(system, _copy(state), DT, params, r_scale=r_scale, compiled=compiled)
+        ig.step()  # the tangent is now valid: the next step runs in compiled code
+        ig.params = NewmarkParams(tol_residual=1e-14, newton="reuse", max_iter=1)
+        st = _copy(ig.state)
+        with pytest.raises(NewmarkConvergenceError) as info:
+            ig.step()
+        assert ig.state.t == st.t
+        np.testing.assert_array_equal(ig.state.q, st.q)
+        errors.append(info.value)
+    fast, slow = errors
+    assert fast.t == slow.t == pytest.approx(DT * 2)
+    assert fast.iterations == slow.iterations == 1
+    assert fast.residual_norm == pytest.approx(slow.residual_norm, rel=1e-6)
+    assert fast.residual_norm > 1e-14
+
+
+def test_compiled_step_non_finite_residual_raises() -> None:
+    system = BladeSystem(bench_model(0.0))
+    params, r_scale = blade_newton_tolerance(system)
+    ig = NewmarkIntegrator(system, pluck_state(system), DT, params, r_scale=r_scale)
+    ig.step()
+    ig.state.q_dot[0] = math.nan
+    with pytest.raises(NewmarkConvergenceError, match="non-finite") as info:
+        ig.step()
+    assert info.value.iterations == 0 and math.isnan(info.value.residual_norm)
+    assert info.value.t == pytest.approx(2 * DT)
+
+
+def _trajectory(system: BladeSystem, state: State, dt: float, n: int, params, r_scale):
+    ig = NewmarkIntegrator(system, _copy(state), dt, params, r_scale=r_scale)
+    out = [state.q.copy()]
+    for _ in range(n):
+        ig.step()
+        out.append(ig.state.q.copy())
+    return np.array(out)
+
+
+@pytest.mark.parametrize("rpm", [0.0, 300.0])
+def test_bench_tolerance_error_far_below_truncation_error(rpm: float) -> None:
+    system = BladeSystem(bench_model(rpm))
+    state = pluck_state(system)
+    n = 90
+    tight = NewmarkParams(tol_residual=1e-8, newton="reuse", max_iter=30)
+    ref = _trajectory(system, state, DT, n, tight, 1.0)
+    half = _trajectory(system, state, DT / 2, 2 * n, tight, 1.0)[::2]
+    params, r_scale = blade_newton_tolerance(system)
+    bench = _trajectory(system, state, DT, n, params, r_scale)
+    truncation = float(np.max(np.abs(half - ref)))
+    newton = float(np.max(np.abs(bench - ref)))
+    assert truncation > 1e-7  # the pluck really moves (tip 1 mm)
+    assert newton <= 0.05 * truncation, f"{newton:.2e} vs dt-halving {truncation:.2e}"
+
+
+def test_residual_scale() -> None:
+    system = BladeSystem(bench_model(0.0))
+    w = system.residual_scale(100.0)
+    kinds = np.array(system.dofs.kinds)
+    force = np.isin(kinds, ["u", "v", "w", "y_a"])
+    assert np.all(w[force] == 100.0)
+    assert np.allclose(w[~force], 100.0 * system.model.length_m / system.model.n_elements)
+    assert force.any() and (~force).any()
+    with pytest.raises(ValueError):
+        system.residual_scale(0.0)
