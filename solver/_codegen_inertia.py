@@ -35,7 +35,11 @@ used, with ``y_a`` as a tenth variable.
 
 ``section_inertia_residual_kernel`` and ``absorber_inertia_residual_kernel`` compute ``f``
 alone (derivatives only to second order, no M, C, K): the residual-only path of the Newton
-iterations, which must agree with ``f`` of the full kernels to rounding.
+iterations, which must agree with ``f`` of the full kernels to rounding. The section one takes
+the hinge-angle cosines and sines ``hinge_trig = (cos beta, sin beta, cos zeta, sin zeta,
+cos theta, sin theta)`` from the caller (the same for every Gauss point of a residual, so the
+assembly computes them once instead of at each of the 40 points); z[0:3] then enter only
+through them.
 """
 
 from __future__ import annotations
@@ -221,14 +225,22 @@ def _inertia_body(
     variables: tuple[sp.Symbol, ...],
     n_out: int,
     tangents: bool = True,
+    hinge_trig_input: bool = False,
 ) -> list[str]:
     """Straight-line body computing f, M, C, K (stage A + stage B).
 
-    With ``tangents=False`` only f is computed (stage A to second derivatives only).
+    With ``tangents=False`` only f is computed (stage A to second derivatives only). With
+    ``hinge_trig_input`` the hinge-angle cosines and sines are read from ``hinge_trig``.
     """
     n = len(variables)
     em = _Emitter()
-    em.lines.extend(model.trig_lines)
+    if hinge_trig_input:
+        em.lines.extend(
+            f"{ln.split(' = ')[0]} = hinge_trig[{i}]" for i, ln in enumerate(model.trig_lines[:6])
+        )
+        em.lines.extend(model.trig_lines[6:])
+    else:
+        em.lines.extend(model.trig_lines)
     tens = _derivative_tensors(model, em, gens, variables, 3 if tangents else 2, "")
     get = _getter(tens, n)
     ngen = len(gens)
@@ -406,12 +418,12 @@ def _section_residual_kernel(model: _Model) -> str:
     m, se, sz, iee, izz, iez = s
     jmat = [[m, se, sz], [se, iee, iez], [sz, iez, izz]]
     body = _unpack("", "z", 9, Z_NAMES) + _unpack("zd", "z_dot", 9) + _unpack("zdd", "z_ddot", 9)
-    body += _inertia_body(model, [model.g0, model.g1, model.g2], jmat, model.z, 9, False)
+    body += _inertia_body(model, [model.g0, model.g1, model.g2], jmat, model.z, 9, False, True)
     sig = (
-        "section_inertia_residual_kernel(z, z_dot, z_ddot, x, d_of, d_fl, d_lp, theta_t, m, "
-        "S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f)"
+        "section_inertia_residual_kernel(z, z_dot, z_ddot, hinge_trig, x, d_of, d_fl, d_lp, "
+        "theta_t, m, S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f)"
     )
-    doc = "f only of section_inertia_kernel (no tangents); see solver.inertia."
+    doc = "f of section_inertia_kernel; hinge_trig (6,): cos, sin of z[0:3]; see solver.inertia."
     return _function(sig, doc, body)
 
 

@@ -7267,6 +7267,7 @@ def section_inertia_residual_kernel(
     z,
     z_dot,
     z_ddot,
+    hinge_trig,
     x,
     d_of,
     d_fl,
@@ -7282,7 +7283,7 @@ def section_inertia_residual_kernel(
     Omega_dot,
     f,
 ):
-    """f only of section_inertia_kernel (no tangents); see solver.inertia."""
+    """f of section_inertia_kernel; hinge_trig (6,): cos, sin of z[0:3]; see solver.inertia."""
     beta = z[0]
     zeta = z[1]
     theta = z[2]
@@ -7310,12 +7311,12 @@ def section_inertia_residual_kernel(
     zdd6 = z_ddot[6]
     zdd7 = z_ddot[7]
     zdd8 = z_ddot[8]
-    cb = math.cos(beta)
-    sb = math.sin(beta)
-    cz = math.cos(zeta)
-    sz = math.sin(zeta)
-    ct = math.cos(theta)
-    st = math.sin(theta)
+    cb = hinge_trig[0]
+    sb = hinge_trig[1]
+    cz = hinge_trig[2]
+    sz = hinge_trig[3]
+    ct = hinge_trig[4]
+    st = hinge_trig[5]
     c1 = math.cos(theta_t + phi)
     s1 = math.sin(theta_t + phi)
     x0 = ct * sb

@@ -100,6 +100,16 @@ def _gather(q, idx, out):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
+def _hinge_trig(loc):  # pragma: no cover - numba
+    """(cos, sin) of the hinge angles loc[0], loc[1], loc[2] (rad): the ``hinge_trig`` tuple
+    of `section_inertia_residual_kernel`."""
+    return (
+        math.cos(loc[0]), math.sin(loc[0]), math.cos(loc[1]), math.sin(loc[1]),
+        math.cos(loc[2]), math.sin(loc[2]),
+    )  # fmt: skip
+
+
+@numba.njit(**JIT)
 def _z_jacobian(S, J):  # pragma: no cover - numba
     """J (9, 18): dz/d[hinges(3), q_e(15)] at a section with shape matrix S (10, 15)."""
     J[:, :] = 0.0
@@ -223,7 +233,7 @@ def _assemble(
                 f_loc[3 + a] += fe[a]
         # inertial, Eq. 7-10
         for g in range(in_w.shape[0]):
-            Jg = in_J[e, g]  # _z_jacobian of the Gauss point, precomputed
+            Jg = in_J[g]  # _z_jacobian of the Gauss point, precomputed
             _z_from_local(Jg, loc, 9, z)
             _z_from_local(Jg, loc_d, 9, zd)
             _z_from_local(Jg, loc_dd, 9, zdd)
@@ -236,8 +246,9 @@ def _assemble(
                 )  # fmt: skip
             else:
                 section_inertia_residual_kernel(
-                    z[:9], zd[:9], zdd[:9], in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
-                    p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot, fz[:9],
+                    z[:9], zd[:9], zdd[:9], _hinge_trig(loc), in_x[e, g], d_of, d_fl, d_lp,
+                    in_twist[e, g], p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot,
+                    fz[:9],
                 )  # fmt: skip
             _accumulate(
                 Jg, 9, in_w[g] * length, fz, Mz, Cz, Kz, tangents,
@@ -283,6 +294,101 @@ def _assemble(
 
 
 @numba.njit(**JIT)
+def _assemble_residual(
+    q, qd, qdd, hinge_idx, precone, th_p, th_p_d, th_p_dd, emap, length,
+    el_S, el_wl, el_props, el_twist, in_w, in_x, in_J, in_props, in_twist,
+    d_of, d_fl, d_lp, Omega,
+    ab_elem, ab_S, ab_x, ab_idx, ab_y0, ab_m, ab_twist,
+    r, loc, loc_d, loc_dd, z, zd, zdd, fz, J, f_loc, fe, loc_idx,
+):  # fmt: skip  # pragma: no cover - numba
+    """r += f_E + f_I of all elements and the absorber mass: `_assemble` without tangents.
+
+    The same floating-point operations for r as ``_assemble(..., tangents=False, ...)``, in
+    fewer passes: one gather of q, q_dot, q_ddot per element, and z, z_dot, z_ddot of a Gauss
+    point in one pass over the nonzeros of its precomputed J, the hinge-angle trigonometry
+    once (the time step evaluates this residual two to three times).
+    """
+    n_el = emap.shape[0]
+    for h in range(3):  # the hinge variables, the same at every section
+        loc[h] = q[hinge_idx[h]] if hinge_idx[h] >= 0 else 0.0
+    loc[0] += precone
+    loc[2] += th_p
+    ht = _hinge_trig(loc)
+    for e in range(n_el):
+        for a in range(18):
+            ga = hinge_idx[a] if a < 3 else emap[e, a - 3]
+            loc_idx[a] = ga
+            if ga >= 0:
+                loc[a] = q[ga]
+                loc_d[a] = qd[ga]
+                loc_dd[a] = qdd[ga]
+            else:
+                loc[a] = 0.0
+                loc_d[a] = 0.0
+                loc_dd[a] = 0.0
+            f_loc[a] = 0.0
+        loc[0] += precone
+        loc[2] += th_p
+        loc_d[2] += th_p_d
+        loc_dd[2] += th_p_dd
+        _element_elastic_force(loc[3:18], el_S, el_wl, el_props[e], el_twist[e], fe, z, fz)
+        for a in range(N_DOF):
+            f_loc[3 + a] += fe[a]
+        for g in range(in_w.shape[0]):
+            Jg = in_J[g]
+            for i in range(9):
+                s0 = 0.0
+                s1 = 0.0
+                s2 = 0.0
+                for a in range(_J_COL0[i], _J_COL0[i] + _J_NCOL[i]):
+                    jia = Jg[i, a]
+                    s0 += jia * loc[a]
+                    s1 += jia * loc_d[a]
+                    s2 += jia * loc_dd[a]
+                z[i] = s0
+                zd[i] = s1
+                zdd[i] = s2
+            p = in_props[e, g]
+            section_inertia_residual_kernel(
+                z[:9], zd[:9], zdd[:9], ht, in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
+                p[0], p[1], p[2], p[3], p[4], p[5], Omega, 0.0, fz[:9],
+            )  # fmt: skip
+            wl = in_w[g] * length
+            for i in range(9):
+                fi = wl * fz[i]
+                if fi != 0.0:
+                    for a in range(_J_COL0[i], _J_COL0[i] + _J_NCOL[i]):
+                        f_loc[a] += fi * Jg[i, a]
+        n_loc = 18
+        if e == ab_elem:  # the absorber mass, Eq. 14 (its element's DOFs plus y_a)
+            n_loc = 19
+            loc_idx[18] = ab_idx
+            loc[18] = q[ab_idx]
+            loc_d[18] = qd[ab_idx]
+            loc_dd[18] = qdd[ab_idx]
+            _z_jacobian(ab_S, J[:9, :18])
+            J[:, 18] = 0.0
+            J[9, :] = 0.0
+            J[9, 18] = 1.0
+            _z_from_local(J[:10, :19], loc, 10, z)
+            _z_from_local(J[:10, :19], loc_d, 10, zd)
+            _z_from_local(J[:10, :19], loc_dd, 10, zdd)
+            f_loc[18] = 0.0
+            absorber_inertia_residual_kernel(
+                z, zd, zdd, ab_x, d_of, d_fl, d_lp, ab_twist, ab_y0, ab_m, Omega, 0.0, fz
+            )
+            for i in range(10):
+                fi = fz[i]
+                if fi != 0.0:
+                    for a in range(_J_COL0[i], _J_COL0[i] + _J_NCOL[i]):
+                        f_loc[a] += fi * J[i, a]
+        for a in range(n_loc):
+            ga = loc_idx[a]
+            if ga >= 0:
+                r[ga] += f_loc[a]
+
+
+@numba.njit(**JIT)
 def _add_point_masses(
     q, qd, qdd, hinge_idx, precone, th_p, th_p_d, th_p_dd, emap,
     pm_elem, pm_S, pm_x, pm_eta, pm_m, pm_twist,
@@ -325,15 +431,19 @@ def _add_point_masses(
 # The compiled step (`BladeSystem.newton_reuse`) takes the model as one float and one int
 # array (numba dispatch costs ~0.15 us per argument; ~50 separate arrays would cost ~8 us per
 # call). Layout, written by `BladeSystem._pack` and read by `_unpack_model`:
-#   mi[0:9]   n_el, n_gauss_elastic, n_gauss_inertia, n_point_masses, n_dof, absorber
-#             element, absorber DOF (or 0), absorber DOF (or -1, no absorber), has C_s
+#   mi[0:10]  n_el, n_gauss_elastic, n_gauss_inertia, n_point_masses, n_dof, absorber
+#             element, absorber DOF (or 0), absorber DOF (or -1, no absorber), has C_s,
+#             rank m of the factored C_s (0: packed dense)
 #   mi[9:9+_N_PACKED]  offsets in mf of the packed float arrays (order of `_unpack_model`)
 #   then hinge_index (3), element_dofs (n_el * 15), point-mass elements (n_pm)
 #   mf[0:9]   length, precone, d_of, d_fl, d_lp, ab_x, ab_y0, ab_m, ab_twist (SI); the
-#             packed C_s is its transpose (for unit-stride columns in `_blade_residual`)
+#             packed C_s (last) is either its factors ``C_s = A^T B`` as A (m, n) then B
+#             (m, n), m = mi[9] (`_low_rank_factors`: the modal C_s has rank = number of
+#             damped modes, so C_s q_dot costs 2 m n instead of n^2 flops), or, for m = 0,
+#             the dense transpose C_s^T (unit-stride columns in `_blade_residual`)
 # The step inputs (may change between steps) travel in ``ctrl`` (indices _C_*).
 _N_PACKED = 21
-_MI_HEAD = 9
+_MI_HEAD = 10
 _C_DT, _C_A0, _C_A1, _C_TOLR, _C_TOLI, _C_RATIO, _C_MAXIT, _C_PREDICT = range(8)
 _C_TH, _C_THD, _C_THDD, _C_OMEGA, _C_KA, _C_CA, _C_HASF = range(8, 15)
 _C_K, _C_PREV, _C_INC, _C_SINCE, _C_RES = range(15, 20)
@@ -348,7 +458,7 @@ _WORK_SIZE = sum(_WORK_SIZES) + 570
 @numba.njit(**JIT)
 def _unpack_model(mf, mi):  # pragma: no cover - numba
     """Views of the packed model arrays (see the layout above)."""
-    n_el, n_ge, n_gi, n_pm, n = mi[0], mi[1], mi[2], mi[3], mi[4]
+    n_el, n_ge, n_gi, n_pm = mi[0], mi[1], mi[2], mi[3]
     o = mi[_MI_HEAD : _MI_HEAD + _N_PACKED]
     x_start = mf[o[0] : o[0] + n_el]
     el_xi = mf[o[1] : o[1] + n_ge]
@@ -359,7 +469,7 @@ def _unpack_model(mf, mi):  # pragma: no cover - numba
     el_twist = mf[o[6] : o[6] + n_el * n_ge].reshape((n_el, n_ge))
     in_w = mf[o[7] : o[7] + n_gi]
     in_x = mf[o[8] : o[8] + n_el * n_gi].reshape((n_el, n_gi))
-    in_J = mf[o[9] : o[9] + n_el * n_gi * 162].reshape((n_el, n_gi, 9, 18))
+    in_J = mf[o[9] : o[9] + n_gi * 162].reshape((n_gi, 9, 18))
     in_props = mf[o[10] : o[10] + n_el * n_gi * 6].reshape((n_el, n_gi, 6))
     in_twist = mf[o[11] : o[11] + n_el * n_gi].reshape((n_el, n_gi))
     ab_S = mf[o[12] : o[12] + 150].reshape((10, 15))
@@ -370,7 +480,7 @@ def _unpack_model(mf, mi):  # pragma: no cover - numba
     pm_twist = mf[o[17] : o[17] + n_pm]
     hinge_k = mf[o[18] : o[18] + 3]
     hinge_c = mf[o[19] : o[19] + 3]
-    Cs = mf[o[20] : o[20] + n * n].reshape((n, n))
+    Cs = mf[o[20] :]  # C_s factors or dense C_s^T (see the layout above)
     i0 = _MI_HEAD + _N_PACKED
     hinge_idx = mi[i0 : i0 + 3]
     emap = mi[i0 + 3 : i0 + 3 + n_el * 15].reshape((n_el, 15))
@@ -390,13 +500,11 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
     the step inputs (pitch, Omega, k_a, c_a, whether ``applied`` (n,) is subtracted).
     """
     (
-        x_start, el_xi, el_w, el_S, el_wl, el_props, el_twist,
+        _x_start, _el_xi, _el_w, el_S, el_wl, el_props, el_twist,
         in_w, in_x, in_J, in_props, in_twist, ab_S,
         pm_S, pm_x, pm_eta, pm_m, pm_twist, hinge_k, hinge_c, Cs, hinge_idx, emap, pm_elem,
     ) = _unpack_model(mf, mi)  # fmt: skip
-    o = 0
-    work = wb[o : o + 270].reshape((10, 27))
-    o += 270
+    o = 270  # element_work: used by the tangent path only
     loc = wb[o : o + 19]
     loc_d = wb[o + 19 : o + 38]
     loc_dd = wb[o + 38 : o + 57]
@@ -419,26 +527,20 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
     K_loc = wb[o + 722 : o + 1083].reshape((19, 19))
     o += 1083
     fe = wb[o : o + 15]
-    o += 15
-    Ke = wb[o : o + 225].reshape((15, 15))
-    o += 225
+    o += 15 + 225  # Ke: tangent path only
     T = wb[o : o + 570].reshape((3, 10, 19))
     length, precone, d_of, d_fl, d_lp = mf[0], mf[1], mf[2], mf[3], mf[4]
     ab_x, ab_y0, ab_m, ab_twist = mf[5], mf[6], mf[7], mf[8]
-    ab_elem, ab_idx, ia, has_cs = mi[5], mi[6], mi[7], mi[8]
+    ab_elem, ab_idx, ia, has_cs, cs_rank = mi[5], mi[6], mi[7], mi[8], mi[9]
     th, th_d, th_dd, Omega = ctrl[_C_TH], ctrl[_C_THD], ctrl[_C_THDD], ctrl[_C_OMEGA]
     for i in range(r.shape[0]):
         r[i] = 0.0
-    _assemble(
-        q, qd, qdd, hinge_idx, precone, th, th_d, th_dd,
-        emap, length, x_start,
-        el_xi, el_w, el_S, el_wl, el_props, el_twist,
-        in_w, in_x, in_J, in_props, in_twist,
-        d_of, d_fl, d_lp, Omega, 0.0,
+    _assemble_residual(
+        q, qd, qdd, hinge_idx, precone, th, th_d, th_dd, emap, length,
+        el_S, el_wl, el_props, el_twist, in_w, in_x, in_J, in_props, in_twist,
+        d_of, d_fl, d_lp, Omega,
         ab_elem, ab_S, ab_x, ab_idx, ab_y0, ab_m, ab_twist,
-        False, r, Mz, Mz, Mz,
-        work, loc, loc_d, loc_dd, z, zd, zdd, fz, Mz, Cz, Kz, J,
-        f_loc, M_loc, C_loc, K_loc, fe, Ke, li, T,
+        r, loc, loc_d, loc_dd, z, zd, zdd, fz, J, f_loc, fe, li,
     )  # fmt: skip
     if pm_elem.shape[0] > 0:
         _add_point_masses(
@@ -454,8 +556,19 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
             r[i] += hinge_k[h] * q[i] + hinge_c[h] * qd[i]
     if ia >= 0:
         r[ia] += ctrl[_C_KA] * q[ia] + ctrl[_C_CA] * qd[ia]
-    if has_cs:  # r += C_s q_dot, with Cs holding C_s^T: unit-stride (vectorized) columns
+    if has_cs and cs_rank > 0:  # r += A^T (B q_dot), C_s = A^T B with A, B (m, n)
         n = r.shape[0]
+        A = Cs[: cs_rank * n].reshape((cs_rank, n))
+        B = Cs[cs_rank * n : 2 * cs_rank * n].reshape((cs_rank, n))
+        for j in range(cs_rank):
+            y = 0.0
+            for i in range(n):
+                y += B[j, i] * qd[i]
+            for i in range(n):
+                r[i] += A[j, i] * y
+    elif has_cs:  # r += C_s q_dot, with Cs holding C_s^T: unit-stride (vectorized) columns
+        n = r.shape[0]
+        CsT = Cs[: n * n].reshape((n, n))
         acc = wb[_WORK_SIZE : _WORK_SIZE + n]
         for i in range(n):
             acc[i] = 0.0
@@ -463,7 +576,7 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
             qj = qd[j]
             if qj != 0.0:
                 for i in range(n):
-                    acc[i] += Cs[j, i] * qj
+                    acc[i] += CsT[j, i] * qj
         for i in range(n):
             r[i] += acc[i]
     if ctrl[_C_HASF] != 0.0:
@@ -528,6 +641,27 @@ def _blade_newton(
     ctrl[_C_SINCE] = since
     ctrl[_C_RES] = res
     return status
+
+
+def _low_rank_factors(C: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(A, B)``, both (m, n), with ``C = A^T B`` to round-off, or None if C is not low rank.
+
+    From the SVD ``C = U diag(s) V^T``: ``A = (U diag(s))^T``, ``B = V^T`` over the singular
+    values above ``1e-13 s_max``. None when C is zero, when m > n / 4 (the dense product is
+    then as cheap) or when the factors miss C by more than ``1e-12 max|C|``.
+    """
+    n = C.shape[0]
+    if n == 0 or not np.any(C):
+        return None
+    U, s, Vt = np.linalg.svd(C)
+    m = int(np.count_nonzero(s > 1e-13 * s[0]))
+    if m > n // 4:
+        return None
+    A = np.ascontiguousarray((U[:, :m] * s[:m]).T)
+    B = np.ascontiguousarray(Vt[:m])
+    if float(np.max(np.abs(A.T @ B - C))) > 1e-12 * float(np.max(np.abs(C))):
+        return None  # pragma: no cover - SVD round-off is ~1e-16
+    return A, B
 
 
 # ------------------------------------------------------------------------------------ system
@@ -638,14 +772,13 @@ class BladeSystem:
         self._in_props = in_props.reshape(n_el, n_inertia, 6).copy()
         self._in_twist = in_twist.reshape(n_el, n_inertia).copy()
         self._in_x = x_in.copy()
-        self._in_S = np.zeros((n_el, n_inertia, N_VAR, N_DOF))
-        for e in range(n_el):
-            for g in range(n_inertia):
-                _shape_matrix(float(in_xi[g]), length, self._in_S[e, g])
-        self._in_J = np.zeros((n_el, n_inertia, 9, 18))  # dz/d[hinges, q_e] per Gauss point
-        for e in range(n_el):
-            for g in range(n_inertia):
-                _z_jacobian(self._in_S[e, g], self._in_J[e, g])
+        # dz/d[hinges, q_e] per Gauss point: the same for every element (equal lengths), so one
+        # (n_inertia, 9, 18) array (5 kB for 4 points) that stays in the L1 cache
+        self._in_J = np.zeros((n_inertia, 9, 18))
+        S_g = np.zeros((N_VAR, N_DOF))
+        for g in range(n_inertia):
+            _shape_matrix(float(in_xi[g]), length, S_g)
+            _z_jacobian(S_g, self._in_J[g])
 
     def _setup_hinges(self) -> None:
         h = self.model.hinges
@@ -721,11 +854,16 @@ class BladeSystem:
     def _pack(self) -> None:
         """The packed model of the compiled residual (layout above `_unpack_model`)."""
         h = self.model.hinges
+        factors = _low_rank_factors(self.structural_damping)
+        if factors is None:
+            cs_rank, cs_packed = 0, np.ascontiguousarray(self.structural_damping.T)
+        else:
+            cs_rank, cs_packed = factors[0].shape[0], np.concatenate([f.ravel() for f in factors])
         floats = [
             self._x_start, self._el_xi, self._el_w, self._el_S, self._el_wl, self._el_props,
             self._el_twist, self._in_w, self._in_x, self._in_J, self._in_props, self._in_twist,
             self._ab_S, self._pm_S, self._pm_x, self._pm_eta, self._pm_m, self._pm_twist,
-            self._hinge_k, self._hinge_c, np.ascontiguousarray(self.structural_damping.T),
+            self._hinge_k, self._hinge_c, cs_packed,
         ]  # fmt: skip
         assert len(floats) == _N_PACKED
         head = [self.element_length_m, h.precone_rad, h.d_of_m, h.d_fl_m, h.d_lp_m]
@@ -740,7 +878,7 @@ class BladeSystem:
         ints = [
             self.model.n_elements, self._el_xi.size, self._in_w.size, self._pm_elem.size,
             self.n_dof, self._ab_elem, self._ab_idx, self.dofs.absorber_index,
-            int(self._has_structural_damping),
+            int(self._has_structural_damping), cs_rank,
         ]  # fmt: skip
         assert len(ints) == _MI_HEAD
         self._mi = np.concatenate(
@@ -843,9 +981,11 @@ class BladeSystem:
     def pitch(self, t: float) -> tuple[float, float, float]:
         """Swashplate pitch theta_p and its first two time derivatives (rad, rad/s, rad/s^2)."""
         c, om = self.controls, self.rotor_speed_rad_s
+        a, b = c.lateral_cyclic_rad, c.longitudinal_cyclic_rad
+        if a == 0.0 and b == 0.0:  # collective only: no azimuth dependence (saves the trig)
+            return c.collective_rad, 0.0, 0.0
         psi = self.azimuth(t)
         cs, sn = math.cos(psi), math.sin(psi)
-        a, b = c.lateral_cyclic_rad, c.longitudinal_cyclic_rad
         theta = c.collective_rad + a * cs + b * sn
         theta_d = om * (-a * sn + b * cs)
         theta_dd = -om * om * (a * cs + b * sn)

@@ -16,6 +16,13 @@
    less than halving dt does: ratio below 0.05 over 90 steps of the pluck (measured 4e-4 and
    5e-4; reference trajectory to 1e-8 N absolute).
 5. ``residual_scale``: the force scale on force DOFs, times the element length on moment DOFs.
+6. The packed structural damping of the compiled residual: the modal C_s (2 damped modes) is
+   stored as rank-2 factors that reproduce the dense matrix of
+   `solver.modes.structural_damping_matrix` to 1e-13 of its largest entry; a full-rank C_s
+   falls back to the dense product. Either way the compiled residual-only evaluation equals
+   the residual of the tangent path (dense ``C_s @ q_dot``) to 1e-12 relative.
+7. With zero cyclic pitch, ``pitch`` (which then skips the azimuth) returns the collective and
+   zero rates, as the swashplate formula gives; with cyclic pitch it follows the formula.
 """
 
 from __future__ import annotations
@@ -27,7 +34,7 @@ import pytest
 import scipy.linalg
 
 from solver.bench import BENCH_RPM, bench_model, blade_newton_tolerance, pluck_state
-from solver.modes import static_equilibrium
+from solver.modes import static_equilibrium, structural_damping_matrix
 from solver.newmark import (
     NewmarkConvergenceError,
     NewmarkIntegrator,
@@ -37,7 +44,7 @@ from solver.newmark import (
     _lu_solve,
     consistent_initial_acceleration,
 )
-from solver.system import BladeSystem
+from solver.system import BladeSystem, _low_rank_factors
 from tests.solver.test_fast_paths import _rich_system
 
 DT = 60.0 / BENCH_RPM / 360.0  # s
@@ -198,3 +205,53 @@ def test_residual_scale() -> None:
     assert force.any() and (~force).any()
     with pytest.raises(ValueError):
         system.residual_scale(0.0)
+
+
+def _residual_paths_agree(system: BladeSystem) -> None:
+    n = system.n_dof
+    rng = np.random.default_rng(3)
+    q = 0.01 * rng.uniform(-1.0, 1.0, n)
+    qd = 0.5 * rng.uniform(-1.0, 1.0, n)
+    qdd = 5.0 * rng.uniform(-1.0, 1.0, n)
+    r_full, r_only = np.zeros(n), np.zeros(n)
+    M, C, K = (np.zeros((n, n)) for _ in range(3))
+    system.evaluate(0.01, q, qd, qdd, r_full, M, C, K)
+    system.evaluate(0.01, q, qd, qdd, r_only, None, None, None)
+    assert float(np.max(np.abs(r_only - r_full))) <= 1e-12 * float(np.max(np.abs(r_full)))
+
+
+def test_modal_structural_damping_packed_as_low_rank_factors() -> None:
+    model = bench_model(300.0)
+    system = BladeSystem(model)
+    dense = structural_damping_matrix(model, system.dofs)  # independent dense build
+    factors = _low_rank_factors(dense)
+    assert factors is not None
+    A, B = factors
+    assert A.shape == B.shape == (len(model.damping.modes), system.n_dof)
+    assert int(system._mi[9]) == len(model.damping.modes) == 2
+    assert float(np.max(np.abs(A.T @ B - dense))) <= 1e-13 * float(np.max(np.abs(dense)))
+    _residual_paths_agree(system)
+
+
+def test_full_rank_structural_damping_uses_dense_product() -> None:
+    model = bench_model(0.0)
+    n = BladeSystem(model).n_dof
+    rng = np.random.default_rng(11)
+    X = rng.standard_normal((n, n))
+    system = BladeSystem(model, structural_damping=X @ X.T)  # full rank
+    assert _low_rank_factors(system.structural_damping) is None
+    assert int(system._mi[9]) == 0 and int(system._mi[8]) == 1
+    _residual_paths_agree(system)
+
+
+def test_pitch_without_cyclic_is_the_collective() -> None:
+    system = BladeSystem(bench_model(300.0))
+    system.controls.collective_rad = 0.1
+    assert system.pitch(0.37) == (0.1, 0.0, 0.0)
+    system.controls.lateral_cyclic_rad = 0.02
+    om = system.rotor_speed_rad_s
+    psi = om * 0.37
+    theta, theta_d, theta_dd = system.pitch(0.37)
+    assert theta == pytest.approx(0.1 + 0.02 * math.cos(psi), rel=1e-14)
+    assert theta_d == pytest.approx(-0.02 * om * math.sin(psi), rel=1e-14)
+    assert theta_dd == pytest.approx(-0.02 * om * om * math.cos(psi), rel=1e-14)
