@@ -110,6 +110,32 @@ def _hinge_trig(loc):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
+def _gather_element(
+    e, q, qd, qdd, emap, precone, th_p, th_p_d, th_p_dd, tangents,
+    loc, loc_d, loc_dd, loc_idx, f_loc, M_loc, C_loc, K_loc,
+):  # fmt: skip  # pragma: no cover - numba
+    """Local [hinges(3), q_e(15)] values, rates and accelerations of element ``e``.
+
+    ``loc_idx[:3]`` must hold the hinge indices. The hinge variables of a section get the
+    precone and the swashplate pitch added; the local force and tangents are zeroed.
+    """
+    for a in range(N_DOF):
+        loc_idx[3 + a] = emap[e, a]
+    _gather(q, loc_idx[:18], loc)
+    _gather(qd, loc_idx[:18], loc_d)
+    _gather(qdd, loc_idx[:18], loc_dd)
+    loc[0] += precone
+    loc[2] += th_p
+    loc_d[2] += th_p_d
+    loc_dd[2] += th_p_dd
+    f_loc[:18] = 0.0
+    if tangents:
+        M_loc[:18, :18] = 0.0
+        C_loc[:18, :18] = 0.0
+        K_loc[:18, :18] = 0.0
+
+
+@numba.njit(**JIT)
 def _z_jacobian(S, J):  # pragma: no cover - numba
     """J (9, 18): dz/d[hinges(3), q_e(15)] at a section with shape matrix S (10, 15)."""
     J[:, :] = 0.0
@@ -205,21 +231,10 @@ def _assemble(
     for h in range(3):
         loc_idx[h] = hinge_idx[h]
     for e in range(n_el):
-        for a in range(N_DOF):
-            loc_idx[3 + a] = emap[e, a]
-        _gather(q, loc_idx[:18], loc)
-        _gather(qd, loc_idx[:18], loc_d)
-        _gather(qdd, loc_idx[:18], loc_dd)
-        # hinge variables of the section: precone and the swashplate pitch are added
-        loc[0] += precone
-        loc[2] += th_p
-        loc_d[2] += th_p_d
-        loc_dd[2] += th_p_dd
-        f_loc[:18] = 0.0
-        if tangents:
-            M_loc[:18, :18] = 0.0
-            C_loc[:18, :18] = 0.0
-            K_loc[:18, :18] = 0.0
+        _gather_element(
+            e, q, qd, qdd, emap, precone, th_p, th_p_d, th_p_dd, tangents,
+            loc, loc_d, loc_dd, loc_idx, f_loc, M_loc, C_loc, K_loc,
+        )  # fmt: skip
         # elastic, Eq. 4
         if tangents:
             _element_elastic(loc[3:18], length, el_xi, el_w, el_props[e], el_twist[e], fe, Ke, work)
@@ -400,21 +415,10 @@ def _add_point_masses(
     for h in range(3):
         loc_idx[h] = hinge_idx[h]
     for p in range(pm_elem.shape[0]):
-        e = pm_elem[p]
-        for a in range(N_DOF):
-            loc_idx[3 + a] = emap[e, a]
-        _gather(q, loc_idx[:18], loc)
-        _gather(qd, loc_idx[:18], loc_d)
-        _gather(qdd, loc_idx[:18], loc_dd)
-        loc[0] += precone
-        loc[2] += th_p
-        loc_d[2] += th_p_d
-        loc_dd[2] += th_p_dd
-        f_loc[:18] = 0.0
-        if tangents:
-            M_loc[:18, :18] = 0.0
-            C_loc[:18, :18] = 0.0
-            K_loc[:18, :18] = 0.0
+        _gather_element(
+            pm_elem[p], q, qd, qdd, emap, precone, th_p, th_p_d, th_p_dd, tangents,
+            loc, loc_d, loc_dd, loc_idx, f_loc, M_loc, C_loc, K_loc,
+        )  # fmt: skip
         _z_jacobian(pm_S[p], J[:9, :18])
         _z_from_local(J[:9, :18], loc, 9, z)
         _z_from_local(J[:9, :18], loc_d, 9, zd)

@@ -171,28 +171,14 @@ def _section_density(z, props, theta_t, g_out, H_out):
     """
     ea, ei_flap, ei_lag, gj, ea_ka2 = props[0], props[1], props[2], props[3], props[4]
     ct, st = np.cos(theta_t), np.sin(theta_t)
-    up, vp, vpp, wp, wpp, ph, php = z[1], z[3], z[4], z[6], z[7], z[8], z[9]
+    vp, vpp, wp, ph, php = z[3], z[4], z[6], z[8], z[9]
     IU, IV, IVV, IW, IWW, IP, IPP = 1, 3, 4, 6, 7, 8, 9
-
-    e0 = up + 0.5 * (vp * vp + wp * wp)
-    vb = ct * vpp + st * wpp
-    wb = -st * vpp + ct * wpp
-    c = 1.0 - 0.5 * ph * ph
-    k_lag = vb * c + wb * ph
-    k_flap = -vb * ph + wb * c
-    tau = php + vpp * wp
-    m_lag = ei_lag * k_lag  # bending moments (N m)
-    m_flap = ei_flap * k_flap
-    n_ax = ea * e0 + 0.5 * ea_ka2 * php * php  # dU'/de0 (N)
-    t_q = gj * tau  # torque (N m)
-
-    # first derivatives of the curvatures with respect to v'', w'', phi
-    kl_v = c * ct - ph * st
-    kl_w = c * st + ph * ct
-    kl_p = -ph * vb + wb
-    kf_v = -ph * ct - c * st
-    kf_w = -ph * st + c * ct
-    kf_p = -vb - ph * wb
+    e0, vb, wb, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p = _section_terms(
+        z, props, theta_t
+    )
+    _fill_gradient(
+        z, props, e0, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p, g_out
+    )
     # second derivatives (the curvatures are linear in v'', w'' at fixed phi)
     kl_vp = -ph * ct - st
     kl_wp = -ph * st + ct
@@ -201,15 +187,7 @@ def _section_density(z, props, theta_t, g_out, H_out):
     kf_wp = -st - ph * ct
     kf_pp = -wb
 
-    g_out[:] = 0.0
     H_out[:, :] = 0.0
-    g_out[IU] = n_ax
-    g_out[IV] = n_ax * vp
-    g_out[IVV] = m_lag * kl_v + m_flap * kf_v + t_q * wp
-    g_out[IW] = n_ax * wp + t_q * vpp
-    g_out[IWW] = m_lag * kl_w + m_flap * kf_w
-    g_out[IP] = m_lag * kl_p + m_flap * kf_p
-    g_out[IPP] = ea_ka2 * e0 * php + t_q
 
     # axial: EA (de0 de0^T + e0 d2e0) + EA k_A^2 terms; de0 = (u': 1, v': v', w': w')
     H_out[IU, IU] = ea
@@ -316,13 +294,17 @@ def _element_elastic(q_e, length, gauss_xi, gauss_w, props, theta_t, f_out, K_ou
 
 
 @numba.njit(**JIT)
-def _section_gradient(z, props, theta_t, g_out):
-    """g_out (10,) = dU'/dz of `_section_density` alone (the same operations, no Hessian)."""
-    ea, ei_flap, ei_lag, gj, ea_ka2 = props[0], props[1], props[2], props[3], props[4]
+def _section_terms(z, props, theta_t):
+    """Strains, stress resultants and curvature derivatives of `_section_density` at z.
+
+    Returns ``(e0, vb, wb, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p)``:
+    axial strain, curvatures in the principal axes, twist rate plus v'' w', axial force (N),
+    bending moments (N m), and the first derivatives of the lag and flap curvatures with
+    respect to v'', w'' and phi.
+    """
+    ea, ei_flap, ei_lag, ea_ka2 = props[0], props[1], props[2], props[4]
     ct, st = np.cos(theta_t), np.sin(theta_t)
     up, vp, vpp, wp, wpp, ph, php = z[1], z[3], z[4], z[6], z[7], z[8], z[9]
-    IU, IV, IVV, IW, IWW, IP, IPP = 1, 3, 4, 6, 7, 8, 9
-
     e0 = up + 0.5 * (vp * vp + wp * wp)
     vb = ct * vpp + st * wpp
     wb = -st * vpp + ct * wpp
@@ -330,18 +312,27 @@ def _section_gradient(z, props, theta_t, g_out):
     k_lag = vb * c + wb * ph
     k_flap = -vb * ph + wb * c
     tau = php + vpp * wp
-    m_lag = ei_lag * k_lag
+    m_lag = ei_lag * k_lag  # bending moments (N m)
     m_flap = ei_flap * k_flap
-    n_ax = ea * e0 + 0.5 * ea_ka2 * php * php
-    t_q = gj * tau
-
+    n_ax = ea * e0 + 0.5 * ea_ka2 * php * php  # dU'/de0 (N)
     kl_v = c * ct - ph * st
     kl_w = c * st + ph * ct
     kl_p = -ph * vb + wb
     kf_v = -ph * ct - c * st
     kf_w = -ph * st + c * ct
     kf_p = -vb - ph * wb
+    return e0, vb, wb, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p
 
+
+@numba.njit(**JIT)
+def _fill_gradient(
+    z, props, e0, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p, g_out
+):
+    """g_out (10,) = dU'/dz from the terms of `_section_terms`."""
+    gj, ea_ka2 = props[3], props[4]
+    vp, vpp, wp, php = z[3], z[4], z[6], z[9]
+    IU, IV, IVV, IW, IWW, IP, IPP = 1, 3, 4, 6, 7, 8, 9
+    t_q = gj * tau  # torque (N m)
     g_out[:] = 0.0
     g_out[IU] = n_ax
     g_out[IV] = n_ax * vp
@@ -350,6 +341,17 @@ def _section_gradient(z, props, theta_t, g_out):
     g_out[IWW] = m_lag * kl_w + m_flap * kf_w
     g_out[IP] = m_lag * kl_p + m_flap * kf_p
     g_out[IPP] = ea_ka2 * e0 * php + t_q
+
+
+@numba.njit(**JIT)
+def _section_gradient(z, props, theta_t, g_out):
+    """g_out (10,) = dU'/dz of `_section_density` alone (the same operations, no Hessian)."""
+    e0, _, _, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p = _section_terms(
+        z, props, theta_t
+    )
+    _fill_gradient(
+        z, props, e0, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p, g_out
+    )
 
 
 @numba.njit(**JIT)
