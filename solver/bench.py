@@ -30,6 +30,48 @@ former absolute 1e-6 N (relative 1e-11 of the 1e5 N centrifugal forces, ratio 2e
 and about 0.01 factorizations (a stale tangent rarely needs a third correction). 3e-4 W
 would save more corrections but reaches a ratio of 1e-2 in one revolution.
 
+Stopping test of the bench (`blade_contraction_tolerance`)
+----------------------------------------------------------
+Each correction of the residual test above is followed by a residual evaluation for the test
+(about 26 us of the compiled blade residual; 2.9-3.0 per step). The bench uses instead the
+simplified-Newton stopping test of Hairer & Wanner (Solving ODEs II, Sec. IV.8, Eqs.
+8.10-8.12) (``NewmarkParams(stop_test="contraction")``): after correction k with scaled
+increment ``inc_k = max_i |dq_k,i| / q_scale_i`` and contraction ``theta_k = inc_k /
+inc_{k-1}``, the iterate's error is about ``eta_k inc_k``, ``eta_k = theta_k / (1 -
+theta_k)`` (on the first correction of a step ``max(eta_old, eps)^0.8`` from the last
+step), and the iterate is accepted without evaluating its residual when ``eta_k inc_k <=
+kappa tol_q``; otherwise the residual is evaluated and the residual test above (unchanged)
+may still accept. ``kappa = 0.1``, ``tol_q = BENCH_TOL_DISPLACEMENT = 1e-2`` on
+``q_scale_i = r_scale_i / |S_ii|`` (`blade_displacement_scale`), ``S = K + a1 C + a0 M``
+the effective tangent at the static equilibrium: the displacement that the force
+``r_scale_i`` makes on DOF i alone, so the test bounds ``|S_ii| |error_i| <= 1e-3 r_scale_i``,
+the residual tolerance in force-equivalent units (the estimate ``eta_k inc_k`` is itself an
+extrapolation, hence the larger tol_q). A uniform length scale (1 m on translations,
+1 m / l_e on rotations) was tried first and is not accurate at 300 rpm: displacement errors
+of 2e-8 m per step, harmless on the lag DOFs, are ~3 N on the axial ones (EA / l_e) and
+come back through the Coriolis coupling as 3e-6 m of lag over one revolution (ratio 0.27
+below), growing as tol_q is tightened from 3e-6 to 3e-7.
+
+Measured over one revolution (360 steps) from the pluck, max over DOFs and steps; reference
+full Newton to 1e-8 N absolute, dt-halving change 6.6e-6 m (0 rpm) and 1.1e-5 m (300 rpm);
+bench medians with ``OPENBLAS_NUM_THREADS=1`` on the development machine:
+
+=============================== ============ ============ ============= =============
+stop test                       ratio 0 rpm  ratio 300    res. / step   median (us)
+=============================== ============ ============ ============= =============
+residual 1e-4 W                 6e-4         3e-3         2.9 / 3.0     94 / 94
+contraction tol_q 1e-3          6e-4         3e-3         2.1 / 2.7     69 / 93
+contraction tol_q 1e-2 (bench)  8e-4         3e-3         2.0 / 2.4     69 / 70
+contraction tol_q 3e-2          2e-3         2e-2         1.7 / 2.1     69 / 69
+contraction tol_q 1e-1          6e-3         7e-2         1.4 / 1.8     39 / 69
+uniform 1 m scale, tol_q 1e-6   5e-3         8e-2         1.2 / 1.3     39 / 39
+=============================== ============ ============ ============= =============
+
+(``tests/solver/test_compiled_step.py`` asserts a ratio below 0.02 over one revolution at 0
+and 300 rpm for the bench setting.) The residual test stays the default of
+`NewmarkParams` and of `blade_newton_tolerance`; ``time_steps(stop_test="residual")``
+times it.
+
 Each case is a pluck test: the blade is deflected from its static equilibrium at its rotor
 speed by the static shape of a tip lag force (linearized stiffness) scaled to 1 mm of tip lag,
 and released from rest with the consistent initial acceleration. (A single nodal DOF displaced
@@ -65,6 +107,10 @@ BENCH_RPM = 300.0
 """Rotor speed of the rotating case (rpm), Table 3."""
 BENCH_TOL_RESIDUAL = 1e-4
 """Newton tolerance on ``max |r_i| / r_scale_i`` (-), r_scale of `blade_newton_tolerance`."""
+BENCH_TOL_DISPLACEMENT = 1e-2
+"""``tol_q`` of the contraction stopping test (-), q_scale of `blade_displacement_scale`."""
+BENCH_CONTRACTION_KAPPA = 0.1
+"""Safety factor kappa of the contraction stopping test (-)."""
 GRAVITY_M_S2 = 9.80665
 """Standard gravity (m/s^2), for the force scale ``W = m_blade g``."""
 PLUCK_TIP_LAG_M = 1e-3
@@ -84,6 +130,7 @@ class StepTiming:
     n_steps: int
     n_dof: int
     newton: str
+    stop_test: str
 
     def to_dict(self) -> dict[str, float | int | str]:
         return dict(self.__dict__)
@@ -120,6 +167,39 @@ def blade_newton_tolerance(
     return p, system.residual_scale(weight)
 
 
+def blade_displacement_scale(system: BladeSystem, dt: float, r_scale: np.ndarray) -> np.ndarray:
+    """``q_scale_i = r_scale_i / |S_ii|`` (units of q), S the effective tangent at ``dt`` (s).
+
+    ``S = K + a1 C + a0 M`` (average acceleration, ``a0 = 4 / dt^2``, ``a1 = 2 / dt``) of the
+    linearized system at the static equilibrium: the displacement of DOF i under the force
+    ``r_scale_i`` (N, N m) on it alone.
+    """
+    M, C, K = linearized_matrices(system, static_equilibrium(system))
+    diag = np.abs(np.diag(K) + (2.0 / dt) * np.diag(C) + (4.0 / dt**2) * np.diag(M))
+    return np.asarray(r_scale, dtype=float) / diag
+
+
+def blade_contraction_tolerance(
+    system: BladeSystem, dt: float, **params
+) -> tuple[NewmarkParams, np.ndarray, np.ndarray]:
+    """Bench Newton settings with the contraction stopping test: ``(params, r_scale, q_scale)``.
+
+    ``newton="reuse"``, ``stop_test="contraction"`` with ``tol_displacement =
+    BENCH_TOL_DISPLACEMENT`` and ``contraction_kappa = BENCH_CONTRACTION_KAPPA`` on the
+    ``q_scale`` of `blade_displacement_scale` at ``dt`` (s); the residual test of
+    `blade_newton_tolerance` stays active. See the module docstring for the accuracy.
+    """
+    p, r_scale = blade_newton_tolerance(
+        system,
+        "reuse",
+        stop_test="contraction",
+        tol_displacement=BENCH_TOL_DISPLACEMENT,
+        contraction_kappa=BENCH_CONTRACTION_KAPPA,
+        **params,
+    )
+    return p, r_scale, blade_displacement_scale(system, dt, r_scale)
+
+
 def pluck_state(system: BladeSystem, tip_lag_m: float = PLUCK_TIP_LAG_M) -> State:
     """Equilibrium plus the static tip-lag-force shape with ``tip_lag_m`` (m) at the tip, at
     rest, with the consistent acceleration (t = 0)."""
@@ -142,18 +222,31 @@ def time_steps(
     n_warmup: int = 20,
     steps_per_rev: int = 360,
     newton: str = "reuse",
+    stop_test: str = "contraction",
 ) -> StepTiming:
     """Wall time of one Newmark step of ``model`` (us), from the pluck state (`pluck_state`).
 
     The step is 1/``steps_per_rev`` of a revolution at 300 rpm (also for the nonrotating case,
-    so both use the same dt = 0.556 ms); ``newton`` is `NewmarkParams.newton`.
+    so both use the same dt = 0.556 ms); ``newton`` is `NewmarkParams.newton`; ``stop_test``
+    ``"contraction"`` (`blade_contraction_tolerance`; ``newton="reuse"`` only, the residual
+    test otherwise) or ``"residual"`` (`blade_newton_tolerance`).
     """
     if n_steps < 1 or n_warmup < 0:
         raise ValueError("n_steps must be >= 1 and n_warmup >= 0")
     system = BladeSystem(model)
     dt = 60.0 / BENCH_RPM / steps_per_rev
-    params, r_scale = blade_newton_tolerance(system, newton)
-    integrator = NewmarkIntegrator(system, pluck_state(system), dt, params, r_scale=r_scale)
+    if stop_test not in ("residual", "contraction"):
+        raise ValueError(f"stop_test must be 'residual' or 'contraction', got {stop_test!r}")
+    if newton != "reuse":
+        stop_test = "residual"
+    q_scale: float | np.ndarray = 1.0
+    if stop_test == "contraction":
+        params, r_scale, q_scale = blade_contraction_tolerance(system, dt)
+    else:
+        params, r_scale = blade_newton_tolerance(system, newton)
+    integrator = NewmarkIntegrator(
+        system, pluck_state(system), dt, params, r_scale=r_scale, q_scale=q_scale
+    )
     for _ in range(n_warmup):
         integrator.step()
     samples = np.empty(n_steps)
@@ -174,6 +267,7 @@ def time_steps(
         n_steps=n_steps,
         n_dof=system.n_dof,
         newton=newton,
+        stop_test=stop_test,
     )
 
 

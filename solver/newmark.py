@@ -41,6 +41,20 @@ Convergence (both tests must pass; either can be switched off with ``inf``)
   (``tol_increment = inf``). The predictor (no correction yet) is accepted on the residual test
   alone; with ``tol_residual = inf`` at least one correction is always made.
 
+Optional stopping test ``stop_test="contraction"`` (``newton="reuse"`` only; the default
+``"residual"`` is the above alone): the simplified-Newton test of Hairer & Wanner (*Solving
+ODEs II*, Sec. IV.8, Eqs. 8.10-8.12). After correction k, with scaled increments ``inc_k =
+max_i |dq_k,i| / q_scale_i`` and ``theta_k = inc_k / inc_{k-1}`` (two corrections with one
+factorization), the error of the iterate is about ``eta_k inc_k``, ``eta_k = theta_k / (1 -
+theta_k)``; on the first correction of a step ``eta_1 = max(eta_old, eps)^0.8`` with
+``eta_old`` the eta of the last correction of the previous step (initially 1; kept in
+``Scratch.contraction``). The iterate is accepted *before* its residual is evaluated when
+``eta_k inc_k <= contraction_kappa * tol_displacement``; otherwise (also for ``theta_k >= 1``
+and for the first correction after a mid-step refactorization, where eta is inf) the residual
+is evaluated and the tests above, the refactorization rule and the errors below apply
+unchanged. This saves the residual evaluation that only confirms convergence;
+``solver.bench`` has the blade setting and its accuracy.
+
 A step that does not converge within ``max_iter`` corrections raises
 :class:`NewmarkConvergenceError` and leaves the state at ``t_n`` untouched, so the caller may
 retry with a smaller ``dt``.
@@ -114,6 +128,7 @@ __all__ = [
     "State",
     "System",
     "consistent_initial_acceleration",
+    "contraction_eta",
 ]
 
 
@@ -186,6 +201,16 @@ class NewmarkParams:
         ``"reuse"`` only: a step that needs more corrections than this (and than the last
         step begun with a fresh tangent) with one factorization makes the next step start
         with a fresh tangent (>= 1).
+    stop_test : str
+        ``"residual"`` (default: the tests above, each after a residual evaluation) or
+        ``"contraction"`` (``"reuse"`` only): also accept the iterate after correction k,
+        without evaluating the residual there, when the Hairer-Wanner estimate of its error
+        ``eta_k max_i |dq_k,i| / q_scale_i <= contraction_kappa * tol_displacement`` (see
+        the module docstring).
+    tol_displacement : float
+        ``"contraction"`` only: tolerance on the scaled displacement error (-), finite.
+    contraction_kappa : float
+        ``"contraction"`` only: safety factor kappa of the estimate (-), 0 < kappa <= 1.
     """
 
     beta: float = 0.25
@@ -196,6 +221,9 @@ class NewmarkParams:
     newton: str = "full"
     reuse_ratio: float = 0.1
     reuse_max_iter: int = 2
+    stop_test: str = "residual"
+    tol_displacement: float = math.inf
+    contraction_kappa: float = 0.1
 
     def __post_init__(self) -> None:
         if not (0.0 < self.beta <= 0.5):
@@ -204,7 +232,20 @@ class NewmarkParams:
             raise ValueError(f"gamma must satisfy 1/2 <= gamma <= 1, got {self.gamma}")
         if not (self.tol_residual > 0.0 and self.tol_increment > 0.0):
             raise ValueError("tolerances must be positive (use inf to disable one)")
-        if math.isinf(self.tol_residual) and math.isinf(self.tol_increment):
+        if self.stop_test not in ("residual", "contraction"):
+            raise ValueError(
+                f"stop_test must be 'residual' or 'contraction', got {self.stop_test!r}"
+            )
+        if self.stop_test == "contraction":
+            if self.newton != "reuse":
+                raise ValueError("stop_test='contraction' needs newton='reuse'")
+            if not (self.tol_displacement > 0.0 and math.isfinite(self.tol_displacement)):
+                raise ValueError("stop_test='contraction' needs a finite tol_displacement > 0")
+            if not (0.0 < self.contraction_kappa <= 1.0):
+                raise ValueError(
+                    f"contraction_kappa must satisfy 0 < kappa <= 1, got {self.contraction_kappa}"
+                )
+        elif math.isinf(self.tol_residual) and math.isinf(self.tol_increment):
             raise ValueError("at least one of tol_residual, tol_increment must be finite")
         if self.max_iter < 1:
             raise ValueError(f"max_iter must be >= 1, got {self.max_iter}")
@@ -256,7 +297,11 @@ class Scratch:
     S : (n, n)               effective tangent / its LU factors (Fortran order, overwritten).
     rhs : (n,)               right-hand side ``-r`` / correction ``dq``.
     r_scale, q_scale : (n,)  norm weights (units of r, of q).
-    residual_history : (max_iter + 1,)  scaled residual norms of the last step, per iterate.
+    residual_history : (max_iter + 1,)  scaled residual norms of the last step, per iterate
+                             (NaN where not evaluated).
+    contraction : (2,)       ``stop_test="contraction"``: the scaled increment before the last
+                             one, then the eta of the last correction (in) / of the previous
+                             step (out; see `contraction_eta`).
     """
 
     q: FloatArray
@@ -272,6 +317,7 @@ class Scratch:
     q_scale: FloatArray
     residual_history: FloatArray
     piv: NDArray[np.int32] | None = field(default=None)
+    contraction: FloatArray = field(default_factory=lambda: np.array([0.0, 1.0]))
 
     @classmethod
     def allocate(cls, n: int, max_iter: int, r_scale, q_scale) -> Scratch:
@@ -353,6 +399,29 @@ def _scaled_inf_norm(x, scale):  # pragma: no cover - jit
         if not v <= m:  # also catches NaN
             m = v
     return m
+
+
+@numba.njit(**JIT)
+def contraction_eta(k, since, inc, inc_prev, eta_old):  # pragma: no cover - jit
+    """Hairer-Wanner factor eta_k (-) of the error estimate ``eta_k |dq_k|`` of iterate k.
+
+    ``inc, inc_prev`` the scaled increments of corrections k and k - 1, ``since`` the
+    corrections with the current factorization, ``eta_old`` the factor of the previous step.
+    With two increments of one factorization (``since >= 2``) ``theta = inc / inc_prev`` and
+    ``eta = theta / (1 - theta)`` (inf if theta >= 1: no contraction); on the first correction
+    of a step ``max(eta_old, eps)^0.8`` (Hairer & Wanner, Solving ODEs II, Sec. IV.8); on the
+    first correction after a mid-step refactorization inf (no estimate).
+    """
+    if since >= 2:
+        if inc_prev <= 0.0:
+            return 0.0 if inc == 0.0 else math.inf
+        theta = inc / inc_prev
+        if not theta < 1.0:
+            return math.inf
+        return theta / (1.0 - theta)
+    if k == 1:
+        return max(eta_old, 2.220446049250313e-16) ** 0.8
+    return math.inf
 
 
 @numba.njit(**JIT)
@@ -556,11 +625,20 @@ class NewmarkIntegrator:
             return self._step_compiled(t1)
         full = p.newton == "full"
         reuse = p.newton == "reuse"
-        inc = 0.0
+        inc = inc_prev = 0.0
         res = prev = math.nan
         since = 0  # corrections with the current factorization ("reuse")
         fresh_start = reuse and not self._tangent_valid
+        contraction = p.stop_test == "contraction"
+        tol_c = p.contraction_kappa * p.tol_displacement if contraction else -1.0
+        eta = math.inf
         for k in range(p.max_iter + 1):
+            if contraction and k > 0:
+                eta = contraction_eta(k, since, inc, inc_prev, s.contraction[1])
+                if eta * inc <= tol_c:  # accepted without evaluating r here
+                    self._reuse_bookkeeping(fresh_start, k, since)
+                    s.contraction[1] = eta
+                    return self._accept(t1, k)
             if reuse:
                 need_tangent = k == 0 and not self._tangent_valid
             else:
@@ -577,14 +655,11 @@ class NewmarkIntegrator:
             # The predictor (k = 0) has no increment: accept it on an active residual test only.
             inc_ok = inc <= p.tol_increment if k > 0 else math.isfinite(p.tol_residual)
             if res <= p.tol_residual and inc_ok:
-                if fresh_start:
-                    self._fresh_iterations = k
-                elif reuse and since > max(p.reuse_max_iter, self._fresh_iterations):
-                    self._tangent_valid = False  # slower than with a fresh tangent: refresh
-                self.last_iterations = k
-                self.n_iterations += k
-                self._commit(t1)
-                return st
+                if reuse:
+                    self._reuse_bookkeeping(fresh_start, k, since)
+                if contraction and k > 0:
+                    s.contraction[1] = eta if math.isfinite(eta) else 1.0
+                return self._accept(t1, k)
             if k == p.max_iter:
                 break
             if reuse and not need_tangent and k > 0:
@@ -598,6 +673,7 @@ class NewmarkIntegrator:
             dq = self._solve_correction()
             since += 1
             prev = res
+            inc_prev = inc
             inc = _scaled_inf_norm(dq, s.q_scale)
             _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
         self._tangent_valid = False
@@ -639,10 +715,7 @@ class NewmarkIntegrator:
             )
             predict = False
             if status == STEP_CONVERGED:
-                if fresh_start:
-                    self._fresh_iterations = k
-                elif since > max(p.reuse_max_iter, self._fresh_iterations):
-                    self._tangent_valid = False  # slower than with a fresh tangent: refresh
+                self._reuse_bookkeeping(fresh_start, k, since)
                 return self._accept(t1, k)
             if status == STEP_NON_FINITE:
                 self._tangent_valid = False
@@ -661,6 +734,13 @@ class NewmarkIntegrator:
             self._factorize()
             prev, inc, since, k1 = self._correct_once(res, a0, a1)
             k += k1
+
+    def _reuse_bookkeeping(self, fresh_start: bool, k: int, since: int) -> None:
+        """``"reuse"``: record a fresh start's corrections, or refresh a slow stale tangent."""
+        if fresh_start:
+            self._fresh_iterations = k
+        elif since > max(self.params.reuse_max_iter, self._fresh_iterations):
+            self._tangent_valid = False  # slower than with a fresh tangent: refresh
 
     def _correct_once(self, res: float, a0: float, a1: float) -> tuple[float, float, int, int]:
         """One correction with the current factors; returns (prev, inc, since, 1)."""

@@ -51,6 +51,7 @@ from solver.newmark import (
     _lu_solve,
     _predict,
     _scaled_inf_norm,
+    contraction_eta,
 )
 from solver.params import BladeModel
 from solver.structure.element import (
@@ -451,7 +452,8 @@ _MI_HEAD = 10
 _C_DT, _C_A0, _C_A1, _C_TOLR, _C_TOLI, _C_RATIO, _C_MAXIT, _C_PREDICT = range(8)
 _C_TH, _C_THD, _C_THDD, _C_OMEGA, _C_KA, _C_CA, _C_HASF = range(8, 15)
 _C_K, _C_PREV, _C_INC, _C_SINCE, _C_RES = range(15, 20)
-_N_CTRL = 20
+_C_TOLC, _C_INCP, _C_ETA = range(20, 23)  # stop_test="contraction" (tolerance < 0: off)
+_N_CTRL = 23
 # Work buffer (float): element_work (10 x 27), loc, loc_d, loc_dd (19), z, zd, zdd, fz (10),
 # Mz, Cz, Kz (10 x 10), J (10 x 19), f_loc (19), M_loc, C_loc, K_loc (19 x 19), fe (15),
 # Ke (15 x 15), T (3 x 10 x 19); then n_dof for the C_s q_dot accumulator.
@@ -601,7 +603,11 @@ def _blade_newton(
     (STEP_CONVERGED), ``max_iter`` corrections (STEP_MAX_ITER), a non-finite residual
     (STEP_NON_FINITE) or a correction that reduced the scaled residual by less than
     ``1 / reuse_ratio`` (STEP_NEED_TANGENT: the caller refactorizes at the iterate). The
-    counters k, prev, inc, since and the last scaled residual go back in ``ctrl``.
+    counters k, prev, inc, since and the last scaled residual go back in ``ctrl``. With
+    ``ctrl[_C_TOLC] >= 0`` (``stop_test="contraction"``) an iterate k > 0 is also accepted,
+    before its residual is evaluated, when ``contraction_eta * inc <= ctrl[_C_TOLC]``;
+    ``ctrl[_C_INCP]`` is the increment before ``inc`` and ``ctrl[_C_ETA]`` the eta of the
+    previous step, replaced by that of the last correction on convergence.
     """
     dt, a0, a1 = ctrl[_C_DT], ctrl[_C_A0], ctrl[_C_A1]
     tol_r, tol_i, ratio = ctrl[_C_TOLR], ctrl[_C_TOLI], ctrl[_C_RATIO]
@@ -612,9 +618,17 @@ def _blade_newton(
             history[i] = np.nan
     k = int(ctrl[_C_K])
     prev, inc, since = ctrl[_C_PREV], ctrl[_C_INC], int(ctrl[_C_SINCE])
-    res = np.nan
+    tol_c, inc_prev, eta_old = ctrl[_C_TOLC], ctrl[_C_INCP], ctrl[_C_ETA]
+    eta = np.inf
+    res = prev  # the last evaluated residual (reported if the first test accepts)
     status = STEP_MAX_ITER
     while True:
+        if tol_c >= 0.0 and k > 0:
+            eta = contraction_eta(k, since, inc, inc_prev, eta_old)
+            if eta * inc <= tol_c:  # accepted without evaluating r here
+                status = STEP_CONVERGED
+                ctrl[_C_ETA] = eta
+                break
         _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r)
         res = _scaled_inf_norm(r, r_scale)
         history[k] = res
@@ -624,6 +638,8 @@ def _blade_newton(
         inc_ok = inc <= tol_i if k > 0 else math.isfinite(tol_r)
         if res <= tol_r and inc_ok:
             status = STEP_CONVERGED
+            if tol_c >= 0.0 and k > 0:
+                ctrl[_C_ETA] = eta if math.isfinite(eta) else 1.0
             break
         if k == max_iter:
             status = STEP_MAX_ITER
@@ -636,10 +652,12 @@ def _blade_newton(
         _lu_solve(lu, piv, rhs)
         since += 1
         prev = res
+        inc_prev = inc
         inc = _scaled_inf_norm(rhs, q_scale)
         _correct(rhs, a0, a1, q, qd, qdd)
         k += 1
     ctrl[_C_K] = k
+    ctrl[_C_INCP] = inc_prev
     ctrl[_C_PREV] = prev
     ctrl[_C_INC] = inc
     ctrl[_C_SINCE] = since
@@ -949,11 +967,15 @@ class BladeSystem:
         c[_C_PREDICT] = 1.0 if predict else 0.0
         c[_C_K], c[_C_PREV], c[_C_INC], c[_C_SINCE] = k, prev, inc, since
         s = scratch
+        contraction = params.stop_test == "contraction"
+        c[_C_TOLC] = params.contraction_kappa * params.tol_displacement if contraction else -1.0
+        c[_C_INCP], c[_C_ETA] = s.contraction[0], s.contraction[1]
         status = _blade_newton(
             self._mf, self._mi, self._wb, self._li, c, self._applied,
             state.q, state.q_dot, state.q_ddot, s.q, s.q_dot, s.q_ddot, s.r, s.rhs, s.S, s.piv,
             s.r_scale, s.q_scale, s.residual_history,
         )  # fmt: skip
+        s.contraction[0], s.contraction[1] = c[_C_INCP], c[_C_ETA]
         return status, int(c[_C_K]), c[_C_RES], c[_C_PREV], c[_C_INC], int(c[_C_SINCE])
 
     def residual_scale(self, force_n: float) -> np.ndarray:

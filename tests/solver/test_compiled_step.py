@@ -23,6 +23,17 @@
    the residual of the tangent path (dense ``C_s @ q_dot``) to 1e-12 relative.
 7. With zero cyclic pitch, ``pitch`` (which then skips the azimuth) returns the collective and
    zero rates, as the swashplate formula gives; with cyclic pitch it follows the formula.
+8. The contraction stopping test (``stop_test="contraction"``, Hairer & Wanner Sec. IV.8):
+   ``contraction_eta`` against Eqs. 8.10-8.12 written out (theta / (1 - theta), inf for theta
+   >= 1, ``max(eta_old, eps)^0.8`` on a step's first correction, inf after a mid-step
+   refactorization; 1e-15 relative); compiled and Python paths equal (as in 1, also across
+   a mid-step refactorization) and really skip residual evaluations; the failure semantics of
+   3 (max_iter, non-finite) hold; invalid settings are rejected.
+9. The bench contraction setting (`solver.bench.blade_contraction_tolerance`) over one
+   revolution (360 steps, 0 and 300 rpm) changes the trajectory by less than 0.02 of the
+   dt-halving change (measured 8e-4 and 3e-3; the uniform length scale that fails at 300 rpm
+   gave 8e-2), against full Newton to 1e-8 N absolute, with fewer residual evaluations than
+   the residual test.
 """
 
 from __future__ import annotations
@@ -33,7 +44,13 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from solver.bench import BENCH_RPM, bench_model, blade_newton_tolerance, pluck_state
+from solver.bench import (
+    BENCH_RPM,
+    bench_model,
+    blade_contraction_tolerance,
+    blade_newton_tolerance,
+    pluck_state,
+)
 from solver.modes import static_equilibrium, structural_damping_matrix
 from solver.newmark import (
     NewmarkConvergenceError,
@@ -43,6 +60,7 @@ from solver.newmark import (
     _getrf,
     _lu_solve,
     consistent_initial_acceleration,
+    contraction_eta,
 )
 from solver.system import BladeSystem, _low_rank_factors
 from tests.solver.test_fast_paths import _rich_system
@@ -255,3 +273,122 @@ def test_pitch_without_cyclic_is_the_collective() -> None:
     assert theta == pytest.approx(0.1 + 0.02 * math.cos(psi), rel=1e-14)
     assert theta_d == pytest.approx(-0.02 * om * math.sin(psi), rel=1e-14)
     assert theta_dd == pytest.approx(-0.02 * om * om * math.cos(psi), rel=1e-14)
+
+
+# ------------------------------------------------------------------ contraction stopping test
+def test_contraction_eta_is_hairer_wanner() -> None:
+    eps = np.finfo(float).eps
+    theta = 0.3 / 2.0
+    assert contraction_eta(2, 2, 0.3, 2.0, 0.5) == pytest.approx(theta / (1 - theta), rel=1e-15)
+    assert contraction_eta(3, 2, 2.0, 2.0, 0.5) == math.inf  # theta = 1: no contraction
+    assert contraction_eta(3, 2, 3.0, 2.0, 0.5) == math.inf
+    assert contraction_eta(1, 1, 0.3, 0.0, 0.01) == pytest.approx(0.01**0.8, rel=1e-15)
+    assert contraction_eta(1, 1, 0.3, 0.0, 0.0) == pytest.approx(eps**0.8, rel=1e-15)
+    assert contraction_eta(3, 1, 0.3, 2.0, 0.01) == math.inf  # first after a refactorization
+    assert contraction_eta(3, 2, 0.0, 0.0, 0.01) == 0.0  # exact: nothing left to correct
+
+
+def _contraction_pair(system: BladeSystem, state: State, **kw):
+    params, r_scale, q_scale = blade_contraction_tolerance(system, DT, **kw)
+    kw = dict(r_scale=r_scale, q_scale=q_scale)
+    return [
+        NewmarkIntegrator(system, _copy(state), DT, params, compiled=c, **kw) for c in (True, False)
+    ]
+
+
+@pytest.mark.parametrize("rpm", [0.0, 300.0])
+def test_contraction_compiled_step_equals_python_step(rpm: float) -> None:
+    system = BladeSystem(bench_model(rpm))
+    fast, slow = _contraction_pair(system, pluck_state(system))
+    skipped = 0
+    for _ in range(40):
+        fast.step()
+        slow.step()
+        _assert_same(fast, slow)
+        h = fast.scratch.residual_history
+        np.testing.assert_array_equal(np.isnan(h), np.isnan(slow.scratch.residual_history))
+        # eta = theta / (1 - theta) from a small last increment: round-off ~1e-8 relative
+        assert fast.scratch.contraction[1] == pytest.approx(slow.scratch.contraction[1], rel=1e-6)
+        skipped += bool(np.isnan(h[fast.last_iterations]))
+    assert skipped >= 5  # the last residual evaluation really was saved (measured 10+)
+
+
+def test_contraction_compiled_step_refactorizes_mid_step_like_python() -> None:
+    system = BladeSystem(bench_model(300.0))
+    fast, slow = _contraction_pair(system, pluck_state(system), max_iter=30)
+    for _ in range(10):
+        fast.step()
+        slow.step()
+    before = fast.n_factorizations
+    k_a = system.absorber_stiffness_n_m
+    system.absorber_stiffness_n_m = 400.0 * k_a
+    for _ in range(3):
+        fast.step()
+        slow.step()
+        _assert_same(fast, slow)
+    assert fast.n_factorizations > before
+    system.absorber_stiffness_n_m = k_a
+
+
+def test_contraction_failure_raises_like_python() -> None:
+    system = BladeSystem(bench_model(300.0))
+    errors = []
+    for ig in _contraction_pair(system, pluck_state(system)):
+        ig.step()
+        ig.params = NewmarkParams(
+            tol_residual=1e-14, newton="reuse", max_iter=1, stop_test="contraction",
+            tol_displacement=1e-14,
+        )  # fmt: skip
+        st = _copy(ig.state)
+        with pytest.raises(NewmarkConvergenceError) as info:
+            ig.step()
+        assert ig.state.t == st.t
+        np.testing.assert_array_equal(ig.state.q, st.q)
+        errors.append(info.value)
+    fast, slow = errors
+    assert fast.iterations == slow.iterations == 1
+    assert fast.residual_norm == pytest.approx(slow.residual_norm, rel=1e-6)
+    ig = _contraction_pair(system, pluck_state(system))[0]
+    ig.step()
+    ig.state.q_dot[0] = math.nan
+    with pytest.raises(NewmarkConvergenceError, match="non-finite"):
+        ig.step()
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(newton="full", tol_displacement=1e-2),
+        dict(newton="reuse", tol_displacement=math.inf),
+        dict(newton="reuse", tol_displacement=1e-2, contraction_kappa=0.0),
+        dict(newton="reuse", tol_displacement=1e-2, contraction_kappa=1.5),
+    ],
+)
+def test_contraction_params_validated(kw) -> None:
+    with pytest.raises(ValueError):
+        NewmarkParams(stop_test="contraction", **kw)
+    with pytest.raises(ValueError):
+        NewmarkParams(stop_test="increment")
+
+
+@pytest.mark.parametrize("rpm", [0.0, 300.0])
+def test_contraction_tolerance_error_far_below_truncation_error(rpm: float) -> None:
+    system = BladeSystem(bench_model(rpm))
+    state = pluck_state(system)
+    n = 360  # one revolution at 300 rpm
+    tight = NewmarkParams(tol_residual=1e-8, newton="full", max_iter=30)
+    ref = _trajectory(system, state, DT, n, tight, 1.0)
+    half = _trajectory(system, state, DT / 2, 2 * n, tight, 1.0)[::2]
+    params, r_scale, q_scale = blade_contraction_tolerance(system, DT)
+    ig = NewmarkIntegrator(system, _copy(state), DT, params, r_scale=r_scale, q_scale=q_scale)
+    out, evaluations = [state.q.copy()], 0
+    for _ in range(n):
+        ig.step()
+        out.append(ig.state.q.copy())
+        evaluations += int(np.count_nonzero(~np.isnan(ig.scratch.residual_history)))
+    truncation = float(np.max(np.abs(half - ref)))
+    newton = float(np.max(np.abs(np.array(out) - ref)))
+    assert truncation > 1e-7
+    assert newton <= 0.02 * truncation, f"{newton:.2e} vs dt-halving {truncation:.2e}"
+    # the residual test makes one evaluation per iterate, predictor included
+    assert evaluations < ig.n_iterations + n
