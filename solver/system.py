@@ -111,6 +111,23 @@ def _hinge_trig(loc):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
+def _absorber_local(q, qd, qdd, ab_idx, ab_S, J, loc, loc_d, loc_dd, loc_idx, z, zd, zdd):
+    """Extend the local vectors of the absorber's element by y_a (entry 18) and fill the
+    absorber variables z_a = [hinges, beam at x_a, y_a] (10,) and their rates (Eq. 14)."""
+    loc_idx[18] = ab_idx
+    loc[18] = q[ab_idx]
+    loc_d[18] = qd[ab_idx]
+    loc_dd[18] = qdd[ab_idx]
+    _z_jacobian(ab_S, J[:9, :18])
+    J[:, 18] = 0.0
+    J[9, :] = 0.0
+    J[9, 18] = 1.0
+    _z_from_local(J[:10, :19], loc, 10, z)
+    _z_from_local(J[:10, :19], loc_d, 10, zd)
+    _z_from_local(J[:10, :19], loc_dd, 10, zdd)
+
+
+@numba.njit(**JIT)
 def _gather_element(
     e, q, qd, qdd, emap, precone, th_p, th_p_d, th_p_dd, tangents,
     loc, loc_d, loc_dd, loc_idx, f_loc, M_loc, C_loc, K_loc,
@@ -272,17 +289,7 @@ def _assemble(
             )  # fmt: skip
         # the absorber mass, Eq. 14 (its element's DOFs plus y_a)
         if e == ab_elem:
-            loc_idx[18] = ab_idx
-            loc[18] = q[ab_idx]
-            loc_d[18] = qd[ab_idx]
-            loc_dd[18] = qdd[ab_idx]
-            _z_jacobian(ab_S, J[:9, :18])
-            J[:, 18] = 0.0
-            J[9, :] = 0.0
-            J[9, 18] = 1.0
-            _z_from_local(J[:10, :19], loc, 10, z)
-            _z_from_local(J[:10, :19], loc_d, 10, zd)
-            _z_from_local(J[:10, :19], loc_dd, 10, zdd)
+            _absorber_local(q, qd, qdd, ab_idx, ab_S, J, loc, loc_d, loc_dd, loc_idx, z, zd, zdd)
             f_loc[18] = 0.0
             if tangents:
                 M_loc[18, :] = 0.0
@@ -378,17 +385,7 @@ def _assemble_residual(
         n_loc = 18
         if e == ab_elem:  # the absorber mass, Eq. 14 (its element's DOFs plus y_a)
             n_loc = 19
-            loc_idx[18] = ab_idx
-            loc[18] = q[ab_idx]
-            loc_d[18] = qd[ab_idx]
-            loc_dd[18] = qdd[ab_idx]
-            _z_jacobian(ab_S, J[:9, :18])
-            J[:, 18] = 0.0
-            J[9, :] = 0.0
-            J[9, 18] = 1.0
-            _z_from_local(J[:10, :19], loc, 10, z)
-            _z_from_local(J[:10, :19], loc_d, 10, zd)
-            _z_from_local(J[:10, :19], loc_dd, 10, zdd)
+            _absorber_local(q, qd, qdd, ab_idx, ab_S, J, loc, loc_d, loc_dd, loc_idx, z, zd, zdd)
             f_loc[18] = 0.0
             absorber_inertia_residual_kernel(
                 z, zd, zdd, ab_x, d_of, d_fl, d_lp, ab_twist, ab_y0, ab_m, Omega, 0.0, fz

@@ -144,15 +144,8 @@ def _local_vars(S, q_e, z_out):
 def _section_energy(z, props, theta_t):
     """Elastic energy per unit length U' (J/m) at local variables z (10,); see module doc."""
     ea, ei_flap, ei_lag, gj, ea_ka2 = props[0], props[1], props[2], props[3], props[4]
-    ct, st = np.cos(theta_t), np.sin(theta_t)
-    up, vp, vpp, wp, wpp, ph, php = z[1], z[3], z[4], z[6], z[7], z[8], z[9]
-    e0 = up + 0.5 * (vp * vp + wp * wp)
-    vb = ct * vpp + st * wpp
-    wb = -st * vpp + ct * wpp
-    c = 1.0 - 0.5 * ph * ph
-    k_lag = vb * c + wb * ph
-    k_flap = -vb * ph + wb * c
-    tau = php + vpp * wp
+    e0, k_lag, k_flap, tau = _section_strains(z, theta_t)
+    php = z[9]
     return (
         0.5 * ea * e0 * e0
         + 0.5 * ea_ka2 * e0 * php * php
@@ -160,6 +153,19 @@ def _section_energy(z, props, theta_t):
         + 0.5 * ei_flap * k_flap * k_flap
         + 0.5 * gj * tau * tau
     )
+
+
+@numba.njit(**JIT)
+def _section_strains(z, theta_t):
+    """Axial strain e0, lag and flap curvatures in the deformed principal axes, and the twist
+    measure tau = phi' + v'' w' at local variables z (10,) (module docstring)."""
+    ct, st = np.cos(theta_t), np.sin(theta_t)
+    up, vp, vpp, wp, wpp, ph, php = z[1], z[3], z[4], z[6], z[7], z[8], z[9]
+    e0 = up + 0.5 * (vp * vp + wp * wp)
+    vb = ct * vpp + st * wpp
+    wb = -st * vpp + ct * wpp
+    c = 1.0 - 0.5 * ph * ph
+    return e0, vb * c + wb * ph, -vb * ph + wb * c, php + vpp * wp
 
 
 @numba.njit(**JIT)
