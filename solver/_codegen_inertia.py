@@ -39,7 +39,8 @@ iterations, which must agree with ``f`` of the full kernels to rounding. The sec
 the hinge-angle cosines and sines ``hinge_trig = (cos beta, sin beta, cos zeta, sin zeta,
 cos theta, sin theta)`` from the caller (the same for every Gauss point of a residual, so the
 assembly computes them once instead of at each of the 40 points); z[0:3] then enter only
-through them.
+through them. It is inlined into its caller at the numba-IR level (``inline="always"``): with
+its 18 arguments, the call itself cost about 70 ns of the ~0.3 us per Gauss point.
 """
 
 from __future__ import annotations
@@ -379,8 +380,9 @@ def _unpack(name: str, vec: str, n: int, names: tuple[str, ...] | None = None) -
     return out
 
 
-def _function(signature: str, doc: str, body: list[str]) -> str:
-    lines = ["", "", "@numba.njit(**JIT)", f"def {signature}:", f'    """{doc}"""']
+def _function(signature: str, doc: str, body: list[str], inline: bool = False) -> str:
+    deco = '@numba.njit(inline="always", **JIT)' if inline else "@numba.njit(**JIT)"
+    lines = ["", "", deco, f"def {signature}:", f'    """{doc}"""']
     lines += ["    " + b for b in body]
     lines.append("    return None")
     return "\n".join(lines)
@@ -424,7 +426,7 @@ def _section_residual_kernel(model: _Model) -> str:
         "theta_t, m, S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f)"
     )
     doc = "f of section_inertia_kernel; hinge_trig (6,): cos, sin of z[0:3]; see solver.inertia."
-    return _function(sig, doc, body)
+    return _function(sig, doc, body, inline=True)
 
 
 def _absorber_residual_kernel(model: _Model) -> str:

@@ -7262,7 +7262,7 @@ def section_frame_kernel(z, theta_t, E, dE_dz):
     return None
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def section_inertia_residual_kernel(
     z,
     z_dot,

@@ -59,6 +59,7 @@ from solver.structure.element import (
     N_VAR,
     _element_elastic,
     _element_elastic_force,
+    _element_elastic_force_trig,
     _shape_matrix,
     element_work,
 )
@@ -319,7 +320,7 @@ def _assemble(
 @numba.njit(**JIT)
 def _assemble_residual(
     q, qd, qdd, hinge_idx, precone, th_p, th_p_d, th_p_dd, emap, length,
-    el_S, el_wl, el_props, el_twist, in_w, in_x, in_J, in_props, in_twist,
+    el_S, el_wl, el_props, el_trig, in_w, in_x, in_J, in_props, in_twist,
     d_of, d_fl, d_lp, Omega,
     ab_elem, ab_S, ab_x, ab_idx, ab_y0, ab_m, ab_twist,
     r, loc, loc_d, loc_dd, z, zd, zdd, fz, J, f_loc, fe, loc_idx,
@@ -354,12 +355,16 @@ def _assemble_residual(
         loc[2] += th_p
         loc_d[2] += th_p_d
         loc_dd[2] += th_p_dd
-        _element_elastic_force(loc[3:18], el_S, el_wl, el_props[e], el_twist[e], fe, z, fz)
+        _element_elastic_force_trig(loc[3:18], el_S, el_wl, el_props[e], el_trig[e], fe, z, fz)
         for a in range(N_DOF):
             f_loc[3 + a] += fe[a]
         for g in range(in_w.shape[0]):
             Jg = in_J[g]
-            for i in range(9):
+            for i in range(3):  # the unit hinge rows of J (z[0:3] enter only through ht)
+                z[i] = loc[i]
+                zd[i] = loc_d[i]
+                zdd[i] = loc_dd[i]
+            for i in range(3, 9):
                 s0 = 0.0
                 s1 = 0.0
                 s2 = 0.0
@@ -377,7 +382,9 @@ def _assemble_residual(
                 p[0], p[1], p[2], p[3], p[4], p[5], Omega, 0.0, fz[:9],
             )  # fmt: skip
             wl = in_w[g] * length
-            for i in range(9):
+            for i in range(3):
+                f_loc[i] += wl * fz[i]
+            for i in range(3, 9):
                 fi = wl * fz[i]
                 if fi != 0.0:
                     for a in range(_J_COL0[i], _J_COL0[i] + _J_NCOL[i]):
@@ -469,7 +476,7 @@ def _unpack_model(mf, mi):  # pragma: no cover - numba
     el_S = mf[o[3] : o[3] + n_ge * 150].reshape((n_ge, 10, 15))
     el_wl = mf[o[4] : o[4] + n_ge]
     el_props = mf[o[5] : o[5] + n_el * n_ge * 5].reshape((n_el, n_ge, 5))
-    el_twist = mf[o[6] : o[6] + n_el * n_ge].reshape((n_el, n_ge))
+    el_trig = mf[o[6] : o[6] + n_el * n_ge * 2].reshape((n_el, n_ge, 2))  # cos, sin pretwist
     in_w = mf[o[7] : o[7] + n_gi]
     in_x = mf[o[8] : o[8] + n_el * n_gi].reshape((n_el, n_gi))
     in_J = mf[o[9] : o[9] + n_gi * 162].reshape((n_gi, 9, 18))
@@ -489,7 +496,7 @@ def _unpack_model(mf, mi):  # pragma: no cover - numba
     emap = mi[i0 + 3 : i0 + 3 + n_el * 15].reshape((n_el, 15))
     pm_elem = mi[i0 + 3 + n_el * 15 : i0 + 3 + n_el * 15 + n_pm]
     return (
-        x_start, el_xi, el_w, el_S, el_wl, el_props, el_twist,
+        x_start, el_xi, el_w, el_S, el_wl, el_props, el_trig,
         in_w, in_x, in_J, in_props, in_twist, ab_S,
         pm_S, pm_x, pm_eta, pm_m, pm_twist, hinge_k, hinge_c, Cs, hinge_idx, emap, pm_elem,
     )  # fmt: skip
@@ -503,7 +510,7 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
     the step inputs (pitch, Omega, k_a, c_a, whether ``applied`` (n,) is subtracted).
     """
     (
-        _x_start, _el_xi, _el_w, el_S, el_wl, el_props, el_twist,
+        _x_start, _el_xi, _el_w, el_S, el_wl, el_props, el_trig,
         in_w, in_x, in_J, in_props, in_twist, ab_S,
         pm_S, pm_x, pm_eta, pm_m, pm_twist, hinge_k, hinge_c, Cs, hinge_idx, emap, pm_elem,
     ) = _unpack_model(mf, mi)  # fmt: skip
@@ -540,7 +547,7 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
         r[i] = 0.0
     _assemble_residual(
         q, qd, qdd, hinge_idx, precone, th, th_d, th_dd, emap, length,
-        el_S, el_wl, el_props, el_twist, in_w, in_x, in_J, in_props, in_twist,
+        el_S, el_wl, el_props, el_trig, in_w, in_x, in_J, in_props, in_twist,
         d_of, d_fl, d_lp, Omega,
         ab_elem, ab_S, ab_x, ab_idx, ab_y0, ab_m, ab_twist,
         r, loc, loc_d, loc_dd, z, zd, zdd, fz, J, f_loc, fe, li,
@@ -788,6 +795,10 @@ class BladeSystem:
         _, in_props, in_twist = self._section_rows(x_in.ravel())
         self._el_props = el_props.reshape(n_el, n_elastic, 5).copy()
         self._el_twist = el_twist.reshape(n_el, n_elastic).copy()
+        # cos, sin of the pretwist at the elastic Gauss points (the residual-only path)
+        self._el_trig = np.array(  # libm, as np.cos/np.sin in the compiled tangent path
+            [[math.cos(t), math.sin(t)] for t in self._el_twist.ravel()]
+        ).reshape(n_el, n_elastic, 2)
         self._in_props = in_props.reshape(n_el, n_inertia, 6).copy()
         self._in_twist = in_twist.reshape(n_el, n_inertia).copy()
         self._in_x = x_in.copy()
@@ -880,7 +891,7 @@ class BladeSystem:
             cs_rank, cs_packed = factors[0].shape[0], np.concatenate([f.ravel() for f in factors])
         floats = [
             self._x_start, self._el_xi, self._el_w, self._el_S, self._el_wl, self._el_props,
-            self._el_twist, self._in_w, self._in_x, self._in_J, self._in_props, self._in_twist,
+            self._el_trig, self._in_w, self._in_x, self._in_J, self._in_props, self._in_twist,
             self._ab_S, self._pm_S, self._pm_x, self._pm_eta, self._pm_m, self._pm_twist,
             self._hinge_k, self._hinge_c, cs_packed,
         ]  # fmt: skip

@@ -308,8 +308,13 @@ def _section_terms(z, props, theta_t):
     bending moments (N m), and the first derivatives of the lag and flap curvatures with
     respect to v'', w'' and phi.
     """
+    return _section_terms_trig(z, props, np.cos(theta_t), np.sin(theta_t))
+
+
+@numba.njit(**JIT)
+def _section_terms_trig(z, props, ct, st):
+    """`_section_terms` with ``ct, st`` = cos, sin of the pretwist theta_t given."""
     ea, ei_flap, ei_lag, ea_ka2 = props[0], props[1], props[2], props[4]
-    ct, st = np.cos(theta_t), np.sin(theta_t)
     up, vp, vpp, wp, wpp, ph, php = z[1], z[3], z[4], z[6], z[7], z[8], z[9]
     e0 = up + 0.5 * (vp * vp + wp * wp)
     vb = ct * vpp + st * wpp
@@ -379,17 +384,54 @@ def _element_elastic_force(q_e, S_g, wl_g, props, theta_t, f_out, z, g):
         Scratch (local variables, section gradient).
     """
     f_out[:] = 0.0
-    n_act = _ACTIVE.shape[0]
     for k in range(S_g.shape[0]):
-        S = S_g[k]
-        _local_vars(S, q_e, z)
-        wl = wl_g[k]
-        _section_gradient(z, props[k], theta_t[k], g)
-        for ii in range(n_act):
-            i = _ACTIVE[ii]
-            gi = wl * g[i]
-            for a in range(_ROW_START[i], _ROW_START[i] + _ROW_COUNT[i]):
-                f_out[a] += gi * S[i, a]
+        t = theta_t[k]
+        _add_point_force(q_e, S_g[k], wl_g[k], props[k], np.cos(t), np.sin(t), f_out, z, g)
+
+
+@numba.njit(inline="always", **JIT)
+def _element_elastic_force_trig(q_e, S_g, wl_g, props, trig, f_out, z, g):
+    """`_element_elastic_force` with the pretwist given as ``trig`` (n_gauss, 2): cos, sin
+    of theta_t at each Gauss point (the same floating-point operations, no trigonometry)."""
+    f_out[:] = 0.0
+    for k in range(S_g.shape[0]):
+        _add_point_force(q_e, S_g[k], wl_g[k], props[k], trig[k, 0], trig[k, 1], f_out, z, g)
+
+
+@numba.njit(inline="always", **JIT)
+def _add_point_force(q_e, S, wl, props, ct, st, f_out, z, g):
+    """f_out += wl S^T dU'/dz at one Gauss point with shape matrix S (10, 15).
+
+    Only the active rows (`_ACTIVE`: the variables U' depends on) of z = S q_e are formed;
+    ``z`` and ``g`` (10,) are scratch, their inactive entries are not used.
+    """
+    # the rows of _ACTIVE over their columns (_ROW_START, _ROW_COUNT), unrolled, summed in order
+    z[1] = S[1, 0] * q_e[0] + S[1, 1] * q_e[1] + S[1, 2] * q_e[2] + S[1, 3] * q_e[3]
+    for i in (3, 4):
+        z[i] = S[i, 4] * q_e[4] + S[i, 5] * q_e[5] + S[i, 6] * q_e[6] + S[i, 7] * q_e[7]
+    for i in (6, 7):
+        z[i] = S[i, 8] * q_e[8] + S[i, 9] * q_e[9] + S[i, 10] * q_e[10] + S[i, 11] * q_e[11]
+    for i in (8, 9):
+        z[i] = S[i, 12] * q_e[12] + S[i, 13] * q_e[13] + S[i, 14] * q_e[14]
+    e0, _, _, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p = _section_terms_trig(
+        z, props, ct, st
+    )
+    _fill_gradient(z, props, e0, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p, g)
+    g1 = wl * g[1]
+    for a in range(4):
+        f_out[a] += g1 * S[1, a]
+    g3, g4 = wl * g[3], wl * g[4]
+    for a in range(4, 8):
+        f_out[a] += g3 * S[3, a]
+        f_out[a] += g4 * S[4, a]
+    g6, g7 = wl * g[6], wl * g[7]
+    for a in range(8, 12):
+        f_out[a] += g6 * S[6, a]
+        f_out[a] += g7 * S[7, a]
+    g8, g9 = wl * g[8], wl * g[9]
+    for a in range(12, 15):
+        f_out[a] += g8 * S[8, a]
+        f_out[a] += g9 * S[9, a]
 
 
 @numba.njit(**JIT)
