@@ -86,8 +86,11 @@ Fast paths
   iterations (predictor, residual, tests, correction with the stored factors ``scratch.S,
   scratch.piv``) in one compiled call, returning ``STEP_CONVERGED``, ``STEP_MAX_ITER``,
   ``STEP_NON_FINITE`` or ``STEP_NEED_TANGENT`` (ratio test failed: the integrator evaluates
-  the tangent at the iterate, refactorizes and calls again). Same tests, decisions and
-  errors as the Python loop; ``NewmarkIntegrator(..., compiled=False)`` forces the latter.
+  the tangent at the iterate, refactorizes and calls again). On ``STEP_CONVERGED`` it has
+  also copied the converged iterate into ``state.q, state.q_dot, state.q_ddot`` (the
+  integrator then only advances ``state.t``); otherwise the state is untouched. Same tests,
+  decisions and errors as the Python loop; ``NewmarkIntegrator(..., compiled=False)``
+  forces the latter.
 - ``system.is_linear`` true: ``M, C, K`` are constant and ``r`` is affine, so ``S`` is
   factorized once (at construction or when ``dt`` changes) and each step is one residual
   evaluation at the predictor plus one triangular solve; no convergence test.
@@ -714,9 +717,13 @@ class NewmarkIntegrator:
                 t1, predict, k, prev, inc, since, a0, a1, self._dt, p, st, s
             )
             predict = False
-            if status == STEP_CONVERGED:
+            if status == STEP_CONVERGED:  # newton_reuse has already moved the state arrays
                 self._reuse_bookkeeping(fresh_start, k, since)
-                return self._accept(t1, k)
+                st.t = t1
+                self.n_steps += 1
+                self.last_iterations = k
+                self.n_iterations += k
+                return st
             if status == STEP_NON_FINITE:
                 self._tangent_valid = False
                 raise NewmarkConvergenceError(t1, k, res, "non-finite residual")

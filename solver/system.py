@@ -611,7 +611,8 @@ def _blade_newton(
     ``ctrl[_C_TOLC] >= 0`` (``stop_test="contraction"``) an iterate k > 0 is also accepted,
     before its residual is evaluated, when ``contraction_eta * inc <= ctrl[_C_TOLC]``;
     ``ctrl[_C_INCP]`` is the increment before ``inc`` and ``ctrl[_C_ETA]`` the eta of the
-    previous step, replaced by that of the last correction on convergence.
+    previous step, replaced by that of the last correction on convergence. On convergence the
+    iterate is also copied into ``q_n, qd_n, qdd_n`` (the step is committed).
     """
     dt, a0, a1 = ctrl[_C_DT], ctrl[_C_A0], ctrl[_C_A1]
     tol_r, tol_i, ratio = ctrl[_C_TOLR], ctrl[_C_TOLI], ctrl[_C_RATIO]
@@ -660,6 +661,11 @@ def _blade_newton(
         inc = _scaled_inf_norm(rhs, q_scale)
         _correct(rhs, a0, a1, q, qd, qdd)
         k += 1
+    if status == STEP_CONVERGED:  # commit: the state moves to the converged iterate
+        for i in range(q.shape[0]):
+            q_n[i] = q[i]
+            qd_n[i] = qd[i]
+            qdd_n[i] = qdd[i]
     ctrl[_C_K] = k
     ctrl[_C_INCP] = inc_prev
     ctrl[_C_PREV] = prev
