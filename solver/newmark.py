@@ -305,6 +305,10 @@ class Scratch:
     contraction : (2,)       ``stop_test="contraction"``: the scaled increment before the last
                              one, then the eta of the last correction (in) / of the previous
                              step (out; see `contraction_eta`).
+    vectors : (10, n)        one buffer whose rows are the integrator's state ``q, q_dot,
+                             q_ddot`` at t_n (rows 0-2) and ``q, q_dot, q_ddot, r, rhs,
+                             r_scale, q_scale`` above (rows 3-9, which those fields view), so
+                             that a compiled step takes one argument for all of them.
     """
 
     q: FloatArray
@@ -321,6 +325,7 @@ class Scratch:
     residual_history: FloatArray
     piv: NDArray[np.int32] | None = field(default=None)
     contraction: FloatArray = field(default_factory=lambda: np.array([0.0, 1.0]))
+    vectors: FloatArray = field(default_factory=lambda: np.zeros((10, 0)))
 
     @classmethod
     def allocate(cls, n: int, max_iter: int, r_scale, q_scale) -> Scratch:
@@ -331,19 +336,23 @@ class Scratch:
                 raise ValueError(f"{name} must be finite and positive")
             return out
 
+        vectors = np.zeros((10, n))
+        vectors[8] = weights(r_scale, "r_scale")
+        vectors[9] = weights(q_scale, "q_scale")
         return cls(
-            q=np.zeros(n),
-            q_dot=np.zeros(n),
-            q_ddot=np.zeros(n),
-            r=np.zeros(n),
+            q=vectors[3],
+            q_dot=vectors[4],
+            q_ddot=vectors[5],
+            r=vectors[6],
             M=np.zeros((n, n)),
             C=np.zeros((n, n)),
             K=np.zeros((n, n)),
             S=np.zeros((n, n), order="F"),
-            rhs=np.zeros(n),
-            r_scale=weights(r_scale, "r_scale"),
-            q_scale=weights(q_scale, "q_scale"),
+            rhs=vectors[7],
+            r_scale=vectors[8],
+            q_scale=vectors[9],
             residual_history=np.full(max_iter + 1, np.nan),
+            vectors=vectors,
         )
 
 
@@ -511,8 +520,12 @@ class NewmarkIntegrator:
         n = int(system.n_dof)
         if state.q.shape != (n,):
             raise ValueError(f"state has shape {state.q.shape}, system has n_dof = {n}")
-        self.state = State.from_arrays(state.t, state.q, state.q_dot, state.q_ddot)
+        start = State.from_arrays(state.t, state.q, state.q_dot, state.q_ddot)
         self.scratch = Scratch.allocate(n, self.params.max_iter, r_scale, q_scale)
+        vectors = self.scratch.vectors
+        vectors[0], vectors[1], vectors[2] = start.q, start.q_dot, start.q_ddot
+        self._state_rows = (vectors[0], vectors[1], vectors[2])
+        self.state = State(start.t, *self._state_rows)
         self.is_linear = bool(getattr(system, "is_linear", False))
         self._lu_valid = False
         self._tangent_valid = False  # S holds a factorized (possibly stale) effective tangent
@@ -695,6 +708,11 @@ class NewmarkIntegrator:
         (rare) fresh tangents are evaluated and factorized here in Python.
         """
         st, s, p = self.state, self.scratch, self.params
+        rows = self._state_rows
+        if st.q is not rows[0] or st.q_dot is not rows[1] or st.q_ddot is not rows[2]:
+            # the caller rebound the state arrays: take their values into the buffer rows
+            rows[0][:], rows[1][:], rows[2][:] = st.q, st.q_dot, st.q_ddot
+            st.q, st.q_dot, st.q_ddot = rows
         sysm = self.system
         a0, a1 = self._a0, self._a1
         fresh_start = not self._tangent_valid

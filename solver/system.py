@@ -596,8 +596,7 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
 
 @numba.njit(**JIT)
 def _blade_newton(
-    mf, mi, wb, li, ctrl, applied, q_n, qd_n, qdd_n, q, qd, qdd, r, rhs, lu, piv, r_scale,
-    q_scale, history,
+    mf, mi, wb, li, ctrl, applied, vectors, lu, piv, history,
 ):  # fmt: skip  # pragma: no cover - numba
     """Residual-only Newton iterations of a ``newton="reuse"`` Newmark step, compiled.
 
@@ -614,6 +613,11 @@ def _blade_newton(
     previous step, replaced by that of the last correction on convergence. On convergence the
     iterate is also copied into ``q_n, qd_n, qdd_n`` (the step is committed).
     """
+    # rows of `solver.newmark.Scratch.vectors`: state at t_n, iterate, r, rhs, weights
+    q_n, qd_n, qdd_n, q, qd, qdd = (
+        vectors[0], vectors[1], vectors[2], vectors[3], vectors[4], vectors[5]
+    )  # fmt: skip
+    r, rhs, r_scale, q_scale = vectors[6], vectors[7], vectors[8], vectors[9]
     dt, a0, a1 = ctrl[_C_DT], ctrl[_C_A0], ctrl[_C_A1]
     tol_r, tol_i, ratio = ctrl[_C_TOLR], ctrl[_C_TOLI], ctrl[_C_RATIO]
     max_iter = int(ctrl[_C_MAXIT])
@@ -971,8 +975,10 @@ class BladeSystem:
         residuals only until convergence, ``params.max_iter``, a non-finite residual or a
         slow correction. ``prev, inc`` are the last scaled residual and increment, ``since``
         the corrections with this factorization; ``a0, a1`` (1/s^2, 1/s) and ``dt`` (s) the
-        Newmark coefficients. Returns ``(status, k, res, prev, inc, since)``, status one of
-        `solver.newmark.STEP_CONVERGED` .. `STEP_NON_FINITE`, ``res`` the last scaled norm.
+        Newmark coefficients; ``state``'s arrays must be the rows 0-2 of ``scratch.vectors``
+        (the integrator keeps them so). Returns ``(status, k, res, prev, inc, since)``,
+        status one of `solver.newmark.STEP_CONVERGED` .. `STEP_NON_FINITE`, ``res`` the last
+        scaled norm.
         """
         c = self._step_inputs(t1)
         c[_C_DT], c[_C_A0], c[_C_A1] = dt, a0, a1
@@ -985,9 +991,8 @@ class BladeSystem:
         c[_C_TOLC] = params.contraction_kappa * params.tol_displacement if contraction else -1.0
         c[_C_INCP], c[_C_ETA] = s.contraction[0], s.contraction[1]
         status = _blade_newton(
-            self._mf, self._mi, self._wb, self._li, c, self._applied,
-            state.q, state.q_dot, state.q_ddot, s.q, s.q_dot, s.q_ddot, s.r, s.rhs, s.S, s.piv,
-            s.r_scale, s.q_scale, s.residual_history,
+            self._mf, self._mi, self._wb, self._li, c, self._applied, s.vectors, s.S, s.piv,
+            s.residual_history,
         )  # fmt: skip
         s.contraction[0], s.contraction[1] = c[_C_INCP], c[_C_ETA]
         return status, int(c[_C_K]), c[_C_RES], c[_C_PREV], c[_C_INC], int(c[_C_SINCE])

@@ -392,3 +392,23 @@ def test_contraction_tolerance_error_far_below_truncation_error(rpm: float) -> N
     assert newton <= 0.02 * truncation, f"{newton:.2e} vs dt-halving {truncation:.2e}"
     # the residual test makes one evaluation per iterate, predictor included
     assert evaluations < ig.n_iterations + n
+
+
+def test_compiled_step_takes_rebound_state_arrays() -> None:
+    """The compiled step reads the state from one buffer (`Scratch.vectors`); a caller that
+    rebinds ``state.q`` (etc.) to new arrays must still be stepped from those values, exactly
+    as the Python path does."""
+    system = BladeSystem(bench_model(300.0))
+    fast, slow = _pair(system, pluck_state(system))
+    for _ in range(5):
+        fast.step()
+        slow.step()
+    for integrator in (fast, slow):
+        st = integrator.state
+        st.q = st.q * 1.001  # a new array: the buffer row no longer backs state.q
+        st.q_dot = st.q_dot.copy()
+    for _ in range(5):
+        fast.step()
+        slow.step()
+        _assert_same(fast, slow)
+    assert np.shares_memory(fast.state.q, fast.scratch.vectors)  # rebound to the buffer
