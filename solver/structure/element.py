@@ -355,17 +355,6 @@ def _fill_gradient(
 
 
 @numba.njit(**JIT)
-def _section_gradient(z, props, theta_t, g_out):
-    """g_out (10,) = dU'/dz of `_section_density` alone (the same operations, no Hessian)."""
-    e0, _, _, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p = _section_terms(
-        z, props, theta_t
-    )
-    _fill_gradient(
-        z, props, e0, tau, n_ax, m_lag, m_flap, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p, g_out
-    )
-
-
-@numba.njit(**JIT)
 def _element_elastic_force(q_e, S_g, wl_g, props, theta_t, f_out, z, g):
     """f_E of `_element_elastic` alone (no tangent; the same floating-point operations for f).
 
