@@ -123,9 +123,11 @@ def test_compiled_step_with_applied_force_hinges_and_point_masses() -> None:
     assert abs(fast.state.q[tip] - q0[tip]) > 1e-6  # the force moved the tip
 
 
-def test_compiled_step_refactorizes_mid_step_like_python() -> None:
+@pytest.mark.parametrize("stop_test", ["residual", "contraction"])
+def test_compiled_step_refactorizes_mid_step_like_python(stop_test: str) -> None:
     system = BladeSystem(bench_model(300.0))
-    fast, slow = _pair(system, pluck_state(system), max_iter=30)
+    pair = _pair if stop_test == "residual" else _contraction_pair
+    fast, slow = pair(system, pluck_state(system), max_iter=30)
     for _ in range(10):
         fast.step()
         slow.step()
@@ -311,23 +313,6 @@ def test_contraction_compiled_step_equals_python_step(rpm: float) -> None:
         assert fast.scratch.contraction[1] == pytest.approx(slow.scratch.contraction[1], rel=1e-6)
         skipped += bool(np.isnan(h[fast.last_iterations]))
     assert skipped >= 5  # the last residual evaluation really was saved (measured 10+)
-
-
-def test_contraction_compiled_step_refactorizes_mid_step_like_python() -> None:
-    system = BladeSystem(bench_model(300.0))
-    fast, slow = _contraction_pair(system, pluck_state(system), max_iter=30)
-    for _ in range(10):
-        fast.step()
-        slow.step()
-    before = fast.n_factorizations
-    k_a = system.absorber_stiffness_n_m
-    system.absorber_stiffness_n_m = 400.0 * k_a
-    for _ in range(3):
-        fast.step()
-        slow.step()
-        _assert_same(fast, slow)
-    assert fast.n_factorizations > before
-    system.absorber_stiffness_n_m = k_a
 
 
 def test_contraction_failure_raises_like_python() -> None:
