@@ -3,7 +3,10 @@
 What a user sizing a hardware-in-the-loop machine wants to know: how long one implicit
 Newmark step (Newton iterations on the full nonlinear model to the tolerance below,
 tangents and LU included when the strategy asks for them) takes on this machine, nonrotating
-and rotating at 300 rpm, dt = 1/360 rev at 300 rpm.
+and rotating at 300 rpm, dt = 1/360 rev at 300 rpm. The blade (`bench_model`) is Table 1's
+uniform blade with a 6 kg, 10 % damped tip absorber at 5 Hz in its own frame: 5 Hz at rest
+(Sec. III) and sqrt(2) Omega = 7.07 Hz nonrotating at 300 rpm (`bench_absorber_frequency_hz`;
+the Sec. III spring would be cancelled by the centrifugal softening and diverge).
 
 Newton tolerance (`blade_newton_tolerance`)
 -------------------------------------------
@@ -113,6 +116,8 @@ BENCH_CONTRACTION_KAPPA = 0.1
 """Safety factor kappa of the contraction stopping test (-)."""
 GRAVITY_M_S2 = 9.80665
 """Standard gravity (m/s^2), for the force scale ``W = m_blade g``."""
+BENCH_ABSORBER_HZ = 5.0
+"""Absorber frequency in the rotating frame (Hz): Sec. III's 5 Hz (1/rev at 300 rpm)."""
 PLUCK_TIP_LAG_M = 1e-3
 """Initial tip lag deflection from the equilibrium (m)."""
 
@@ -136,13 +141,32 @@ class StepTiming:
         return dict(self.__dict__)
 
 
+def bench_absorber_frequency_hz(rotor_speed_rpm: float) -> float:
+    """Nonrotating frequency (Hz) that puts the bench absorber at 5 Hz in rotation.
+
+    A chordwise mass on the pitch axis is softened by the centrifugal force, ``k_a - m_a
+    Omega^2``, so its rotating frequency is ``sqrt(f_a0^2 - (Omega / 2 pi)^2)``: the Sec. III
+    absorber (5 Hz) at 300 rpm (5 Hz) would have no stiffness left and, with the blade's lag
+    coupling, diverges (a real eigenvalue of +12.5 1/s, tip lag 1 mm to 1.5 m in 0.7 s). The
+    bench keeps the 5 Hz *rotating* tuning instead: ``f_a0 = sqrt(5^2 + (Omega / 2 pi)^2)``,
+    5 Hz at rest and ``sqrt(2) Omega`` = 7.07 Hz at 300 rpm, the paper's 1/rev absorber of
+    Table 4.
+    """
+    rotor_hz = rotor_speed_rpm / 60.0
+    return math.hypot(BENCH_ABSORBER_HZ, rotor_hz)
+
+
 def bench_model(rotor_speed_rpm: float = 0.0, n_elements: int = 10) -> BladeModel:
-    """The benchmark blade: Table 1 uniform blade with a 6 kg, 5 Hz, zeta 0.1 tip absorber."""
+    """The benchmark blade: Table 1 uniform blade with a 6 kg, zeta 0.1 tip absorber tuned to
+    5 Hz in rotation (`bench_absorber_frequency_hz`; the Sec. III absorber at rest)."""
     base = load_preset("uniform-blade")
     return base.with_changes(
         n_elements=n_elements,
         absorber=Absorber(
-            mass_kg=6.0, natural_frequency_hz=5.0, damping_ratio=0.1, station_m=base.length_m
+            mass_kg=6.0,
+            natural_frequency_hz=bench_absorber_frequency_hz(rotor_speed_rpm),
+            damping_ratio=0.1,
+            station_m=base.length_m,
         ),
         rotor=Rotor(
             radius_m=base.rotor.radius_m,

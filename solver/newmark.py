@@ -826,6 +826,12 @@ class NewmarkIntegrator:
         return st
 
 
+_ROUND_OFF_FLOOR = 1e-6
+"""`consistent_initial_acceleration` accepts a residual that Newton no longer reduces (by half)
+when it is below this fraction of the reference (-): the round-off of internal forces that
+balance (centrifugal tension ~1e5 N at 300 rpm leaves ~1e-11 N), far below any physical force."""
+
+
 def consistent_initial_acceleration(
     system: System,
     t: float,
@@ -847,7 +853,9 @@ def consistent_initial_acceleration(
         Time, s.
     q, q_dot : array_like, shape (n,)
     tol : float
-        Relative tolerance on the residual, ``max|r| <= tol * max(1, max|r(q_ddot=0)|)`` (-).
+        Relative tolerance on the residual, ``max|r| <= tol * max(1, max|r(q_ddot=0)|)`` (-);
+        a residual that a correction no longer halves is accepted below ``1e-6`` of that
+        reference (the round-off floor of large balanced forces, e.g. centrifugal tension).
     max_iter : int
     q_ddot_guess : array_like, shape (n,), optional
         Starting guess (default zero).
@@ -863,7 +871,7 @@ def consistent_initial_acceleration(
     a = np.zeros(n) if q_ddot_guess is None else np.array(q_ddot_guess, dtype=np.float64)
     r = np.empty(n)
     M = np.empty((n, n))
-    ref = None
+    ref = prev = None
     for _ in range(max_iter + 1):
         system.evaluate(t, q, q_dot, a, r, M, None, None)
         norm = float(np.max(np.abs(r))) if n else 0.0
@@ -871,6 +879,9 @@ def consistent_initial_acceleration(
             ref = max(1.0, norm)
         if norm <= tol * ref:
             return a
+        if prev is not None and norm > 0.5 * prev and norm <= _ROUND_OFF_FLOOR * ref:
+            return a  # no progress at the round-off floor of large balanced internal forces
+        prev = norm
         a -= np.linalg.solve(M, r)
     raise NewmarkConvergenceError(float(t), max_iter, norm, "consistent initial acceleration")
 

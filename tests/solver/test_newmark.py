@@ -467,6 +467,28 @@ def test_consistent_initial_acceleration():
     assert np.allclose(a, ref, rtol=1e-12, atol=1e-12 * np.max(np.abs(ref)))
 
 
+class _RoundOffFloor:
+    """``r = q_ddot - 1 +- noise``: the root ``q_ddot = 1`` is only found to the noise 1e-11
+    (the round-off of balanced 1e5 N forces, like centrifugal tension in a blade), which
+    Newton cannot reduce: the residual alternates at 2e-11."""
+
+    n_dof, is_linear = 1, False
+    noise = 1e-11
+
+    def evaluate(self, t, q, q_dot, q_ddot, r_out, M_out, C_out, K_out):
+        e = q_ddot[0] - 1.0
+        r_out[0] = e + (self.noise if e >= 0.0 else -self.noise)
+        if M_out is not None:
+            M_out[0, 0] = 1.0
+
+
+def test_consistent_initial_acceleration_stops_at_the_round_off_floor():
+    """Newton cannot push the residual below the round-off of the balanced forces; the
+    acceleration is accepted there (within the noise of the exact root) instead of raising."""
+    a = consistent_initial_acceleration(_RoundOffFloor(), 0.0, [0.0], [0.0])
+    assert a[0] == pytest.approx(1.0, abs=2e-11)
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [
