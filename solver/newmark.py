@@ -52,7 +52,13 @@ theta_k)``; on the first correction of a step ``eta_1 = max(eta_old, eps)^0.8`` 
 ``eta_k inc_k <= contraction_kappa * tol_displacement``; otherwise (also for ``theta_k >= 1``
 and for the first correction after a mid-step refactorization, where eta is inf) the residual
 is evaluated and the tests above, the refactorization rule and the errors below apply
-unchanged. This saves the residual evaluation that only confirms convergence;
+unchanged. When the residual test then accepts an iterate k >= 1, one more correction is
+made from that residual (a triangular solve, no evaluation) and accepted: a better iterate,
+and a measured ``theta`` for the eta carried to the next step (without it, a step accepted
+on its residual after one correction would pass on ``eta_old^0.8``, and eta would creep
+towards 1 step after step until no first correction is accepted any more; the extra
+correction is not counted in the refactorization rule). This saves the residual evaluation
+that only confirms convergence;
 ``solver.bench`` has the blade setting and its accuracy.
 
 A step that does not converge within ``max_iter`` corrections raises
@@ -671,10 +677,18 @@ class NewmarkIntegrator:
             # The predictor (k = 0) has no increment: accept it on an active residual test only.
             inc_ok = inc <= p.tol_increment if k > 0 else math.isfinite(p.tol_residual)
             if res <= p.tol_residual and inc_ok:
+                if contraction and k > 0:
+                    # one more correction from the residual just evaluated (a triangular
+                    # solve, no evaluation): a better iterate, and the contraction eta of
+                    # the next step's first correction (not counted in ``since``)
+                    dq = self._solve_correction()
+                    inc_prev, inc = inc, _scaled_inf_norm(dq, s.q_scale)
+                    _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+                    eta = contraction_eta(k + 1, since + 1, inc, inc_prev, s.contraction[1])
+                    s.contraction[1] = eta if math.isfinite(eta) else 1.0
+                    k += 1
                 if reuse:
                     self._reuse_bookkeeping(fresh_start, k, since)
-                if contraction and k > 0:
-                    s.contraction[1] = eta if math.isfinite(eta) else 1.0
                 return self._accept(t1, k)
             if k == p.max_iter:
                 break

@@ -610,8 +610,9 @@ def _blade_newton(
     ``ctrl[_C_TOLC] >= 0`` (``stop_test="contraction"``) an iterate k > 0 is also accepted,
     before its residual is evaluated, when ``contraction_eta * inc <= ctrl[_C_TOLC]``;
     ``ctrl[_C_INCP]`` is the increment before ``inc`` and ``ctrl[_C_ETA]`` the eta of the
-    previous step, replaced by that of the last correction on convergence. On convergence the
-    iterate is also copied into ``q_n, qd_n, qdd_n`` (the step is committed).
+    previous step, replaced by that of the last correction on convergence (after the free
+    correction that follows an acceptance on the residual, as in the Python path). On
+    convergence the iterate is also copied into ``q_n, qd_n, qdd_n`` (the step is committed).
     """
     # rows of `solver.newmark.Scratch.vectors`: state at t_n, iterate, r, rhs, weights
     q_n, qd_n, qdd_n, q, qd, qdd = (
@@ -647,8 +648,16 @@ def _blade_newton(
         inc_ok = inc <= tol_i if k > 0 else math.isfinite(tol_r)
         if res <= tol_r and inc_ok:
             status = STEP_CONVERGED
-            if tol_c >= 0.0 and k > 0:
+            if tol_c >= 0.0 and k > 0:  # one free correction, as the Python path
+                for i in range(r.shape[0]):
+                    rhs[i] = -r[i]
+                _lu_solve(lu, piv, rhs)
+                inc_prev = inc
+                inc = _scaled_inf_norm(rhs, q_scale)
+                _correct(rhs, a0, a1, q, qd, qdd)
+                eta = contraction_eta(k + 1, since + 1, inc, inc_prev, eta_old)
                 ctrl[_C_ETA] = eta if math.isfinite(eta) else 1.0
+                k += 1
             break
         if k == max_iter:
             status = STEP_MAX_ITER

@@ -27,8 +27,9 @@
    ``contraction_eta`` against Eqs. 8.10-8.12 written out (theta / (1 - theta), inf for theta
    >= 1, ``max(eta_old, eps)^0.8`` on a step's first correction, inf after a mid-step
    refactorization; 1e-15 relative); compiled and Python paths equal (as in 1, also across
-   a mid-step refactorization) and really skip residual evaluations; the failure semantics of
-   3 (max_iter, non-finite) hold; invalid settings are rejected.
+   a mid-step refactorization) and never evaluate the residual of the accepted iterate (a
+   free correction follows an acceptance on the residual, so eta stays a measured one); the
+   failure semantics of 3 (max_iter, non-finite) hold; invalid settings are rejected.
 9. The bench contraction setting (`solver.bench.blade_contraction_tolerance`) over one
    revolution (360 steps, 0 and 300 rpm) changes the trajectory by less than 0.02 of the
    dt-halving change (measured 8e-4 and 3e-3; the uniform length scale that fails at 300 rpm
@@ -302,7 +303,7 @@ def _contraction_pair(system: BladeSystem, state: State, **kw):
 def test_contraction_compiled_step_equals_python_step(rpm: float) -> None:
     system = BladeSystem(bench_model(rpm))
     fast, slow = _contraction_pair(system, pluck_state(system))
-    skipped = 0
+    etas = []
     for _ in range(40):
         fast.step()
         slow.step()
@@ -311,8 +312,13 @@ def test_contraction_compiled_step_equals_python_step(rpm: float) -> None:
         np.testing.assert_array_equal(np.isnan(h), np.isnan(slow.scratch.residual_history))
         # eta = theta / (1 - theta) from a small last increment: round-off ~1e-8 relative
         assert fast.scratch.contraction[1] == pytest.approx(slow.scratch.contraction[1], rel=1e-6)
-        skipped += bool(np.isnan(h[fast.last_iterations]))
-    assert skipped >= 5  # the last residual evaluation really was saved (measured 10+)
+        # the accepted iterate's residual is never evaluated: accepted on the estimate, or
+        # one free correction after the residual test passed (residuals at 0 .. k-1 only)
+        assert int(np.count_nonzero(~np.isnan(h))) == fast.last_iterations
+        etas.append(fast.scratch.contraction[1])
+    # a measured theta after every step: eta stays small (measured <= 0.04; without the free
+    # correction it crept to the fallback 1.0 after steps accepted on their residual)
+    assert max(etas[10:]) < 0.1
 
 
 def test_contraction_failure_raises_like_python() -> None:
