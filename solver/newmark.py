@@ -85,12 +85,17 @@ Fast paths
   tangent evaluation and LU cost about ten residual evaluations of the compiled blade
   residual) was the fastest of
   ``reuse_max_iter`` = 2, 3, 4 in ``solver/bench.py`` (about 2.2 corrections and 0.1-0.2
-  factorizations per step).
+  factorizations per step). With ``"reuse"`` (and on the linear path) each factorization
+  also forms the explicit inverse ``S^-1`` (LAPACK getri, ~3x the getrf flops, paid once per
+  factorization) and a correction is the product ``dq = -S^-1 r``: 1.5 us against 4.7 us for
+  the two triangular solves at n = 91 (`_neg_matvec` streams contiguous columns). The inverse
+  is less accurate than the triangular solves only at round-off, ``cond(S) eps`` relative to
+  dq, which changes the Newton path and not the converged tolerance.
 - compiled reuse iterations: for ``newton="reuse"`` a system may provide
   ``newton_reuse(t1, predict, k, prev, inc, since, a0, a1, dt, params, state, scratch) ->
   (status, k, res, prev, inc, since)`` (`solver.system.BladeSystem` does): the residual-only
-  iterations (predictor, residual, tests, correction with the stored factors ``scratch.S,
-  scratch.piv``) in one compiled call, returning ``STEP_CONVERGED``, ``STEP_MAX_ITER``,
+  iterations (predictor, residual, tests, correction with the stored inverse
+  ``scratch.S_inv``) in one compiled call, returning ``STEP_CONVERGED``, ``STEP_MAX_ITER``,
   ``STEP_NON_FINITE`` or ``STEP_NEED_TANGENT`` (ratio test failed: the integrator evaluates
   the tangent at the iterate, refactorizes and calls again). On ``STEP_CONVERGED`` it has
   also copied the converged iterate into ``state.q, state.q_dot, state.q_ddot`` (the
@@ -304,6 +309,8 @@ class Scratch:
     r : (n,)                 residual at the iterate.
     M, C, K : (n, n)         tangents (C order, written by the system).
     S : (n, n)               effective tangent / its LU factors (Fortran order, overwritten).
+    S_inv : (n, n)           ``S^-1`` (Fortran order) for ``newton="reuse"`` and the linear
+                             path (see the module docstring).
     rhs : (n,)               right-hand side ``-r`` / correction ``dq``.
     r_scale, q_scale : (n,)  norm weights (units of r, of q).
     residual_history : (max_iter + 1,)  scaled residual norms of the last step, per iterate
@@ -325,6 +332,7 @@ class Scratch:
     C: FloatArray
     K: FloatArray
     S: FloatArray
+    S_inv: FloatArray
     rhs: FloatArray
     r_scale: FloatArray
     q_scale: FloatArray
@@ -354,6 +362,7 @@ class Scratch:
             C=np.zeros((n, n)),
             K=np.zeros((n, n)),
             S=np.zeros((n, n), order="F"),
+            S_inv=np.zeros((n, n), order="F"),
             rhs=vectors[7],
             r_scale=vectors[8],
             q_scale=vectors[9],
@@ -403,6 +412,19 @@ def _correct(dq, a0, a1, q, qd, qdd):  # pragma: no cover - jit
 
 
 @numba.njit(**JIT)
+def _neg_matvec(A, x, out):  # pragma: no cover - jit
+    """out = -A x, A (n, n) in Fortran order (column by column: unit stride, vectorized)."""
+    n = x.shape[0]
+    for i in range(n):
+        out[i] = 0.0
+    for j in range(n):
+        xj = x[j]
+        if xj != 0.0:
+            for i in range(n):
+                out[i] -= A[i, j] * xj
+
+
+@numba.njit(**JIT)
 def _negate_into(x, out):  # pragma: no cover - jit
     for i in range(x.shape[0]):
         out[i] = -x[i]
@@ -442,40 +464,13 @@ def contraction_eta(k, since, inc, inc_prev, eta_old):  # pragma: no cover - jit
     return math.inf
 
 
-@numba.njit(**JIT)
-def _lu_solve(lu, piv, b):  # pragma: no cover - jit
-    """b <- A^{-1} b from the LU factors of LAPACK getrf (as scipy returns them).
-
-    ``lu`` (n, n), Fortran order: unit lower L below the diagonal, U on and above it;
-    ``piv`` (n,) int32, 0-based: row i was interchanged with row piv[i], in order i = 0..n-1.
-    Column-oriented substitutions (contiguous in Fortran order); the same operations as the
-    reference dgetrs up to the order of the sums.
-    """
-    n = b.shape[0]
-    for i in range(n):
-        p = piv[i]
-        if p != i:
-            tmp = b[i]
-            b[i] = b[p]
-            b[p] = tmp
-    for j in range(n):
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(j + 1, n):
-                b[i] -= lu[i, j] * bj
-    for j in range(n - 1, -1, -1):
-        b[j] /= lu[j, j]
-        bj = b[j]
-        if bj != 0.0:
-            for i in range(j):
-                b[i] -= lu[i, j] * bj
-
-
 # --------------------------------------------------------------------------------------------
 # Integrator
 # --------------------------------------------------------------------------------------------
 
-_getrf, _getrs = get_lapack_funcs(("getrf", "getrs"), (np.zeros((1, 1)),))
+_getrf, _getrs, _getri, _getri_lwork = get_lapack_funcs(
+    ("getrf", "getrs", "getri", "getri_lwork"), (np.zeros((1, 1)),)
+)
 
 
 class NewmarkIntegrator:
@@ -533,6 +528,8 @@ class NewmarkIntegrator:
         self._state_rows = (vectors[0], vectors[1], vectors[2])
         self.state = State(start.t, *self._state_rows)
         self.is_linear = bool(getattr(system, "is_linear", False))
+        self._use_inverse = False  # set by each factorization (see _factorize)
+        self._getri_lwork = max(1, int(_getri_lwork(n)[0]))
         self._lu_valid = False
         self._tangent_valid = False  # S holds a factorized (possibly stale) effective tangent
         self._fresh_iterations = 0  # corrections of the last step begun with a fresh tangent
@@ -582,12 +579,24 @@ class NewmarkIntegrator:
         if lu is not s.S:  # pragma: no cover - only if LAPACK had to copy
             s.S[...] = lu
         s.piv = piv
+        # "reuse" and the linear path: many corrections per factorization (module docstring)
+        self._use_inverse = self.is_linear or self.params.newton == "reuse"
+        if self._use_inverse:
+            s.S_inv[...] = s.S
+            inv, info = _getri(s.S_inv, piv, lwork=self._getri_lwork, overwrite_lu=1)
+            if info != 0:  # pragma: no cover - getrf already caught a singular S
+                raise np.linalg.LinAlgError(f"getri info = {info}")
+            if inv is not s.S_inv:  # pragma: no cover - only if LAPACK had to copy
+                s.S_inv[...] = inv
         self._tangent_valid = True
         self.n_factorizations += 1
 
     def _solve_correction(self) -> FloatArray:
         """rhs <- S^{-1} (-r); returns the correction dq (a view of Scratch memory)."""
         s = self.scratch
+        if self._use_inverse:
+            _neg_matvec(s.S_inv, s.r, s.rhs)
+            return s.rhs
         _negate_into(s.r, s.rhs)
         x, info = _getrs(s.S, s.piv, s.rhs, overwrite_b=1)
         if info != 0:  # pragma: no cover - getrs only fails on bad arguments

@@ -48,7 +48,7 @@ from solver.newmark import (
     Scratch,
     State,
     _correct,
-    _lu_solve,
+    _neg_matvec,
     _predict,
     _scaled_inf_norm,
     contraction_eta,
@@ -596,12 +596,12 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
 
 @numba.njit(**JIT)
 def _blade_newton(
-    mf, mi, wb, li, ctrl, applied, vectors, lu, piv, history,
+    mf, mi, wb, li, ctrl, applied, vectors, S_inv, history,
 ):  # fmt: skip  # pragma: no cover - numba
     """Residual-only Newton iterations of a ``newton="reuse"`` Newmark step, compiled.
 
     From iterate ``ctrl[_C_K]`` (the predictor, made here from ``q_n, qd_n, qdd_n`` when
-    ``ctrl[_C_PREDICT]``) with the factorized effective tangent ``lu, piv``: evaluate r,
+    ``ctrl[_C_PREDICT]``) with the inverse effective tangent ``S_inv``: evaluate r,
     test, correct, as `solver.newmark.NewmarkIntegrator.step`, until convergence
     (STEP_CONVERGED), ``max_iter`` corrections (STEP_MAX_ITER), a non-finite residual
     (STEP_NON_FINITE) or a correction that reduced the scaled residual by less than
@@ -649,9 +649,7 @@ def _blade_newton(
         if res <= tol_r and inc_ok:
             status = STEP_CONVERGED
             if tol_c >= 0.0 and k > 0:  # one free correction, as the Python path
-                for i in range(r.shape[0]):
-                    rhs[i] = -r[i]
-                _lu_solve(lu, piv, rhs)
+                _neg_matvec(S_inv, r, rhs)
                 inc_prev = inc
                 inc = _scaled_inf_norm(rhs, q_scale)
                 _correct(rhs, a0, a1, q, qd, qdd)
@@ -665,9 +663,7 @@ def _blade_newton(
         if k > 0 and res > ratio * prev:
             status = STEP_NEED_TANGENT
             break
-        for i in range(r.shape[0]):
-            rhs[i] = -r[i]
-        _lu_solve(lu, piv, rhs)
+        _neg_matvec(S_inv, r, rhs)
         since += 1
         prev = res
         inc_prev = inc
@@ -942,6 +938,8 @@ class BladeSystem:
         self._wb = np.zeros(_WORK_SIZE + self.n_dof)  # + the C_s q_dot accumulator
         self._li = np.zeros(19, dtype=np.int64)
         self._ctrl = np.zeros(_N_CTRL)
+        self._ctrl_params: NewmarkParams | None = None  # settings now in _ctrl (newton_reuse)
+        self._ctrl_dt = math.nan
 
     def _step_inputs(self, t: float) -> np.ndarray:
         """``ctrl`` with the inputs at time t (s): pitch, Omega, k_a, c_a, applied force."""
@@ -980,7 +978,7 @@ class BladeSystem:
 
         The optional fast path of `solver.newmark.NewmarkIntegrator` (see its module
         docstring): from iterate ``k`` (made from ``state`` by the predictor when
-        ``predict``) with the factorized tangent in ``scratch.S, scratch.piv``, iterate with
+        ``predict``) with the inverse tangent ``scratch.S_inv``, iterate with
         residuals only until convergence, ``params.max_iter``, a non-finite residual or a
         slow correction. ``prev, inc`` are the last scaled residual and increment, ``since``
         the corrections with this factorization; ``a0, a1`` (1/s^2, 1/s) and ``dt`` (s) the
@@ -990,17 +988,20 @@ class BladeSystem:
         scaled norm.
         """
         c = self._step_inputs(t1)
-        c[_C_DT], c[_C_A0], c[_C_A1] = dt, a0, a1
-        c[_C_TOLR], c[_C_TOLI] = params.tol_residual, params.tol_increment
-        c[_C_RATIO], c[_C_MAXIT] = params.reuse_ratio, params.max_iter
+        if params is not self._ctrl_params or dt != self._ctrl_dt:  # settings: set once
+            c[_C_DT], c[_C_A0], c[_C_A1] = dt, a0, a1
+            c[_C_TOLR], c[_C_TOLI] = params.tol_residual, params.tol_increment
+            c[_C_RATIO], c[_C_MAXIT] = params.reuse_ratio, params.max_iter
+            contraction = params.stop_test == "contraction"
+            tol_c = params.contraction_kappa * params.tol_displacement if contraction else -1.0
+            c[_C_TOLC] = tol_c
+            self._ctrl_params, self._ctrl_dt = params, dt
         c[_C_PREDICT] = 1.0 if predict else 0.0
         c[_C_K], c[_C_PREV], c[_C_INC], c[_C_SINCE] = k, prev, inc, since
         s = scratch
-        contraction = params.stop_test == "contraction"
-        c[_C_TOLC] = params.contraction_kappa * params.tol_displacement if contraction else -1.0
         c[_C_INCP], c[_C_ETA] = s.contraction[0], s.contraction[1]
         status = _blade_newton(
-            self._mf, self._mi, self._wb, self._li, c, self._applied, s.vectors, s.S, s.piv,
+            self._mf, self._mi, self._wb, self._li, c, self._applied, s.vectors, s.S_inv,
             s.residual_history,
         )  # fmt: skip
         s.contraction[0], s.contraction[1] = c[_C_INCP], c[_C_ETA]

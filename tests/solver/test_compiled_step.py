@@ -3,13 +3,14 @@
 1. ``BladeSystem.newton_reuse`` (compiled residual-only iterations, `solver.system`) against
    the Python iteration of `NewmarkIntegrator.step` (``compiled=False``; the reference path).
    Both evaluate the same residual kernel and take the same decisions, so they must report the
-   same iterations and factorizations and agree to round-off: the only difference is the
-   triangular solve (numba loops against LAPACK dgetrs, other order of the sums). Tolerance
+   same iterations and factorizations and agree to round-off (both correct with the same
+   inverse and the same `_neg_matvec`; the tangent path's residual sums in another order). Tolerance
    ``1e-12 max|q|`` (measured <= 4e-15 relative). Cases: the bench blade at 0 and 300 rpm,
    the "rich" blade of ``test_fast_paths`` (hinges, pitch, point masses) with an applied tip
    force, and a mid-step refactorization forced by retuning the absorber under a stale
    tangent.
-2. ``_lu_solve`` against ``scipy.linalg.lu_solve`` on the same getrf factors (1e-12 relative).
+2. The correction from the explicit inverse (``newton="reuse"``, linear path) against
+   ``scipy.linalg.solve`` (1e-10 relative, cond(S) eps), ``_neg_matvec`` against numpy.
 3. A failing compiled step raises `NewmarkConvergenceError` with the time level, the number
    of corrections and the scaled residual of the Python path, and leaves the state at t_n.
 4. The bench tolerance (`solver.bench.blade_newton_tolerance`) changes the trajectory by much
@@ -54,12 +55,12 @@ from solver.bench import (
 )
 from solver.modes import static_equilibrium, structural_damping_matrix
 from solver.newmark import (
+    LinearSystem,
     NewmarkConvergenceError,
     NewmarkIntegrator,
     NewmarkParams,
     State,
-    _getrf,
-    _lu_solve,
+    _neg_matvec,
     consistent_initial_acceleration,
     contraction_eta,
 )
@@ -143,18 +144,34 @@ def test_compiled_step_refactorizes_mid_step_like_python(stop_test: str) -> None
     system.absorber_stiffness_n_m = k_a
 
 
-def test_lu_solve_equals_scipy() -> None:
+def test_inverse_correction_equals_scipy_solve() -> None:
+    """``_neg_matvec`` is ``-A x`` (numpy, 1e-13); a "reuse" correction from the getri inverse
+    equals ``scipy.linalg.solve(S, -r)`` to cond(S) eps (1e-10 here) and the linear path's
+    too, while full Newton keeps the triangular solves (no inverse formed)."""
     rng = np.random.default_rng(5)
     n = 91
-    A = rng.standard_normal((n, n)) + n * np.eye(n) * rng.uniform(0.5, 1.5, n)
-    lu, piv, info = _getrf(np.asfortranarray(A))
-    assert info == 0
-    b = rng.standard_normal(n)
-    x = b.copy()
-    _lu_solve(lu, piv, x)
-    ref = scipy.linalg.lu_solve((lu, piv), b)
-    assert float(np.max(np.abs(x - ref))) <= 1e-12 * float(np.max(np.abs(ref)))
-    assert float(np.max(np.abs(A @ x - b))) <= 1e-10 * float(np.max(np.abs(b)))
+    A = np.asfortranarray(rng.standard_normal((n, n)) + n * np.eye(n) * rng.uniform(0.5, 1.5, n))
+    x = rng.standard_normal(n)
+    out = np.empty(n)
+    _neg_matvec(A, x, out)
+    assert float(np.max(np.abs(out + A @ x))) <= 1e-13 * float(np.max(np.abs(A @ x)))
+    M, C, K = np.eye(n), np.zeros((n, n)), np.ascontiguousarray(A)
+    state = State.from_arrays(0.0, np.zeros(n), np.zeros(n), np.zeros(n))
+    for newton, linear in (("reuse", False), ("full", True), ("full", False)):
+        system = LinearSystem(M, C, K)
+        system.is_linear = linear
+        ig = NewmarkIntegrator(system, state, DT, NewmarkParams(newton=newton))
+        s = ig.scratch
+        s.M[...], s.C[...], s.K[...] = M, C, K
+        ig._factorize()
+        S = K + ig._a1 * C + ig._a0 * M
+        s.r[:] = rng.standard_normal(n)
+        ref = scipy.linalg.solve(S, -s.r)
+        dq = ig._solve_correction()
+        assert float(np.max(np.abs(dq - ref))) <= 1e-10 * float(np.max(np.abs(ref)))
+        assert ig._use_inverse == (linear or newton == "reuse")
+        if ig._use_inverse:
+            np.testing.assert_allclose(s.S_inv @ S, np.eye(n), atol=1e-12)
 
 
 def test_compiled_step_failure_raises_like_python() -> None:
