@@ -41,6 +41,10 @@ cos theta, sin theta)`` from the caller (the same for every Gauss point of a res
 assembly computes them once instead of at each of the 40 points); z[0:3] then enter only
 through them. It is inlined into its caller at the numba-IR level (``inline="always"``): with
 its 18 arguments, the call itself cost about 70 ns of the ~0.3 us per Gauss point.
+``section_inertia_residual_kernel_hingeless`` is the same ``f`` for a blade with its three
+hinges locked (the stiff in-plane hingeless rotor of the paper): ``zeta = 0``, ``beta`` the
+constant precone, no hinge rates, no hinge entries of ``f``; half the operations (0.13 us
+against 0.26 us per Gauss point).
 """
 
 from __future__ import annotations
@@ -227,11 +231,14 @@ def _inertia_body(
     n_out: int,
     tangents: bool = True,
     hinge_trig_input: bool = False,
+    f_slots: dict[int, int] | None = None,
 ) -> list[str]:
     """Straight-line body computing f, M, C, K (stage A + stage B).
 
     With ``tangents=False`` only f is computed (stage A to second derivatives only). With
     ``hinge_trig_input`` the hinge-angle cosines and sines are read from ``hinge_trig``.
+    ``f_slots`` (f only) maps a variable index to the entry of ``f`` it is written to
+    (default: the first ``n_out`` variables to ``f[0:n_out]``).
     """
     n = len(variables)
     em = _Emitter()
@@ -347,8 +354,9 @@ def _inertia_body(
             ]
         )
     rng = range(ngen)
-    for i in range(n_out):
-        em.put(f"f[{i}]", sum(bb[ll][c] * get(ll, c, (i,)) for ll in rng for c in range(3)))
+    slots = f_slots if f_slots is not None else {i: i for i in range(n_out)}
+    for i, slot in slots.items():
+        em.put(f"f[{slot}]", sum(bb[ll][c] * get(ll, c, (i,)) for ll in rng for c in range(3)))
     if not tangents:
         return em.lines
     for i in range(n_out):
@@ -426,6 +434,38 @@ def _section_residual_kernel(model: _Model) -> str:
         "theta_t, m, S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f)"
     )
     doc = "f of section_inertia_kernel; hinge_trig (6,): cos, sin of z[0:3]; see solver.inertia."
+    return _function(sig, doc, body, inline=True)
+
+
+def _section_residual_kernel_hingeless(model: _Model) -> str:
+    """`section_inertia_residual_kernel` for a blade whose three hinges are locked.
+
+    Then ``zeta = 0`` and ``beta`` is the constant precone (``zeta``, ``beta`` have no rates),
+    ``theta`` is the prescribed swashplate pitch (with its rates), and the hinge entries
+    ``f[0:3]`` are not needed (no hinge DOF): the generators are differentiated in
+    ``theta, u, v, w, vp, wp, phi`` only, with ``zeta = 0`` substituted first, and ``f[3:9]``
+    written (``f[0:3] = 0``). Half the operations of the general kernel.
+    """
+    s = sp.symbols("m S_eta S_zeta I_eta_eta I_zeta_zeta I_eta_zeta")
+    m, se, sz, iee, izz, iez = s
+    jmat = [[m, se, sz], [se, iee, iez], [sz, iez, izz]]
+    zeta = model.z[1]
+    gens = [g.subs(zeta, 0) for g in (model.g0, model.g1, model.g2)]
+    variables = model.z[2:]
+    body = [f"{name} = z[{i}]" for i, name in enumerate(Z_NAMES) if i >= 2]
+    body += [f"zd{i - 2} = z_dot[{i}]" for i in range(2, 9)]
+    body += [f"zdd{i - 2} = z_ddot[{i}]" for i in range(2, 9)]
+    body += [f"f[{i}] = 0.0" for i in range(3)]
+    slots = {i - 2: i for i in range(3, 9)}
+    body += _inertia_body(model, gens, jmat, variables, 7, False, True, slots)
+    sig = (
+        "section_inertia_residual_kernel_hingeless(z, z_dot, z_ddot, hinge_trig, x, d_of, d_fl, "
+        "d_lp, theta_t, m, S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f)"
+    )
+    doc = (
+        "section_inertia_residual_kernel with the three hinges locked (zeta = 0, beta the "
+        "precone, no hinge rates; f[0:3] = 0); see solver._codegen_inertia."
+    )
     return _function(sig, doc, body, inline=True)
 
 
@@ -511,6 +551,7 @@ def generate_source() -> str:
         _pitch_axis_kernel(model),
         _section_frame_kernel(model),
         _section_residual_kernel(model),
+        _section_residual_kernel_hingeless(model),
         _absorber_residual_kernel(model),
     ]
     return _ruff_format("\n".join(parts) + "\n")

@@ -7937,6 +7937,364 @@ def section_inertia_residual_kernel(
     return None
 
 
+@numba.njit(inline="always", **JIT)
+def section_inertia_residual_kernel_hingeless(
+    z,
+    z_dot,
+    z_ddot,
+    hinge_trig,
+    x,
+    d_of,
+    d_fl,
+    d_lp,
+    theta_t,
+    m,
+    S_eta,
+    S_zeta,
+    I_eta_eta,
+    I_zeta_zeta,
+    I_eta_zeta,
+    Omega,
+    Omega_dot,
+    f,
+):
+    """section_inertia_residual_kernel with the three hinges locked (zeta = 0, beta the precone, no hinge rates; f[0:3] = 0); see solver._codegen_inertia."""
+    theta = z[2]
+    u = z[3]
+    v = z[4]
+    w = z[5]
+    vp = z[6]
+    wp = z[7]
+    phi = z[8]
+    zd0 = z_dot[2]
+    zd1 = z_dot[3]
+    zd2 = z_dot[4]
+    zd3 = z_dot[5]
+    zd4 = z_dot[6]
+    zd5 = z_dot[7]
+    zd6 = z_dot[8]
+    zdd0 = z_ddot[2]
+    zdd1 = z_ddot[3]
+    zdd2 = z_ddot[4]
+    zdd3 = z_ddot[5]
+    zdd4 = z_ddot[6]
+    zdd5 = z_ddot[7]
+    zdd6 = z_ddot[8]
+    f[0] = 0.0
+    f[1] = 0.0
+    f[2] = 0.0
+    cb = hinge_trig[0]
+    sb = hinge_trig[1]
+    cz = hinge_trig[2]
+    sz = hinge_trig[3]
+    ct = hinge_trig[4]
+    st = hinge_trig[5]
+    c1 = math.cos(theta_t + phi)
+    s1 = math.sin(theta_t + phi)
+    x0 = ct * sb
+    x1 = w * x0
+    x2 = sb * st
+    x3 = v * x2
+    x4 = -x0
+    x5 = ct * v
+    x6 = st * w
+    x7 = x5 - x6
+    x8 = ct * w
+    x9 = st * v
+    x10 = -st
+    x11 = cb * x8 + cb * x9
+    x12 = cb * st
+    x13 = cb * ct
+    x14 = c1 * cb
+    x15 = cb * s1
+    x16 = c1 * x2
+    x17 = vp**2
+    x18 = x17 / 2
+    x19 = x16 * x18
+    x20 = s1 * x0
+    x21 = wp**2
+    x22 = x21 / 2
+    x23 = x20 * x22
+    x24 = s1 * x2
+    x25 = wp * x24
+    x26 = vp * x25
+    x27 = x16 + x20
+    x28 = vp * x14 + wp * x15 - x19 - x23 - x26 + x27
+    x29 = c1 * x0
+    x30 = wp * x20
+    x31 = x24 - x29
+    x32 = vp * x30 + x18 * x29 - x22 * x24 + x31
+    x33 = vp * x16
+    x34 = -x14 + x33
+    x35 = x25 + x34
+    x36 = vp * x24
+    x37 = -x15 + x30 + x36
+    x38 = wp * x33 - x18 * x24 + x22 * x29 + x31
+    x39 = vp * x15 - wp * x14 + x38
+    x40 = vp * x29
+    x41 = vp * x20
+    x42 = wp * x40 - x16 * x22 - x18 * x20 + x27
+    x43 = wp * x16
+    x44 = x15 - x36 + x43
+    x45 = wp * x29
+    x46 = x34 + x45
+    x47 = c1 * ct
+    x48 = ct * s1
+    x49 = wp * x48
+    x50 = s1 * st
+    x51 = -x47
+    x52 = x50 + x51
+    x53 = -s1 * st * x21 / 2 + vp * x49 + x18 * x47 + x52
+    x54 = c1 * st
+    x55 = -x48
+    x56 = wp * x50
+    x57 = vp * x56 + x18 * x54 + x22 * x48 - x54 + x55
+    x58 = vp * x47
+    x59 = x49 + x58
+    x60 = vp * x48
+    x61 = -s1 * st * wp + x60
+    x62 = -c1 * st * x21 / 2 - ct * s1 * x17 / 2 + wp * x58 + x48 + x54
+    x63 = -x62
+    x64 = vp * x54
+    x65 = vp * x50
+    x66 = wp * x64 - x18 * x50 + x22 * x47 + x52
+    x67 = wp * x47
+    x68 = x60 - x67
+    x69 = c1 * st * wp - x58
+    x70 = c1 * sb
+    x71 = s1 * sb
+    x72 = c1 * x12
+    x73 = -x72
+    x74 = s1 * x13
+    x75 = -x74
+    x76 = s1 * x12
+    x77 = wp * x76
+    x78 = vp * x77 + x18 * x72 + x22 * x74 + x73 + x75
+    x79 = vp * x70 + wp * x71 + x78
+    x80 = c1 * x13
+    x81 = wp * x74
+    x82 = -x80
+    x83 = x76 + x82
+    x84 = -cb * s1 * st * x21 / 2 + vp * x81 + x18 * x80 + x83
+    x85 = vp * x72
+    x86 = x70 + x85
+    x87 = x77 + x86
+    x88 = vp * x76 + x71
+    x89 = x81 + x88
+    x90 = wp * x85 - x18 * x76 + x22 * x80 + x83
+    x91 = -s1 * sb * vp + wp * x70 + x90
+    x92 = -x91
+    x93 = vp * x80
+    x94 = vp * x74
+    x95 = c1 * cb * st * x21 / 2 + cb * ct * s1 * x17 / 2 - wp * x93 - x72 - x74
+    x96 = -wp * x72
+    x97 = x88 + x96
+    x98 = wp * x80
+    x99 = -x86 - x98
+    G0_0 = cb * d_fl + cb * d_lp + cb * u + cb * x + d_of - x1 - x3
+    G0_0_0 = sb * st * w - v * x0
+    G0_0_2 = -x2
+    G0_0_0_0 = x1 + x3
+    G0_1_0 = -x8 - x9
+    G0_1_0_0 = -x7
+    G0_1_0_3 = -ct
+    G0_2 = d_fl * sb + d_lp * sb + sb * u + sb * x + x11
+    G0_2_0 = cb * x5 - cb * x6
+    G0_2_0_0 = -x11
+    G0_2_0_3 = -x12
+    G1_0 = -x28
+    G1_0_0_0 = x16 - x19 + x20 - x23 - x26
+    G1_0_0_4 = x30 + x40
+    G1_0_0_5 = -x25 + x41
+    G1_1 = -x53
+    G1_1_4 = -x59
+    G1_1_5 = -x61
+    G1_1_0_4 = x56 + x64
+    G1_1_0_5 = x49 + x65
+    G1_2 = -x79
+    G1_2_0 = -x84
+    G1_2_4 = -x87
+    G1_2_5 = -x89
+    G1_2_0_4 = -x81 - x93
+    G1_2_0_5 = x77 - x94
+    G1_2_4_5 = -x76
+    G2_0_0_0 = -x38
+    G2_0_0_4 = -x41 + x45
+    G2_0_0_5 = x40 - x43
+    G2_0_0_6 = -x32
+    G2_0_4_4 = -x24
+    G2_0_4_6 = -x35
+    G2_0_5_6 = -x37
+    G2_0_6_6 = -x39
+    G2_1_0_4 = wp * x54 - x65
+    G2_1_0_5 = x64 + x67
+    G2_1_0_6 = -x57
+    G2_2_0_4 = x94 - x98
+    G2_2_0_5 = -x93 - x96
+    V0_0 = G0_0_0 * zd0 + G0_0_2 * zd2 + cb * zd1 + x4 * zd3
+    V0_1 = G0_1_0 * zd0 + ct * zd2 + x10 * zd3
+    V0_2 = G0_2_0 * zd0 + sb * zd1 + x12 * zd2 + x13 * zd3
+    W0_0_0 = G0_0_0_0 * zd0 + x2 * zd3 + x4 * zd2
+    W0_1_0 = G0_1_0_0 * zd0 + G0_1_0_3 * zd3 + x10 * zd2
+    W0_2_0 = G0_2_0_0 * zd0 + G0_2_0_3 * zd3 + x13 * zd2
+    W0_0_2 = x4 * zd0
+    W0_1_2 = x10 * zd0
+    W0_2_2 = x13 * zd0
+    W0_0_3 = x2 * zd0
+    W0_1_3 = G0_1_0_3 * zd0
+    W0_2_3 = G0_2_0_3 * zd0
+    A0_0 = (
+        -G0_0 * Omega**2
+        + G0_0_0 * zdd0
+        + G0_0_2 * zdd2
+        - 2 * Omega * V0_1
+        - Omega_dot * x7
+        + W0_0_0 * zd0
+        + W0_0_2 * zd2
+        + W0_0_3 * zd3
+        + cb * zdd1
+        + x4 * zdd3
+    )
+    A0_1 = (
+        G0_0 * Omega_dot
+        + G0_1_0 * zdd0
+        - Omega**2 * x7
+        + 2 * Omega * V0_0
+        + W0_1_0 * zd0
+        + W0_1_2 * zd2
+        + W0_1_3 * zd3
+        + ct * zdd2
+        + x10 * zdd3
+    )
+    A0_2 = (
+        G0_2_0 * zdd0
+        + W0_2_0 * zd0
+        + W0_2_2 * zd2
+        + W0_2_3 * zd3
+        + sb * zdd1
+        + x12 * zdd2
+        + x13 * zdd3
+    )
+    V1_0 = x32 * zd0 + x35 * zd4 + x37 * zd5 + x39 * zd6
+    V1_1 = G1_1_4 * zd4 + G1_1_5 * zd5 + x57 * zd0 + x63 * zd6
+    V1_2 = G1_2_0 * zd0 + G1_2_4 * zd4 + G1_2_5 * zd5 + x92 * zd6
+    W1_0_0 = G1_0_0_0 * zd0 + G1_0_0_4 * zd4 + G1_0_0_5 * zd5 + x42 * zd6
+    W1_1_0 = G1_1_0_4 * zd4 + G1_1_0_5 * zd5 + x53 * zd0 + x66 * zd6
+    W1_2_0 = G1_2_0_4 * zd4 + G1_2_0_5 * zd5 + x78 * zd0 + x95 * zd6
+    W1_0_4 = G1_0_0_4 * zd0 + x16 * zd4 + x24 * zd5 + x44 * zd6
+    W1_1_4 = G1_1_0_4 * zd0 + x51 * zd4 + x55 * zd5 + x68 * zd6
+    W1_2_4 = G1_2_0_4 * zd0 + G1_2_4_5 * zd5 + x73 * zd4 + x97 * zd6
+    W1_0_5 = G1_0_0_5 * zd0 + x20 * zd5 + x24 * zd4 + x46 * zd6
+    W1_1_5 = G1_1_0_5 * zd0 + x50 * zd5 + x55 * zd4 + x69 * zd6
+    W1_2_5 = G1_2_0_5 * zd0 + G1_2_4_5 * zd4 + x75 * zd5 + x99 * zd6
+    W1_0_6 = x28 * zd6 + x42 * zd0 + x44 * zd4 + x46 * zd5
+    W1_1_6 = x53 * zd6 + x66 * zd0 + x68 * zd4 + x69 * zd5
+    W1_2_6 = x79 * zd6 + x95 * zd0 + x97 * zd4 + x99 * zd5
+    A1_0 = (
+        -G1_0 * Omega**2
+        - G1_1 * Omega_dot
+        - 2 * Omega * V1_1
+        + W1_0_0 * zd0
+        + W1_0_4 * zd4
+        + W1_0_5 * zd5
+        + W1_0_6 * zd6
+        + x32 * zdd0
+        + x35 * zdd4
+        + x37 * zdd5
+        + x39 * zdd6
+    )
+    A1_1 = (
+        G1_0 * Omega_dot
+        - G1_1 * Omega**2
+        + G1_1_4 * zdd4
+        + G1_1_5 * zdd5
+        + 2 * Omega * V1_0
+        + W1_1_0 * zd0
+        + W1_1_4 * zd4
+        + W1_1_5 * zd5
+        + W1_1_6 * zd6
+        + x57 * zdd0
+        + x63 * zdd6
+    )
+    A1_2 = (
+        G1_2_0 * zdd0
+        + G1_2_4 * zdd4
+        + G1_2_5 * zdd5
+        + W1_2_0 * zd0
+        + W1_2_4 * zd4
+        + W1_2_5 * zd5
+        + W1_2_6 * zd6
+        + x92 * zdd6
+    )
+    V2_0 = x28 * zd6 + x42 * zd0 + x44 * zd4 + x46 * zd5
+    V2_1 = x53 * zd6 + x66 * zd0 + x68 * zd4 + x69 * zd5
+    V2_2 = x79 * zd6 + x95 * zd0 + x97 * zd4 + x99 * zd5
+    W2_0_0 = G2_0_0_0 * zd0 + G2_0_0_4 * zd4 + G2_0_0_5 * zd5 + G2_0_0_6 * zd6
+    W2_1_0 = G2_1_0_4 * zd4 + G2_1_0_5 * zd5 + G2_1_0_6 * zd6 + x62 * zd0
+    W2_2_0 = G2_2_0_4 * zd4 + G2_2_0_5 * zd5 + x84 * zd6 + x90 * zd0
+    W2_0_4 = G2_0_0_4 * zd0 + G2_0_4_4 * zd4 + G2_0_4_6 * zd6 + x16 * zd5
+    W2_1_4 = G2_1_0_4 * zd0 + x48 * zd4 + x51 * zd5 + x59 * zd6
+    W2_2_4 = G2_2_0_4 * zd0 + x73 * zd5 + x76 * zd4 + x87 * zd6
+    W2_0_5 = G2_0_0_5 * zd0 + G2_0_5_6 * zd6 + x16 * zd4 + x29 * zd5
+    W2_1_5 = G2_1_0_5 * zd0 + x51 * zd4 + x54 * zd5 + x61 * zd6
+    W2_2_5 = G2_2_0_5 * zd0 + x73 * zd4 + x82 * zd5 + x89 * zd6
+    W2_0_6 = G2_0_0_6 * zd0 + G2_0_4_6 * zd4 + G2_0_5_6 * zd5 + G2_0_6_6 * zd6
+    W2_1_6 = G2_1_0_6 * zd0 + x59 * zd4 + x61 * zd5 + x62 * zd6
+    W2_2_6 = x84 * zd0 + x87 * zd4 + x89 * zd5 + x91 * zd6
+    A2_0 = (
+        -(Omega**2) * x39
+        - 2 * Omega * V2_1
+        - Omega_dot * x63
+        + W2_0_0 * zd0
+        + W2_0_4 * zd4
+        + W2_0_5 * zd5
+        + W2_0_6 * zd6
+        + x28 * zdd6
+        + x42 * zdd0
+        + x44 * zdd4
+        + x46 * zdd5
+    )
+    A2_1 = (
+        -(Omega**2) * x63
+        + 2 * Omega * V2_0
+        + Omega_dot * x39
+        + W2_1_0 * zd0
+        + W2_1_4 * zd4
+        + W2_1_5 * zd5
+        + W2_1_6 * zd6
+        + x53 * zdd6
+        + x66 * zdd0
+        + x68 * zdd4
+        + x69 * zdd5
+    )
+    A2_2 = (
+        W2_2_0 * zd0
+        + W2_2_4 * zd4
+        + W2_2_5 * zd5
+        + W2_2_6 * zd6
+        + x79 * zdd6
+        + x95 * zdd0
+        + x97 * zdd4
+        + x99 * zdd5
+    )
+    B0_0 = A0_0 * m + A1_0 * S_eta + A2_0 * S_zeta
+    B0_1 = A0_1 * m + A1_1 * S_eta + A2_1 * S_zeta
+    B0_2 = A0_2 * m + A1_2 * S_eta + A2_2 * S_zeta
+    B1_0 = A0_0 * S_eta + A1_0 * I_eta_eta + A2_0 * I_eta_zeta
+    B1_1 = A0_1 * S_eta + A1_1 * I_eta_eta + A2_1 * I_eta_zeta
+    B1_2 = A0_2 * S_eta + A1_2 * I_eta_eta + A2_2 * I_eta_zeta
+    B2_0 = A0_0 * S_zeta + A1_0 * I_eta_zeta + A2_0 * I_zeta_zeta
+    B2_1 = A0_1 * S_zeta + A1_1 * I_eta_zeta + A2_1 * I_zeta_zeta
+    B2_2 = A0_2 * S_zeta + A1_2 * I_eta_zeta + A2_2 * I_zeta_zeta
+    f[3] = B0_0 * cb + B0_2 * sb
+    f[4] = B0_0 * G0_0_2 + B0_1 * ct + B0_2 * x12
+    f[5] = B0_0 * x4 + B0_1 * x10 + B0_2 * x13
+    f[6] = B1_0 * x35 + B1_1 * G1_1_4 + B1_2 * G1_2_4 + B2_0 * x44 + B2_1 * x68 + B2_2 * x97
+    f[7] = B1_0 * x37 + B1_1 * G1_1_5 + B1_2 * G1_2_5 + B2_0 * x46 + B2_1 * x69 + B2_2 * x99
+    f[8] = B1_0 * x39 + B1_1 * x63 + B1_2 * x92 + B2_0 * x28 + B2_1 * x53 + B2_2 * x79
+    return None
+
+
 @numba.njit(**JIT)
 def absorber_inertia_residual_kernel(
     z, z_dot, z_ddot, x, d_of, d_fl, d_lp, theta_t, y_a0, m_a, Omega, Omega_dot, f

@@ -35,6 +35,7 @@ from solver._inertia_generated import (
     absorber_inertia_residual_kernel,
     section_inertia_kernel,
     section_inertia_residual_kernel,
+    section_inertia_residual_kernel_hingeless,
 )
 from solver._jit import JIT
 from solver.dofs import DofMap, build_dof_map
@@ -330,9 +331,12 @@ def _assemble_residual(
     The same floating-point operations for r as ``_assemble(..., tangents=False, ...)``, in
     fewer passes: one gather of q, q_dot, q_ddot per element, and z, z_dot, z_ddot of a Gauss
     point in one pass over the nonzeros of its precomputed J, the hinge-angle trigonometry
-    once (the time step evaluates this residual two to three times).
+    once (the time step evaluates this residual two to three times). With all three hinges
+    locked (the hingeless rotor) the sections use `section_inertia_residual_kernel_hingeless`
+    (the same f, half the operations).
     """
     n_el = emap.shape[0]
+    hingeless = hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0
     for h in range(3):  # the hinge variables, the same at every section
         loc[h] = q[hinge_idx[h]] if hinge_idx[h] >= 0 else 0.0
     loc[0] += precone
@@ -377,10 +381,16 @@ def _assemble_residual(
                 zd[i] = s1
                 zdd[i] = s2
             p = in_props[e, g]
-            section_inertia_residual_kernel(
-                z[:9], zd[:9], zdd[:9], ht, in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
-                p[0], p[1], p[2], p[3], p[4], p[5], Omega, 0.0, fz[:9],
-            )  # fmt: skip
+            if hingeless:
+                section_inertia_residual_kernel_hingeless(
+                    z[:9], zd[:9], zdd[:9], ht, in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
+                    p[0], p[1], p[2], p[3], p[4], p[5], Omega, 0.0, fz[:9],
+                )  # fmt: skip
+            else:
+                section_inertia_residual_kernel(
+                    z[:9], zd[:9], zdd[:9], ht, in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
+                    p[0], p[1], p[2], p[3], p[4], p[5], Omega, 0.0, fz[:9],
+                )  # fmt: skip
             wl = in_w[g] * length
             for i in range(3):
                 f_loc[i] += wl * fz[i]

@@ -17,6 +17,10 @@ import numpy as np
 import pytest
 
 from solver import inertia
+from solver._inertia_generated import (
+    section_inertia_residual_kernel,
+    section_inertia_residual_kernel_hingeless,
+)
 from tests.reference import naive_inertia as nv
 
 HINGES: dict[str, Any] = {"d_of": 0.12, "d_fl": 0.08, "d_lp": 0.15}
@@ -118,6 +122,24 @@ def test_absorber_matches_naive_twin(seed: int) -> None:
     )
     assert rel_err(f, fn) < 1e-8
     assert rel_err(mm, mn) < 1e-8
+
+
+@pytest.mark.parametrize("seed", [10, 11, 12])
+def test_hingeless_residual_kernel(seed: int) -> None:
+    """`section_inertia_residual_kernel_hingeless` (three hinges locked: zeta = 0, beta the
+    precone, no hinge rates; the pitch theta with its rates) against the naive twin (rel.
+    1e-8 on f[3:9], as above) and the general residual kernel (1e-12); f[0:3] = 0."""
+    z, zd, zdd = random_motion(np.random.default_rng(seed))
+    z[1], zd[:2], zdd[:2] = 0.0, 0.0, 0.0
+    trig = (np.cos(z[0]), np.sin(z[0]), 1.0, 0.0, np.cos(z[2]), np.sin(z[2]))
+    args = (2.3, *HV, 0.1, *SECTION.values(), OMEGA, OMEGA_DOT)
+    f_h, f_g = np.full(9, np.nan), np.zeros(9)
+    section_inertia_residual_kernel_hingeless(z, zd, zdd, trig, *args, f_h)
+    section_inertia_residual_kernel(z, zd, zdd, trig, *args, f_g)
+    fn, _ = nv.section_force(z, zd, zdd, 2.3, *HV, 0.1, tuple(SECTION.values()), OMEGA, OMEGA_DOT)
+    np.testing.assert_array_equal(f_h[:3], 0.0)
+    assert rel_err(f_h[3:], fn[3:]) < 1e-8
+    assert rel_err(f_h[3:], f_g[3:]) < 1e-12
 
 
 def test_point_mass_matches_naive_twin() -> None:
