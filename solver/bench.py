@@ -16,27 +16,19 @@ predictor residuals of the pluck are 200-400 N): every residual below 0.06 N (N 
 length on the moment DOFs). The Newton error it leaves must be far below the Newmark
 truncation error at this dt, which is what a user accepts by choosing dt. Measured from the
 pluck (reference: the same run to 1e-8 N absolute; truncation: the change when dt is halved,
-about 3/4 of the error of the dt run for a second-order scheme), max over all DOFs and steps:
-
-=========== ======= ===================== ======================= =============
-case        steps   dt-halving change (m) tolerance change (m)    ratio
-=========== ======= ===================== ======================= =============
-nonrotating 90      4.1e-6                1.7e-9                  4e-4
-rotating    90      5.8e-6                2.9e-9                  5e-4
-nonrotating 360     6.6e-6                3.8e-9                  6e-4
-rotating    360     1.1e-5                3.4e-8                  3e-3
-=========== ======= ===================== ======================= =============
-
-(``tests/solver/test_compiled_step.py`` asserts a ratio below 0.05 over 90 steps.) The
-former absolute 1e-6 N (relative 1e-11 of the 1e5 N centrifugal forces, ratio 2e-7) needed
-2.1-2.3 corrections and 0.1-0.2 factorizations per step; 1e-4 W needs 1.6-2.0 corrections
-and about 0.01 factorizations (a stale tangent rarely needs a third correction). 3e-4 W
-would save more corrections but reaches a ratio of 1e-2 in one revolution.
+about 3/4 of the error of the dt run for a second-order scheme), max over all DOFs and steps
+of one revolution: 6e-4 of the dt-halving change at 0 and 300 rpm, 2e-3 / 4e-3 under the
+Sec. III tip force (table below; ``tests/solver/test_compiled_step.py`` asserts a ratio below
+0.05 over 90 steps). The former absolute 1e-6 N (relative 1e-11 of the 1e5 N centrifugal
+forces, ratio 2e-7) needed 2.1-2.3 corrections and 0.1-0.2 factorizations per step; 1e-4 W
+needs 1.6-2.0 corrections and about 0.01 factorizations on the pluck (a stale tangent rarely
+needs a third correction). 3e-4 W would save more corrections but reaches a ratio of 1e-2 in
+one revolution.
 
 Stopping test of the bench (`blade_contraction_tolerance`)
 ----------------------------------------------------------
 Each correction of the residual test above is followed by a residual evaluation for the test
-(about 26 us of the compiled blade residual; 2.9-3.0 per step). The bench uses instead the
+(about 11 us of the compiled blade residual; 2.8-3.0 per step). The bench uses instead the
 simplified-Newton stopping test of Hairer & Wanner (Solving ODEs II, Sec. IV.8, Eqs.
 8.10-8.12) (``NewmarkParams(stop_test="contraction")``): after correction k with scaled
 increment ``inc_k = max_i |dq_k,i| / q_scale_i`` and contraction ``theta_k = inc_k /
@@ -44,7 +36,8 @@ inc_{k-1}``, the iterate's error is about ``eta_k inc_k``, ``eta_k = theta_k / (
 theta_k)`` (on the first correction of a step ``max(eta_old, eps)^0.8`` from the last
 step), and the iterate is accepted without evaluating its residual when ``eta_k inc_k <=
 kappa tol_q``; otherwise the residual is evaluated and the residual test above (unchanged)
-may still accept. ``kappa = 0.1``, ``tol_q = BENCH_TOL_DISPLACEMENT = 1e-2`` on
+may still accept (and is then followed by one free correction, `solver.newmark`).
+``kappa = 0.1``, ``tol_q = BENCH_TOL_DISPLACEMENT = 1e-2`` on
 ``q_scale_i = r_scale_i / |S_ii|`` (`blade_displacement_scale`), ``S = K + a1 C + a0 M``
 the effective tangent at the static equilibrium: the displacement that the force
 ``r_scale_i`` makes on DOF i alone, so the test bounds ``|S_ii| |error_i| <= 1e-3 r_scale_i``,
@@ -55,20 +48,30 @@ of 2e-8 m per step, harmless on the lag DOFs, are ~3 N on the axial ones (EA / l
 come back through the Coriolis coupling as 3e-6 m of lag over one revolution (ratio 0.27
 below), growing as tol_q is tightened from 3e-6 to 3e-7.
 
-Measured over one revolution (360 steps) from the pluck, max over DOFs and steps; reference
-full Newton to 1e-8 N absolute, dt-halving change 6.6e-6 m (0 rpm) and 1.1e-5 m (300 rpm);
-bench medians with ``OPENBLAS_NUM_THREADS=1`` on the development machine:
+Measured over one revolution (360 steps) by ``benchmarks/bench_tolerance.py`` (``[--forced]``),
+max over DOFs and steps; reference full Newton to 1e-8 N absolute; dt-halving change 6.6e-6 /
+8.2e-6 m (pluck, 0 / 300 rpm) and 2.3e-5 / 2.0e-5 m (forced: the Sec. III tip lag force,
+1000 N at 5 Hz, from the pluck); ratio = Newton error / dt-halving change, 0 / 300 rpm;
+residual evaluations per step; median step time (us) on the development machine:
 
-=============================== ============ ============ ============= =============
-stop test                       ratio 0 rpm  ratio 300    res. / step   median (us)
-=============================== ============ ============ ============= =============
-residual 1e-4 W                 6e-4         3e-3         2.9 / 3.0     94 / 94
-contraction tol_q 1e-3          6e-4         3e-3         2.1 / 2.7     69 / 93
-contraction tol_q 1e-2 (bench)  8e-4         3e-3         2.0 / 2.4     69 / 70
-contraction tol_q 3e-2          2e-3         2e-2         1.7 / 2.1     69 / 69
-contraction tol_q 1e-1          6e-3         7e-2         1.4 / 1.8     39 / 69
-uniform 1 m scale, tol_q 1e-6   5e-3         8e-2         1.2 / 1.3     39 / 39
-=============================== ============ ============ ============= =============
+=============================== ============== ============= ============== ============= ======
+stop test                       ratio pluck    res. / step   ratio forced   res. / step   median
+=============================== ============== ============= ============== ============= ======
+residual 1e-4 W                 6e-4 / 6e-4    2.9 / 2.8     2e-3 / 4e-3    3.0 / 3.0     44-47
+contraction tol_q 1e-3          4e-5 / 4e-5    2.1 / 2.0     2e-3 / 2e-3    2.5 / 2.5     33-48
+contraction tol_q 1e-2 (bench)  7e-4 / 9e-4    1.9 / 1.9     4e-3 / 4e-3    2.1 / 2.1     33-36
+contraction tol_q 3e-2          2e-3 / 6e-3    1.6 / 1.6     7e-3 / 5e-3    2.0 / 2.0     33-35
+contraction tol_q 1e-1          6e-3 / 1e-2    1.4 / 1.4     2e-2 / 3e-2    1.9 / 1.8     19-35
+=============================== ============== ============= ============== ============= ======
+
+The medians are bimodal (a step makes one or two residual evaluations, ~20 us or ~33 us), so
+a setting that saves evaluations on the pluck alone (tol_q 1e-1: 19 us) proves nothing for a
+forced run; the bench keeps tol_q 1e-2, accurate to 1/200 of the truncation error in both.
+A constant-velocity predictor (``q_{n+1}^(0) = q_n + dt q_dot_n``) was also tried: it saves
+a quarter of the corrections on the pluck, whose unresolved modes alternate their
+acceleration from step to step, and costs corrections under the force; not used.
+Before the rotating bench absorber was retuned (`bench_absorber_frequency_hz`) the 300 rpm
+column was measured on a blade that diverges slowly, which inflated its ratios.
 
 (``tests/solver/test_compiled_step.py`` asserts a ratio below 0.02 over one revolution at 0
 and 300 rpm for the bench setting.) The residual test stays the default of

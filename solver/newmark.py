@@ -82,7 +82,7 @@ Fast paths
   tangent (a stale tangent changes the path, not the tolerance the solution meets). Defaults
   for the blade, ``reuse_ratio = 0.1`` and ``reuse_max_iter = 2``: there a fresh tangent
   converges in two corrections and a stale one in three after some steps; refreshing then (a
-  tangent evaluation and LU cost about ten residual evaluations of the compiled blade
+  tangent evaluation and LU cost about twenty residual evaluations of the compiled blade
   residual) was the fastest of
   ``reuse_max_iter`` = 2, 3, 4 in ``solver/bench.py`` (about 2.2 corrections and 0.1-0.2
   factorizations per step). With ``"reuse"`` (and on the linear path) each factorization

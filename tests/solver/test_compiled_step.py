@@ -14,8 +14,8 @@
 3. A failing compiled step raises `NewmarkConvergenceError` with the time level, the number
    of corrections and the scaled residual of the Python path, and leaves the state at t_n.
 4. The bench tolerance (`solver.bench.blade_newton_tolerance`) changes the trajectory by much
-   less than halving dt does: ratio below 0.05 over 90 steps of the pluck (measured 4e-4 and
-   5e-4; reference trajectory to 1e-8 N absolute).
+   less than halving dt does: ratio below 0.05 over 90 steps of the pluck (measured 4e-4 at 0
+   and 300 rpm; reference trajectory to 1e-8 N absolute).
 5. ``residual_scale``: the force scale on force DOFs, times the element length on moment DOFs.
 6. The packed structural damping of the compiled residual: the modal C_s (2 damped modes) is
    stored as rank-2 factors that reproduce the dense matrix of
@@ -33,8 +33,8 @@
    failure semantics of 3 (max_iter, non-finite) hold; invalid settings are rejected.
 9. The bench contraction setting (`solver.bench.blade_contraction_tolerance`) over one
    revolution (360 steps, 0 and 300 rpm) changes the trajectory by less than 0.02 of the
-   dt-halving change (measured 8e-4 and 3e-3; the uniform length scale that fails at 300 rpm
-   gave 8e-2), against full Newton to 1e-8 N absolute, with fewer residual evaluations than
+   dt-halving change (measured 7e-4 and 9e-4, `benchmarks/bench_tolerance.py`; the uniform
+   length scale that failed at 300 rpm gave 8e-2), against full Newton to 1e-8 N absolute, with fewer residual evaluations than
    the residual test.
 """
 
