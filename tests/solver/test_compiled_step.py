@@ -34,8 +34,8 @@
 9. The bench contraction setting (`solver.bench.blade_contraction_tolerance`) over one
    revolution (360 steps, 0 and 300 rpm) changes the trajectory by less than 0.02 of the
    dt-halving change (measured 7e-4 and 9e-4, `benchmarks/bench_tolerance.py`; the uniform
-   length scale that failed at 300 rpm gave 8e-2), against full Newton to 1e-8 N absolute, with fewer residual evaluations than
-   the residual test.
+   length scale that failed at 300 rpm gave 8e-2), against full Newton to 1e-8 N absolute,
+   with fewer residual evaluations than the residual test.
 """
 
 from __future__ import annotations
