@@ -36,15 +36,20 @@
    dt-halving change (measured 7e-4 and 9e-4, `benchmarks/bench_tolerance.py`; the uniform
    length scale that failed at 300 rpm gave 8e-2), against full Newton to 1e-8 N absolute,
    with fewer residual evaluations than the residual test.
+10. The compiled step allocates nothing: over 100 steps the numba runtime makes only the
+    dispatcher's adapters of the array arguments, Python less than one n-vector.
 """
 
 from __future__ import annotations
 
 import math
+import tracemalloc
 
+import numba
 import numpy as np
 import pytest
 import scipy.linalg
+from numba.core.runtime import _nrt_python, rtsys
 
 from solver.bench import (
     BENCH_RPM,
@@ -64,7 +69,7 @@ from solver.newmark import (
     consistent_initial_acceleration,
     contraction_eta,
 )
-from solver.system import BladeSystem, _low_rank_factors
+from solver.system import BladeSystem, _blade_newton, _low_rank_factors
 from tests.solver.test_fast_paths import _rich_system
 
 DT = 60.0 / BENCH_RPM / 360.0  # s
@@ -420,3 +425,33 @@ def test_compiled_step_takes_rebound_state_arrays() -> None:
         slow.step()
         _assert_same(fast, slow)
     assert np.shares_memory(fast.state.q, fast.scratch.vectors)  # rebound to the buffer
+
+
+def test_compiled_step_allocates_nothing() -> None:
+    """100 compiled steps of the bench blade (no factorization among them): the numba runtime
+    allocates only the adapters of `_blade_newton`'s array arguments (one per array argument
+    per call, made by the dispatcher; a kernel's own ``np.empty`` would add to it), and the
+    Python side less than one n-vector (8 n bytes, tracemalloc)."""
+    system = BladeSystem(bench_model(300.0))
+    ig = _contraction_pair(system, pluck_state(system))[0]
+    for _ in range(20):
+        ig.step()
+    n_array_args = sum(isinstance(t, numba.types.Array) for t in _blade_newton.signatures[0])
+    factorizations = ig.n_factorizations
+    _nrt_python.memsys_enable_stats()
+    try:
+        before = rtsys.get_allocation_stats()
+        tracemalloc.start()
+        base = tracemalloc.get_traced_memory()[0]
+        tracemalloc.reset_peak()
+        for _ in range(100):
+            ig.step()
+        peak = tracemalloc.get_traced_memory()[1] - base
+        tracemalloc.stop()
+        after = rtsys.get_allocation_stats()
+    finally:
+        _nrt_python.memsys_disable_stats()
+    assert ig.n_factorizations == factorizations  # only the compiled iterations ran
+    assert after.alloc - before.alloc == 100 * n_array_args
+    assert after.free - before.free == after.alloc - before.alloc
+    assert peak < 8 * system.n_dof
