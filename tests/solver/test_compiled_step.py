@@ -49,7 +49,7 @@ import numba
 import numpy as np
 import pytest
 import scipy.linalg
-from numba.core.runtime import _nrt_python, rtsys
+from numba.core.runtime import _nrt_python, rtsys  # type: ignore[attr-defined]
 
 from solver.bench import (
     BENCH_RPM,
