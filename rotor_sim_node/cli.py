@@ -112,9 +112,13 @@ def modes_cli(
         typer.echo(f"{'mode':>5} {'f (Hz)':>10} {'/rev':>8} {'zeta':>8}")
         for m in d["modes"]:
             per_rev = "-" if m["per_rev"] is None else f"{m['per_rev']:.3f}"
+            flag = "" if m["stable"] else "  UNSTABLE"
             typer.echo(
-                f"{m['label']:>5} {m['frequency_hz']:10.4f} {per_rev:>8} {m['damping_ratio']:8.4f}"
+                f"{m['label']:>5} {m['frequency_hz']:10.4f} {per_rev:>8}"
+                f" {m['damping_ratio']:8.4f}{flag}"
             )
+        for warning in d["warnings"]:
+            typer.echo(f"warning: {warning}", err=True)
 
     _emit(data, as_json, render)
 

@@ -71,8 +71,11 @@ def modes_command(
     """Labelled modes about the equilibrium at ``rpm`` (default: the preset's rotor speed).
 
     Returns ``{"preset", "rotor_speed_rpm", "n_elements", "modes": [{"label",
-    "frequency_hz", "per_rev", "damping_ratio"}]}``, ascending in frequency; ``per_rev`` is
-    None at 0 rpm.
+    "frequency_hz", "per_rev", "damping_ratio", "growth_rate_1_s", "stable"}], "warnings":
+    [...]}``, ascending in frequency; ``per_rev`` is None at 0 rpm. A real root (divergence or
+    an overdamped mode) has ``damping_ratio`` -1 or 1 and ``frequency_hz = |lambda| / 2 pi``;
+    ``warnings`` names every unstable mode, and says so when the absorber is softer than the
+    centrifugal force on it (nonrotating frequency at or below the rotor speed).
     """
     from solver.modes import compute_modes
 
@@ -90,10 +93,33 @@ def modes_command(
                 "frequency_hz": m.frequency_hz,
                 "per_rev": m.per_rev,
                 "damping_ratio": m.damping_ratio,
+                "growth_rate_1_s": m.growth_rate_1_s,
+                "stable": m.stable,
             }
             for m in modes
         ],
+        "warnings": _stability_warnings(model, modes),
     }
+
+
+def _stability_warnings(model: BladeModel, modes: list) -> list[str]:
+    """Plain-language warnings for unstable modes and a centrifugally cancelled absorber."""
+    out = [
+        f"mode {m.label} is unstable: it grows at {m.growth_rate_1_s:.3g} 1/s"
+        + (" (a real root: static divergence)" if m.damping_ratio <= -1.0 + 1e-9 else "")
+        for m in modes
+        if not m.stable
+    ]
+    rotor_hz = model.rotor.rotor_speed_rad_s / (2.0 * math.pi)
+    absorber = model.absorber
+    if absorber is not None and 0.0 < absorber.natural_frequency_hz <= rotor_hz:
+        out.append(
+            f"the absorber's nonrotating frequency {absorber.natural_frequency_hz:g} Hz is at or "
+            f"below the rotor speed {rotor_hz:g} Hz: the centrifugal force on the chordwise mass "
+            "(k_a - m_a Omega^2) cancels its spring, its rotating frequency is "
+            "sqrt(f_a0^2 - f_Omega^2); choose f_a0 above the rotor speed"
+        )
+    return out
 
 
 def shake_command(

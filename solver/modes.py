@@ -53,6 +53,16 @@ class Mode:
     energy_fractions: dict[str, float]
     shape: np.ndarray
 
+    @property
+    def growth_rate_1_s(self) -> float:
+        """Re(lambda) = -zeta |lambda| (1/s): positive for a mode that grows (unstable)."""
+        return -self.damping_ratio * 2.0 * math.pi * self.frequency_hz
+
+    @property
+    def stable(self) -> bool:
+        """No growth: ``damping_ratio >= 0`` (undamped modes have zeta = 0 exactly)."""
+        return self.damping_ratio >= 0.0
+
 
 class EquilibriumError(RuntimeError):
     """The static equilibrium could not be found."""

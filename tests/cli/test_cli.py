@@ -12,6 +12,8 @@ import pytest
 from typer.testing import CliRunner, Result
 
 from rotor_sim_node.cli import app
+from solver.bench import bench_model
+from solver.commands import write_preset
 from tests.reference.beam_closed_form import cantilever_bending_frequencies, torsion_frequencies
 
 runner = CliRunner(env={"COLUMNS": "240", "NO_COLOR": "1"})
@@ -60,6 +62,30 @@ def test_modes_text_output_lists_labels() -> None:
     result = invoke("modes", "uniform-blade", "--count", "3")
     assert result.exit_code == 0
     assert "1F" in result.output and "1L" in result.output and "2F" in result.output
+
+
+def test_modes_flags_a_diverging_absorber(tmp_path: Path) -> None:
+    """The Sec. III absorber (5 Hz) spun to 300 rpm (5 Hz) diverges: a real root of +12.5 1/s
+    (the eigenvalue test is tests/solver/test_absorber_rotating.py). The table marks the
+    mode, warnings on stderr say why; the JSON carries the same; the stable bench blade (its
+    absorber retuned to 7.07 Hz) has no warning."""
+    path = tmp_path / "sec3.toml"
+    write_preset(bench_model(0.0), path)
+    result = CliRunner(env={"COLUMNS": "240", "NO_COLOR": "1"}).invoke(
+        app, ["modes", str(path), "--rpm", "300", "--count", "4"]
+    )
+    assert result.exit_code == 0
+    assert "UNSTABLE" in result.stdout
+    assert "mode A is unstable: it grows at 12.5 1/s (a real root" in result.stderr
+    assert "at or below the rotor speed 5 Hz" in result.stderr
+    data = json.loads(invoke("modes", str(path), "--rpm", "300", "--json").stdout)
+    unstable = [m for m in data["modes"] if not m["stable"]]
+    assert [m["label"] for m in unstable] == ["A"]
+    assert unstable[0]["growth_rate_1_s"] == pytest.approx(12.52, rel=1e-3)
+    assert len(data["warnings"]) == 2
+    write_preset(bench_model(300.0), path)
+    data = json.loads(invoke("modes", str(path), "--rpm", "300", "--json").stdout)
+    assert data["warnings"] == [] and all(m["stable"] for m in data["modes"])
 
 
 @pytest.mark.parametrize(
