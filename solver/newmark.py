@@ -30,6 +30,26 @@ linear undamped (also gyroscopic) system exactly; its discrete frequency is
 order when ``gamma > 1/2``. (``beta = 0``, explicit central difference, is not supported by this
 displacement-form iteration.)
 
+Generalized-alpha (``NewmarkParams.rho_inf < 1``; Chung & Hulbert 1993, in the form of Arnold &
+Bruels 2007, Multibody Syst. Dyn. 18, Eqs. 7-8). The trapezoidal rule keeps the energy of the
+unresolved modes (``omega dt >> 1``: here the axial and high lag-slope modes); in a long,
+undamped nonlinear run the moderate-deflection couplings pump energy into them until Newton
+fails (seen: the Sec. III blade with an undamped 4 Hz absorber, |q_ddot| from 30 to 1e5 m/s^2
+in 40 s). Generalized-alpha damps them (spectral radius ``rho_inf`` at ``omega dt -> inf``) and
+stays second order. The equations of motion still hold at ``t_{n+1}`` (outputs are at the time
+level); the Newmark formulas are written in an auxiliary acceleration ``a``::
+
+    (1 - alpha_m) a_{n+1} + alpha_m a_n = (1 - alpha_f) q_ddot_{n+1} + alpha_f q_ddot_n
+    q_{n+1}, q_dot_{n+1}: the Newmark formulas above with a in place of q_ddot
+    alpha_m = (2 rho_inf - 1) / (rho_inf + 1),  alpha_f = rho_inf / (rho_inf + 1),
+    gamma = 1/2 - alpha_m + alpha_f,  beta = (gamma + 1/2)^2 / 4,
+
+so ``a0 = (1 - alpha_m) / ((1 - alpha_f) beta dt^2)``, ``a1 = gamma / (beta dt)`` and ``a``
+moves by ``dq / (beta dt^2)``; the predictor keeps ``a_{n+1}^(0) = a_n``. The integrator carries
+``a`` (set to ``q_ddot`` at the start and whenever the state arrays are rebound).
+``rho_inf = 1`` is the plain Newmark scheme of the parameters above (for the average
+acceleration, generalized-alpha with rho_inf = 1 is the same scheme).
+
 Convergence (both tests must pass; either can be switched off with ``inf``)
 --------------------------------------------------------------------------
 - residual: ``max_i |r_i| / r_scale_i <= tol_residual``. ``r_scale`` has the units of ``r``
@@ -225,6 +245,10 @@ class NewmarkParams:
         ``"contraction"`` only: tolerance on the scaled displacement error (-), finite.
     contraction_kappa : float
         ``"contraction"`` only: safety factor kappa of the estimate (-), 0 < kappa <= 1.
+    rho_inf : float
+        Spectral radius at infinite frequency (-), 0 <= rho_inf <= 1: 1 (default) is the
+        Newmark scheme of ``beta, gamma``; below 1, generalized-alpha, which sets beta and
+        gamma itself (leave them at their defaults; see the module docstring).
     """
 
     beta: float = 0.25
@@ -238,8 +262,23 @@ class NewmarkParams:
     stop_test: str = "residual"
     tol_displacement: float = math.inf
     contraction_kappa: float = 0.1
+    rho_inf: float = 1.0
+
+    def scheme(self) -> tuple[float, float, float, float]:
+        """``(alpha_m, alpha_f, beta, gamma)`` (-): generalized-alpha from ``rho_inf`` (module
+        docstring), or ``(0, 0, beta, gamma)`` at ``rho_inf = 1``."""
+        rho = self.rho_inf
+        if rho == 1.0:
+            return 0.0, 0.0, self.beta, self.gamma
+        alpha_m, alpha_f = (2.0 * rho - 1.0) / (rho + 1.0), rho / (rho + 1.0)
+        gamma = 0.5 - alpha_m + alpha_f
+        return alpha_m, alpha_f, 0.25 * (gamma + 0.5) ** 2, gamma
 
     def __post_init__(self) -> None:
+        if not (0.0 <= self.rho_inf <= 1.0):
+            raise ValueError(f"rho_inf must satisfy 0 <= rho_inf <= 1, got {self.rho_inf}")
+        if self.rho_inf < 1.0 and (self.beta, self.gamma) != (0.25, 0.5):
+            raise ValueError("rho_inf < 1 sets beta and gamma; leave them at their defaults")
         if not (0.0 < self.beta <= 0.5):
             raise ValueError(f"beta must satisfy 0 < beta <= 1/2, got {self.beta}")
         if not (0.5 <= self.gamma <= 1.0):
@@ -318,10 +357,13 @@ class Scratch:
     contraction : (2,)       ``stop_test="contraction"``: the scaled increment before the last
                              one, then the eta of the last correction (in) / of the previous
                              step (out; see `contraction_eta`).
-    vectors : (10, n)        one buffer whose rows are the integrator's state ``q, q_dot,
+    vectors : (12, n)        one buffer whose rows are the integrator's state ``q, q_dot,
                              q_ddot`` at t_n (rows 0-2) and ``q, q_dot, q_ddot, r, rhs,
-                             r_scale, q_scale`` above (rows 3-9, which those fields view), so
-                             that a compiled step takes one argument for all of them.
+                             r_scale, q_scale`` above (rows 3-9, which those fields view), and
+                             the generalized-alpha acceleration ``a`` at t_n and of the iterate
+                             (rows 10-11), so that a compiled step takes one argument for all.
+    alpha : (4,)             ``[on, alpha_m, alpha_f, 1 / (beta dt^2)]`` of generalized-alpha
+                             (``on`` = 0: plain Newmark; set by the integrator).
     """
 
     q: FloatArray
@@ -339,7 +381,8 @@ class Scratch:
     residual_history: FloatArray
     piv: NDArray[np.int32] | None = field(default=None)
     contraction: FloatArray = field(default_factory=lambda: np.array([0.0, 1.0]))
-    vectors: FloatArray = field(default_factory=lambda: np.zeros((10, 0)))
+    vectors: FloatArray = field(default_factory=lambda: np.zeros((12, 0)))
+    alpha: FloatArray = field(default_factory=lambda: np.zeros(4))
 
     @classmethod
     def allocate(cls, n: int, max_iter: int, r_scale, q_scale) -> Scratch:
@@ -350,7 +393,7 @@ class Scratch:
                 raise ValueError(f"{name} must be finite and positive")
             return out
 
-        vectors = np.zeros((10, n))
+        vectors = np.zeros((12, n))
         vectors[8] = weights(r_scale, "r_scale")
         vectors[9] = weights(q_scale, "q_scale")
         return cls(
@@ -409,6 +452,44 @@ def _correct(dq, a0, a1, q, qd, qdd):  # pragma: no cover - jit
         q[i] += dq[i]
         qd[i] += a1 * dq[i]
         qdd[i] += a0 * dq[i]
+
+
+@numba.njit(**JIT)
+def _start_step(vectors, dt, alpha):  # pragma: no cover - jit
+    """The predictor into the iterate rows 3-5 of `Scratch.vectors` from the state rows 0-2:
+    `_predict`, or with generalized-alpha (``alpha[0] != 0``) ``a_{n+1} = a_n`` (rows 10, 11)
+    in the Newmark formulas and ``q_ddot`` from the alpha relation (module docstring)."""
+    if alpha[0] == 0.0:
+        _predict(vectors[0], vectors[1], vectors[2], dt, vectors[3], vectors[4], vectors[5])
+        return
+    am, af = alpha[1], alpha[2]
+    q_n, qd_n, qdd_n, a_n = vectors[0], vectors[1], vectors[2], vectors[10]
+    q, qd, qdd, a = vectors[3], vectors[4], vectors[5], vectors[11]
+    for i in range(q_n.shape[0]):
+        a[i] = a_n[i]
+        qd[i] = qd_n[i] + dt * a_n[i]
+        q[i] = q_n[i] + dt * qd_n[i] + 0.5 * dt * dt * a_n[i]
+        qdd[i] = ((1.0 - am) * a_n[i] + am * a_n[i] - af * qdd_n[i]) / (1.0 - af)
+
+
+@numba.njit(**JIT)
+def _correct_iterate(dq, a0, a1, vectors, alpha):  # pragma: no cover - jit
+    """`_correct` of the iterate rows 3-5, and the generalized-alpha ``a`` (row 11)."""
+    _correct(dq, a0, a1, vectors[3], vectors[4], vectors[5])
+    if alpha[0] != 0.0:
+        a, c = vectors[11], alpha[3]
+        for i in range(dq.shape[0]):
+            a[i] += c * dq[i]
+
+
+@numba.njit(**JIT)
+def _commit_iterate(vectors):  # pragma: no cover - jit
+    """The state rows 0-2 and 10 take the converged iterate (rows 3-5 and 11)."""
+    for i in range(vectors.shape[1]):
+        vectors[0, i] = vectors[3, i]
+        vectors[1, i] = vectors[4, i]
+        vectors[2, i] = vectors[5, i]
+        vectors[10, i] = vectors[11, i]
 
 
 @numba.njit(**JIT)
@@ -525,6 +606,7 @@ class NewmarkIntegrator:
         self.scratch = Scratch.allocate(n, self.params.max_iter, r_scale, q_scale)
         vectors = self.scratch.vectors
         vectors[0], vectors[1], vectors[2] = start.q, start.q_dot, start.q_ddot
+        vectors[10] = start.q_ddot  # generalized-alpha: a starts at q_ddot
         self._state_rows = (vectors[0], vectors[1], vectors[2])
         self.state = State(start.t, *self._state_rows)
         self.is_linear = bool(getattr(system, "is_linear", False))
@@ -551,11 +633,28 @@ class NewmarkIntegrator:
         if not (value > 0.0 and math.isfinite(value)):
             raise ValueError(f"dt must be positive and finite, got {value}")
         self._dt = value
-        b, g = self.params.beta, self.params.gamma
+        am, af, b, g = self.params.scheme()
         self._a0 = 1.0 / (b * value * value)  # d q_ddot / d q_{n+1}, 1/s^2
+        if af != 0.0 or am != 0.0:  # generalized-alpha (module docstring)
+            self._a0 *= (1.0 - am) / (1.0 - af)
         self._a1 = g / (b * value)  # d q_dot / d q_{n+1}, 1/s
+        on = 1.0 if self.params.rho_inf < 1.0 else 0.0
+        self.scratch.alpha[:] = (on, am, af, 1.0 / (b * value * value))
         self._lu_valid = False
         self._tangent_valid = False
+
+    @property
+    def params(self) -> NewmarkParams:
+        """Integrator parameters; setting ones with another scheme (beta, gamma, rho_inf)
+        recomputes the coefficients of ``dt``."""
+        return self._params
+
+    @params.setter
+    def params(self, value: NewmarkParams) -> None:
+        old = getattr(self, "_params", None)
+        self._params = value
+        if old is not None and old.scheme() != value.scheme():
+            self.dt = self._dt  # new coefficients (and a fresh factorization)
 
     def invalidate_tangent(self) -> None:
         """Make the next ``newton="reuse"`` step start with a fresh tangent.
@@ -604,12 +703,18 @@ class NewmarkIntegrator:
         return x
 
     def _commit(self, t1: float) -> None:
-        st, s = self.state, self.scratch
-        st.q[:] = s.q
-        st.q_dot[:] = s.q_dot
-        st.q_ddot[:] = s.q_ddot
-        st.t = t1
+        _commit_iterate(self.scratch.vectors)  # the state arrays are its rows 0-2
+        self.state.t = t1
         self.n_steps += 1
+
+    def _sync_state_rows(self) -> None:
+        """Keep ``state.q, q_dot, q_ddot`` the rows 0-2 of `Scratch.vectors`: arrays the
+        caller rebound are taken into the rows (and restart the generalized-alpha ``a``)."""
+        st, rows = self.state, self._state_rows
+        if st.q is not rows[0] or st.q_dot is not rows[1] or st.q_ddot is not rows[2]:
+            rows[0][:], rows[1][:], rows[2][:] = st.q, st.q_dot, st.q_ddot
+            st.q, st.q_dot, st.q_ddot = rows
+            self.scratch.vectors[10] = st.q_ddot
 
     # --- public -----------------------------------------------------------------------------
     def step(self) -> State:
@@ -620,6 +725,7 @@ class NewmarkIntegrator:
         NewmarkConvergenceError
             No convergence within ``params.max_iter`` corrections (state left at ``t_n``).
         """
+        self._sync_state_rows()
         st, s, p = self.state, self.scratch, self.params
         sysm = self.system
         dt, a0, a1 = self._dt, self._a0, self._a1
@@ -632,7 +738,7 @@ class NewmarkIntegrator:
             and hasattr(sysm, "newton_reuse")
         ):
             return self._step_compiled(t1)  # predictor and history reset in compiled code
-        _predict(st.q, st.q_dot, st.q_ddot, dt, s.q, s.q_dot, s.q_ddot)
+        _start_step(s.vectors, dt, s.alpha)
         s.residual_history[:] = np.nan
 
         if self.is_linear:
@@ -644,7 +750,7 @@ class NewmarkIntegrator:
                 sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, None, None, None)
             s.residual_history[0] = _scaled_inf_norm(s.r, s.r_scale)
             dq = self._solve_correction()
-            _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+            _correct_iterate(dq, a0, a1, s.vectors, s.alpha)
             if not math.isfinite(_scaled_inf_norm(s.q, s.q_scale)):
                 raise NewmarkConvergenceError(t1, 1, math.nan, "non-finite solution")
             self.last_iterations = 1
@@ -692,7 +798,7 @@ class NewmarkIntegrator:
                     # the next step's first correction (not counted in ``since``)
                     dq = self._solve_correction()
                     inc_prev, inc = inc, _scaled_inf_norm(dq, s.q_scale)
-                    _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+                    _correct_iterate(dq, a0, a1, s.vectors, s.alpha)
                     eta = contraction_eta(k + 1, since + 1, inc, inc_prev, s.contraction[1])
                     s.contraction[1] = eta if math.isfinite(eta) else 1.0
                     k += 1
@@ -714,7 +820,7 @@ class NewmarkIntegrator:
             prev = res
             inc_prev = inc
             inc = _scaled_inf_norm(dq, s.q_scale)
-            _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+            _correct_iterate(dq, a0, a1, s.vectors, s.alpha)
         self._tangent_valid = False
         raise NewmarkConvergenceError(
             t1,
@@ -731,11 +837,6 @@ class NewmarkIntegrator:
         (rare) fresh tangents are evaluated and factorized here in Python.
         """
         st, s, p = self.state, self.scratch, self.params
-        rows = self._state_rows
-        if st.q is not rows[0] or st.q_dot is not rows[1] or st.q_ddot is not rows[2]:
-            # the caller rebound the state arrays: take their values into the buffer rows
-            rows[0][:], rows[1][:], rows[2][:] = st.q, st.q_dot, st.q_ddot
-            st.q, st.q_dot, st.q_ddot = rows
         sysm = self.system
         a0, a1 = self._a0, self._a1
         fresh_start = not self._tangent_valid
@@ -795,7 +896,7 @@ class NewmarkIntegrator:
         s = self.scratch
         dq = self._solve_correction()
         inc = _scaled_inf_norm(dq, s.q_scale)
-        _correct(dq, a0, a1, s.q, s.q_dot, s.q_ddot)
+        _correct_iterate(dq, a0, a1, s.vectors, s.alpha)
         return res, inc, 1, 1
 
     def _accept(self, t1: float, k: int) -> State:

@@ -2,8 +2,9 @@
 
 A force ``F(t) = F0 sin(2 pi f t)`` (N) acts on the lag displacement ``v`` of the tip node
 (``BladeSystem(applied_force=...)``). The blade starts at rest in its static equilibrium
-(``q = 0`` at 0 rpm) at ``t = 0`` and is integrated with the implicit Newmark scheme (average
-acceleration, full Newton; `solver.newmark`) until the root lag moment (and the absorber
+(``q = 0`` at 0 rpm) at ``t = 0`` and is integrated with the implicit Newmark family
+(generalized-alpha with ``rho_inf`` = `SHAKE_RHO_INF`, Newton on a kept tangent;
+`solver.newmark`) until the root lag moment (and the absorber
 stroke) are periodic: the harmonics 0..H of the last two forcing periods agree within ``rtol``
 (`solver.harmonics.steady_state_reached`). The same run is repeated for the blade without
 absorber (the baseline) and the paper's "moment ratio" (Figs. 9, 10, 12, 16) is the ratio of
@@ -218,12 +219,21 @@ def _check_int(value: object, name: str, minimum: int) -> int:
     return int(value)
 
 
-_NEWTON = NewmarkParams(tol_residual=1e-6, max_iter=20, newton="full")
-"""Newton settings: full Newton (the tangent at every iterate; 2-3 corrections per step here).
-The residual weights F0 (N) / F0 l_e (N m) make ``tol_residual`` relative to the force
-amplitude (1e-6: 1 mN on 1 kN). Modified Newton (one tangent per step) is cheaper per step but
-was seen to diverge late in the 10 kg / 6.5 Hz run, where the undamped, unresolved axial modes
-make the constant-acceleration predictor a poor linearization point."""
+SHAKE_RHO_INF = 0.9
+"""Spectral radius at infinity of the generalized-alpha scheme of the shake runs (-).
+
+The Sec. III runs are long (tens to hundreds of forcing periods) and, with a lightly damped
+absorber, nothing dissipates the unresolved modes (axial, high lag-slope: omega dt >> 1). Under
+the trapezoidal rule (rho_inf = 1) the moderate-deflection couplings pump energy into them:
+with an undamped 4 Hz absorber |q_ddot| grew from 30 to 1e5 m/s^2 in 40 s and Newton failed.
+rho_inf = 0.9 damps them within tens of steps and stays second order: on the 6 kg / 5 Hz /
+0.1 case the moment amplitude moves by 5e-5 relative and the stroke by less than 1e-6
+(`solver.newmark`, `tests/solver/test_generalized_alpha.py`)."""
+
+_NEWTON = NewmarkParams(tol_residual=1e-6, max_iter=20, newton="reuse", rho_inf=SHAKE_RHO_INF)
+"""Newton settings: the factorized tangent kept across steps, refreshed when a correction
+contracts slowly (`solver.newmark`), to ``tol_residual`` 1e-6 of the weights F0 (N) / F0 l_e
+(N m): 1 mN on 1 kN. The same results as full Newton to six digits, ten times faster."""
 
 
 def steady_response(

@@ -48,10 +48,11 @@ from solver.newmark import (
     NewmarkParams,
     Scratch,
     State,
-    _correct,
+    _commit_iterate,
+    _correct_iterate,
     _neg_matvec,
-    _predict,
     _scaled_inf_norm,
+    _start_step,
     contraction_eta,
 )
 from solver.params import BladeModel
@@ -606,7 +607,7 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
 
 @numba.njit(**JIT)
 def _blade_newton(
-    mf, mi, wb, li, ctrl, applied, vectors, S_inv, history,
+    mf, mi, wb, li, ctrl, applied, vectors, S_inv, history, alpha,
 ):  # fmt: skip  # pragma: no cover - numba
     """Residual-only Newton iterations of a ``newton="reuse"`` Newmark step, compiled.
 
@@ -622,18 +623,17 @@ def _blade_newton(
     ``ctrl[_C_INCP]`` is the increment before ``inc`` and ``ctrl[_C_ETA]`` the eta of the
     previous step, replaced by that of the last correction on convergence (after the free
     correction that follows an acceptance on the residual, as in the Python path). On
-    convergence the iterate is also copied into ``q_n, qd_n, qdd_n`` (the step is committed).
+    convergence the iterate is also copied into the state rows (the step is committed).
     """
-    # rows of `solver.newmark.Scratch.vectors`: state at t_n, iterate, r, rhs, weights
-    q_n, qd_n, qdd_n, q, qd, qdd = (
-        vectors[0], vectors[1], vectors[2], vectors[3], vectors[4], vectors[5]
-    )  # fmt: skip
+    # rows of `solver.newmark.Scratch.vectors`: state at t_n (0-2), iterate (3-5), r, rhs,
+    # weights (6-9), generalized-alpha a (10-11; ``alpha`` its coefficients)
+    q, qd, qdd = vectors[3], vectors[4], vectors[5]
     r, rhs, r_scale, q_scale = vectors[6], vectors[7], vectors[8], vectors[9]
     dt, a0, a1 = ctrl[_C_DT], ctrl[_C_A0], ctrl[_C_A1]
     tol_r, tol_i, ratio = ctrl[_C_TOLR], ctrl[_C_TOLI], ctrl[_C_RATIO]
     max_iter = int(ctrl[_C_MAXIT])
     if ctrl[_C_PREDICT] != 0.0:
-        _predict(q_n, qd_n, qdd_n, dt, q, qd, qdd)
+        _start_step(vectors, dt, alpha)
         for i in range(history.shape[0]):
             history[i] = np.nan
     k = int(ctrl[_C_K])
@@ -662,7 +662,7 @@ def _blade_newton(
                 _neg_matvec(S_inv, r, rhs)
                 inc_prev = inc
                 inc = _scaled_inf_norm(rhs, q_scale)
-                _correct(rhs, a0, a1, q, qd, qdd)
+                _correct_iterate(rhs, a0, a1, vectors, alpha)
                 eta = contraction_eta(k + 1, since + 1, inc, inc_prev, eta_old)
                 ctrl[_C_ETA] = eta if math.isfinite(eta) else 1.0
                 k += 1
@@ -678,13 +678,10 @@ def _blade_newton(
         prev = res
         inc_prev = inc
         inc = _scaled_inf_norm(rhs, q_scale)
-        _correct(rhs, a0, a1, q, qd, qdd)
+        _correct_iterate(rhs, a0, a1, vectors, alpha)
         k += 1
     if status == STEP_CONVERGED:  # commit: the state moves to the converged iterate
-        for i in range(q.shape[0]):
-            q_n[i] = q[i]
-            qd_n[i] = qd[i]
-            qdd_n[i] = qdd[i]
+        _commit_iterate(vectors)
     ctrl[_C_K] = k
     ctrl[_C_INCP] = inc_prev
     ctrl[_C_PREV] = prev
@@ -1012,7 +1009,7 @@ class BladeSystem:
         c[_C_INCP], c[_C_ETA] = s.contraction[0], s.contraction[1]
         status = _blade_newton(
             self._mf, self._mi, self._wb, self._li, c, self._applied, s.vectors, s.S_inv,
-            s.residual_history,
+            s.residual_history, s.alpha,
         )  # fmt: skip
         s.contraction[0], s.contraction[1] = c[_C_INCP], c[_C_ETA]
         return status, int(c[_C_K]), c[_C_RES], c[_C_PREV], c[_C_INC], int(c[_C_SINCE])
