@@ -4,7 +4,8 @@ For the bench blade (`solver.bench.bench_model`) at 0 and 300 rpm, released from
 (`solver.bench.pluck_state`) and, with ``--forced``, also driven by the Sec. III tip lag force
 (1000 N at 5 Hz), over ``n`` steps of dt = 1/360 rev at 300 rpm, prints per stopping setting:
 
-- ``ratio``: the largest change of any q over the run against full Newton to 1e-8 N absolute,
+- ``ratio``: the largest change of any q over the run against full Newton to 1e-8 N absolute
+  (the same generalized-alpha scheme, ``BLADE_RHO_INF``),
   divided by the change that halving dt makes (the Newmark truncation error a user accepts by
   choosing dt); the Newton error should be a small fraction of it;
 - residual evaluations, corrections and factorizations per step, and the median step time.
@@ -29,6 +30,7 @@ import numpy as np
 
 from solver.bench import (
     BENCH_RPM,
+    BLADE_RHO_INF,
     bench_model,
     blade_contraction_tolerance,
     blade_newton_tolerance,
@@ -81,7 +83,7 @@ def settings(system: BladeSystem) -> dict[str, tuple[NewmarkParams, dict]]:
 
 
 def main(n: int = 360, forced: bool = False) -> None:
-    tight = NewmarkParams(tol_residual=1e-8, newton="full", max_iter=30)
+    tight = NewmarkParams(tol_residual=1e-8, newton="full", max_iter=30, rho_inf=BLADE_RHO_INF)
     kind = f"forced {FORCE_N:.0f} N at {FORCE_HZ:.0f} Hz" if forced else "pluck"
     print(f"{kind}, {n} steps of dt = {DT * 1e3:.4f} ms")
     head = ("case", "setting", "ratio", "res/st", "corr/st", "LU", "med us")

@@ -17,18 +17,20 @@ length on the moment DOFs). The Newton error it leaves must be far below the New
 truncation error at this dt, which is what a user accepts by choosing dt. Measured from the
 pluck (reference: the same run to 1e-8 N absolute; truncation: the change when dt is halved,
 about 3/4 of the error of the dt run for a second-order scheme), max over all DOFs and steps
-of one revolution: 6e-4 of the dt-halving change at 0 and 300 rpm, 2e-3 / 4e-3 under the
+of one revolution: 1e-3 / 2e-3 of the dt-halving change at 0 / 300 rpm, 2e-3 / 3e-3 under the
 Sec. III tip force (table below; ``tests/solver/test_compiled_step.py`` asserts a ratio below
 0.05 over 90 steps). The former absolute 1e-6 N (relative 1e-11 of the 1e5 N centrifugal
 forces, ratio 2e-7) needed 2.1-2.3 corrections and 0.1-0.2 factorizations per step; 1e-4 W
-needs 1.6-2.0 corrections and about 0.01 factorizations on the pluck (a stale tangent rarely
+needs 1.2-2.0 corrections and about 0.01 factorizations on the pluck (a stale tangent rarely
 needs a third correction). 3e-4 W would save more corrections but reaches a ratio of 1e-2 in
-one revolution.
+one revolution. The scheme is generalized-alpha with ``rho_inf = BLADE_RHO_INF`` (the
+references too): damping the unresolved modes also made the Newton iterations easier (2.9
+residual evaluations per step under the trapezoidal rule, 2.2 now, on the pluck).
 
 Stopping test of the bench (`blade_contraction_tolerance`)
 ----------------------------------------------------------
 Each correction of the residual test above is followed by a residual evaluation for the test
-(about 11 us of the compiled blade residual; 2.8-3.0 per step). The bench uses instead the
+(about 11 us of the compiled blade residual; 2.2-2.9 per step). The bench uses instead the
 simplified-Newton stopping test of Hairer & Wanner (Solving ODEs II, Sec. IV.8, Eqs.
 8.10-8.12) (``NewmarkParams(stop_test="contraction")``): after correction k with scaled
 increment ``inc_k = max_i |dq_k,i| / q_scale_i`` and contraction ``theta_k = inc_k /
@@ -49,24 +51,25 @@ come back through the Coriolis coupling as 3e-6 m of lag over one revolution (ra
 below), growing as tol_q is tightened from 3e-6 to 3e-7.
 
 Measured over one revolution (360 steps) by ``benchmarks/bench_tolerance.py`` (``[--forced]``),
-max over DOFs and steps; reference full Newton to 1e-8 N absolute; dt-halving change 6.6e-6 /
-8.2e-6 m (pluck, 0 / 300 rpm) and 2.3e-5 / 2.0e-5 m (forced: the Sec. III tip lag force,
-1000 N at 5 Hz, from the pluck); ratio = Newton error / dt-halving change, 0 / 300 rpm;
-residual evaluations per step; median step time (us) on the development machine:
+max over DOFs and steps; reference full Newton to 1e-8 N absolute (same scheme); dt-halving
+change 6.8e-6 / 7.8e-6 m (pluck, 0 / 300 rpm) and 2.3e-5 / 2.1e-5 m (forced: the Sec. III tip
+lag force, 1000 N at 5 Hz, from the pluck); ratio = Newton error / dt-halving change, 0 / 300
+rpm; residual evaluations per step; median step time (us) on the development machine:
 
 =============================== ============== ============= ============== ============= ======
 stop test                       ratio pluck    res. / step   ratio forced   res. / step   median
 =============================== ============== ============= ============== ============= ======
-residual 1e-4 W                 6e-4 / 6e-4    2.9 / 2.8     2e-3 / 4e-3    3.0 / 3.0     44-47
-contraction tol_q 1e-3          4e-5 / 4e-5    2.1 / 2.0     2e-3 / 2e-3    2.5 / 2.5     33-48
-contraction tol_q 1e-2 (bench)  7e-4 / 9e-4    1.9 / 1.9     4e-3 / 4e-3    2.1 / 2.1     33-36
-contraction tol_q 3e-2          2e-3 / 6e-3    1.6 / 1.6     7e-3 / 5e-3    2.0 / 2.0     33-35
-contraction tol_q 1e-1          6e-3 / 1e-2    1.4 / 1.4     2e-2 / 3e-2    1.9 / 1.8     19-35
+residual 1e-4 W                 1e-3 / 2e-3    2.2 / 2.3     2e-3 / 3e-3    2.9 / 2.9     32-47
+contraction tol_q 1e-3          4e-5 / 7e-5    2.0 / 2.0     3e-3 / 1e-3    2.3 / 2.4     34-39
+contraction tol_q 1e-2 (bench)  1e-3 / 3e-3    1.6 / 1.6     4e-3 / 4e-3    2.0 / 2.0     34-37
+contraction tol_q 3e-2          2e-3 / 2e-3    1.4 / 1.4     4e-3 / 5e-3    1.9 / 1.9     20-36
+contraction tol_q 1e-1          2e-3 / 4e-3    1.2 / 1.2     2e-2 / 2e-2    1.5 / 1.6     20-35
 =============================== ============== ============= ============== ============= ======
 
 The medians are bimodal (a step makes one or two residual evaluations, ~20 us or ~33 us), so
-a setting that saves evaluations on the pluck alone (tol_q 1e-1: 19 us) proves nothing for a
-forced run; the bench keeps tol_q 1e-2, accurate to 1/200 of the truncation error in both.
+a setting that saves evaluations on the pluck alone (tol_q 3e-2 and 1e-1: 20 us) proves
+nothing for a forced run; the bench keeps tol_q 1e-2, accurate to 1/200 of the truncation
+error in both (the mean, also reported, is the throughput).
 A constant-velocity predictor (``q_{n+1}^(0) = q_n + dt q_dot_n``) was also tried: it saves
 a quarter of the corrections on the pluck, whose unresolved modes alternate their
 acceleration from step to step, and costs corrections under the force; not used.
@@ -111,6 +114,11 @@ from solver.system import BladeSystem
 
 BENCH_RPM = 300.0
 """Rotor speed of the rotating case (rpm), Table 3."""
+BLADE_RHO_INF = 0.9
+"""Generalized-alpha spectral radius at infinity of the recommended blade settings (-): damps
+the unresolved modes (omega dt >> 1) that the trapezoidal rule keeps and that a long, lightly
+damped nonlinear run can pump up until Newton fails (`solver.newmark`, `solver.shake`); second
+order, the low modes undamped to 1e-6 per step at omega dt = 0.01."""
 BENCH_TOL_RESIDUAL = 1e-4
 """Newton tolerance on ``max |r_i| / r_scale_i`` (-), r_scale of `blade_newton_tolerance`."""
 BENCH_TOL_DISPLACEMENT = 1e-2
@@ -186,10 +194,11 @@ def blade_newton_tolerance(
     """Recommended Newton settings for stepping the blade: ``(params, r_scale)``.
 
     ``tol_residual = BENCH_TOL_RESIDUAL`` on ``r_scale = system.residual_scale(W)``, ``W`` the
-    blade weight (N); see the module docstring for the accuracy argument. Extra keyword
-    arguments go to `NewmarkParams`.
+    blade weight (N); generalized-alpha with ``rho_inf = BLADE_RHO_INF``; see the module
+    docstring for the accuracy argument. Extra keyword arguments go to `NewmarkParams`.
     """
     weight = system.model.blade_mass_kg * GRAVITY_M_S2
+    params.setdefault("rho_inf", BLADE_RHO_INF)
     p = NewmarkParams(tol_residual=BENCH_TOL_RESIDUAL, newton=newton, **params)
     return p, system.residual_scale(weight)
 

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from solver.bench import BLADE_RHO_INF
 from solver.harmonics import harmonic_content, steady_state_reached
 from solver.loads import root_lag_moment
 from solver.newmark import NewmarkIntegrator, NewmarkParams, State
@@ -219,7 +220,7 @@ def _check_int(value: object, name: str, minimum: int) -> int:
     return int(value)
 
 
-SHAKE_RHO_INF = 0.9
+SHAKE_RHO_INF = BLADE_RHO_INF
 """Spectral radius at infinity of the generalized-alpha scheme of the shake runs (-).
 
 The Sec. III runs are long (tens to hundreds of forcing periods) and, with a lightly damped

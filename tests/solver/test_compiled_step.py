@@ -14,8 +14,8 @@
 3. A failing compiled step raises `NewmarkConvergenceError` with the time level, the number
    of corrections and the scaled residual of the Python path, and leaves the state at t_n.
 4. The bench tolerance (`solver.bench.blade_newton_tolerance`) changes the trajectory by much
-   less than halving dt does: ratio below 0.05 over 90 steps of the pluck (measured 4e-4 at 0
-   and 300 rpm; reference trajectory to 1e-8 N absolute).
+   less than halving dt does: ratio below 0.05 over 90 steps of the pluck (measured 1e-3 and
+   2e-3 at 0 and 300 rpm; reference trajectory to 1e-8 N absolute).
 5. ``residual_scale``: the force scale on force DOFs, times the element length on moment DOFs.
 6. The packed structural damping of the compiled residual: the modal C_s (2 damped modes) is
    stored as rank-2 factors that reproduce the dense matrix of
@@ -33,7 +33,7 @@
    failure semantics of 3 (max_iter, non-finite) hold; invalid settings are rejected.
 9. The bench contraction setting (`solver.bench.blade_contraction_tolerance`) over one
    revolution (360 steps, 0 and 300 rpm) changes the trajectory by less than 0.02 of the
-   dt-halving change (measured 7e-4 and 9e-4, `benchmarks/bench_tolerance.py`; the uniform
+   dt-halving change (measured 1e-3 and 3e-3, `benchmarks/bench_tolerance.py`; the uniform
    length scale that failed at 300 rpm gave 8e-2), against full Newton to 1e-8 N absolute,
    with fewer residual evaluations than the residual test.
 10. The compiled step allocates nothing: over 100 steps the numba runtime makes only the
@@ -53,6 +53,7 @@ from numba.core.runtime import _nrt_python, rtsys  # type: ignore[attr-defined]
 
 from solver.bench import (
     BENCH_RPM,
+    BLADE_RHO_INF,
     bench_model,
     blade_contraction_tolerance,
     blade_newton_tolerance,
@@ -227,7 +228,7 @@ def test_bench_tolerance_error_far_below_truncation_error(rpm: float) -> None:
     system = BladeSystem(bench_model(rpm))
     state = pluck_state(system)
     n = 90
-    tight = NewmarkParams(tol_residual=1e-8, newton="reuse", max_iter=30)
+    tight = NewmarkParams(tol_residual=1e-8, newton="reuse", max_iter=30, rho_inf=BLADE_RHO_INF)
     ref = _trajectory(system, state, DT, n, tight, 1.0)
     half = _trajectory(system, state, DT / 2, 2 * n, tight, 1.0)[::2]
     params, r_scale = blade_newton_tolerance(system)
@@ -389,7 +390,7 @@ def test_contraction_tolerance_error_far_below_truncation_error(rpm: float) -> N
     system = BladeSystem(bench_model(rpm))
     state = pluck_state(system)
     n = 360  # one revolution at 300 rpm
-    tight = NewmarkParams(tol_residual=1e-8, newton="full", max_iter=30)
+    tight = NewmarkParams(tol_residual=1e-8, newton="full", max_iter=30, rho_inf=BLADE_RHO_INF)
     ref = _trajectory(system, state, DT, n, tight, 1.0)
     half = _trajectory(system, state, DT / 2, 2 * n, tight, 1.0)[::2]
     params, r_scale, q_scale = blade_contraction_tolerance(system, DT)
