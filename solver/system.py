@@ -587,19 +587,12 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
                 y += B[j, i] * qd[i]
             for i in range(n):
                 r[i] += A[j, i] * y
-    elif has_cs:  # r += C_s q_dot, with Cs holding C_s^T: unit-stride (vectorized) columns
+    elif has_cs:  # r += C_s q_dot; Cs holds C_s^T (C order), i.e. C_s in Fortran order
         n = r.shape[0]
-        CsT = Cs[: n * n].reshape((n, n))
         acc = wb[_WORK_SIZE : _WORK_SIZE + n]
+        _neg_matvec(Cs[: n * n].reshape((n, n)).T, qd, acc)  # acc = -C_s q_dot
         for i in range(n):
-            acc[i] = 0.0
-        for j in range(n):
-            qj = qd[j]
-            if qj != 0.0:
-                for i in range(n):
-                    acc[i] += CsT[j, i] * qj
-        for i in range(n):
-            r[i] += acc[i]
+            r[i] -= acc[i]
     if ctrl[_C_HASF] != 0.0:
         for i in range(r.shape[0]):
             r[i] -= applied[i]
