@@ -135,12 +135,20 @@ PLUCK_TIP_LAG_M = 1e-3
 
 @dataclass(frozen=True)
 class StepTiming:
-    """Timing of one case (microseconds per step)."""
+    """Timing of one case (microseconds per step).
+
+    ``max_us`` is the slowest timed step; ``tangent_refresh_us`` what a tangent refresh adds to
+    a step (tangent evaluation and factorization with the inverse, median of 5): the worst case
+    a real-time loop must budget for, when the Newton iterations ask for a fresh tangent
+    (rare on the pluck, a few per cent of the steps under a large force).
+    """
 
     median_us: float
     mean_us: float
     p10_us: float
     p90_us: float
+    max_us: float
+    tangent_refresh_us: float
     newton_iterations_per_step: float
     factorizations_per_step: float
     n_steps: int
@@ -293,18 +301,34 @@ def time_steps(
         integrator.step()
         samples[k] = time.perf_counter() - start
     samples *= 1e6
+    iterations = integrator.n_iterations - iterations_before
+    factorizations = integrator.n_factorizations - factorizations_before
     return StepTiming(
         median_us=float(statistics.median(samples)),
         mean_us=float(np.mean(samples)),
         p10_us=float(np.percentile(samples, 10)),
         p90_us=float(np.percentile(samples, 90)),
-        newton_iterations_per_step=(integrator.n_iterations - iterations_before) / n_steps,
-        factorizations_per_step=(integrator.n_factorizations - factorizations_before) / n_steps,
+        max_us=float(np.max(samples)),
+        tangent_refresh_us=_tangent_refresh_us(integrator),
+        newton_iterations_per_step=iterations / n_steps,
+        factorizations_per_step=factorizations / n_steps,
         n_steps=n_steps,
         n_dof=system.n_dof,
         newton=newton,
         stop_test=stop_test,
     )
+
+
+def _tangent_refresh_us(integrator: NewmarkIntegrator, repeats: int = 5) -> float:
+    """Median wall time (us) of a tangent evaluation plus factorization at the current state."""
+    st, s = integrator.state, integrator.scratch
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        integrator.system.evaluate(st.t, st.q, st.q_dot, st.q_ddot, s.r, s.M, s.C, s.K)
+        integrator._factorize()
+        times.append(time.perf_counter() - start)
+    return 1e6 * statistics.median(times)
 
 
 def run_bench(n_steps: int = 200, newton: str = "reuse") -> dict[str, dict[str, float | int | str]]:

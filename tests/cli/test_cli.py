@@ -125,6 +125,9 @@ def test_bench_json_shape() -> None:
     assert set(data["step_time_us"]) == {"nonrotating", "rotating"}
     assert all(v > 0.0 for v in data["step_time_us"].values())
     assert data["details"]["rotating"]["n_dof"] == data["details"]["nonrotating"]["n_dof"] == 91
+    for d in data["details"].values():
+        assert d["p10_us"] <= d["median_us"] <= d["max_us"]
+        assert d["tangent_refresh_us"] > d["median_us"]  # a tangent costs more than a step
 
 
 def test_console_script_is_installed() -> None:
