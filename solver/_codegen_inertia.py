@@ -237,8 +237,8 @@ def _inertia_body(
 
     With ``tangents=False`` only f is computed (stage A to second derivatives only). With
     ``hinge_trig_input`` the hinge-angle cosines and sines are read from ``hinge_trig``.
-    ``f_slots`` (f only) maps a variable index to the entry of ``f`` it is written to
-    (default: the first ``n_out`` variables to ``f[0:n_out]``).
+    ``f_slots`` maps a variable index to the entry (row and column) of ``f``, M, C, K it is
+    written to (default: the first ``n_out`` variables to ``0:n_out``).
     """
     n = len(variables)
     em = _Emitter()
@@ -359,24 +359,25 @@ def _inertia_body(
         em.put(f"f[{slot}]", sum(bb[ll][c] * get(ll, c, (i,)) for ll in rng for c in range(3)))
     if not tangents:
         return em.lines
-    for i in range(n_out):
-        for j in range(i, n_out):
+    pairs = list(slots.items())
+    for a, (i, si) in enumerate(pairs):
+        for j, sj in pairs[a:]:
             e = sum(hh[ll][j][c] * get(ll, c, (i,)) for ll in rng for c in range(3))
-            em.put(f"M[{i}, {j}]", e)
-            if j != i:
-                em.lines.append(f"M[{j}, {i}] = M[{i}, {j}]")
-    for i in range(n_out):
-        for j in range(n_out):
+            em.put(f"M[{si}, {sj}]", e)
+            if sj != si:
+                em.lines.append(f"M[{sj}, {si}] = M[{si}, {sj}]")
+    for i, si in pairs:
+        for j, sj in pairs:
             e = sum(bd[ll][j][c] * get(ll, c, (i,)) for ll in rng for c in range(3))
-            em.put(f"C[{i}, {j}]", e)
-    for i in range(n_out):
-        for j in range(n_out):
+            em.put(f"C[{si}, {sj}]", e)
+    for i, si in pairs:
+        for j, sj in pairs:
             e = sum(
                 bz[ll][j][c] * get(ll, c, (i,)) + bb[ll][c] * get(ll, c, (i, j))
                 for ll in rng
                 for c in range(3)
             )
-            em.put(f"K[{i}, {j}]", e)
+            em.put(f"K[{si}, {sj}]", e)
     return em.lines
 
 
@@ -437,6 +438,22 @@ def _section_residual_kernel(model: _Model) -> str:
     return _function(sig, doc, body, inline=True)
 
 
+def _hingeless_setup(model: _Model) -> tuple[list[sp.Matrix], list[list[sp.Expr]], list[str]]:
+    """Generators with zeta = 0, section-moment matrix and the unpacking of z[2:9] (rates as
+    zd0..zd6) for the hingeless kernels (three hinges locked)."""
+    m, se, sz, iee, izz, iez = sp.symbols("m S_eta S_zeta I_eta_eta I_zeta_zeta I_eta_zeta")
+    jmat = [[m, se, sz], [se, iee, iez], [sz, iez, izz]]
+    zeta = model.z[1]
+    gens = [g.subs(zeta, 0) for g in (model.g0, model.g1, model.g2)]
+    body = [f"{name} = z[{i}]" for i, name in enumerate(Z_NAMES) if i >= 2]
+    body += [f"zd{i - 2} = z_dot[{i}]" for i in range(2, 9)]
+    body += [f"zdd{i - 2} = z_ddot[{i}]" for i in range(2, 9)]
+    return gens, jmat, body
+
+
+_HINGELESS_SLOTS = {i - 2: i for i in range(3, 9)}  # variables u..phi -> entries 3..8
+
+
 def _section_residual_kernel_hingeless(model: _Model) -> str:
     """`section_inertia_residual_kernel` for a blade whose three hinges are locked.
 
@@ -446,18 +463,9 @@ def _section_residual_kernel_hingeless(model: _Model) -> str:
     ``theta, u, v, w, vp, wp, phi`` only, with ``zeta = 0`` substituted first, and ``f[3:9]``
     written (``f[0:3] = 0``). Half the operations of the general kernel.
     """
-    s = sp.symbols("m S_eta S_zeta I_eta_eta I_zeta_zeta I_eta_zeta")
-    m, se, sz, iee, izz, iez = s
-    jmat = [[m, se, sz], [se, iee, iez], [sz, iez, izz]]
-    zeta = model.z[1]
-    gens = [g.subs(zeta, 0) for g in (model.g0, model.g1, model.g2)]
-    variables = model.z[2:]
-    body = [f"{name} = z[{i}]" for i, name in enumerate(Z_NAMES) if i >= 2]
-    body += [f"zd{i - 2} = z_dot[{i}]" for i in range(2, 9)]
-    body += [f"zdd{i - 2} = z_ddot[{i}]" for i in range(2, 9)]
+    gens, jmat, body = _hingeless_setup(model)
     body += [f"f[{i}] = 0.0" for i in range(3)]
-    slots = {i - 2: i for i in range(3, 9)}
-    body += _inertia_body(model, gens, jmat, variables, 7, False, True, slots)
+    body += _inertia_body(model, gens, jmat, model.z[2:], 7, False, True, _HINGELESS_SLOTS)
     sig = (
         "section_inertia_residual_kernel_hingeless(z, z_dot, z_ddot, hinge_trig, x, d_of, d_fl, "
         "d_lp, theta_t, m, S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f)"
@@ -467,6 +475,28 @@ def _section_residual_kernel_hingeless(model: _Model) -> str:
         "precone, no hinge rates; f[0:3] = 0); see solver._codegen_inertia."
     )
     return _function(sig, doc, body, inline=True)
+
+
+def _section_kernel_hingeless(model: _Model) -> str:
+    """`section_inertia_kernel` for a blade whose three hinges are locked (as
+    `_section_residual_kernel_hingeless`): f, M, C, K in the entries 3..8 (the beam variables),
+    the hinge rows and columns 0..2 set to zero."""
+    gens, jmat, body = _hingeless_setup(model)
+    body += [f"f[{i}] = 0.0" for i in range(3)]
+    for mat in "MCK":
+        body += [f"{mat}[{i}, {j}] = 0.0" for i in range(9) for j in range(9) if min(i, j) < 3]
+    lines = _inertia_body(model, gens, jmat, model.z[2:], 7, True, True, _HINGELESS_SLOTS)
+    body += lines
+    sig = (
+        "section_inertia_kernel_hingeless(z, z_dot, z_ddot, hinge_trig, x, d_of, d_fl, d_lp, "
+        "theta_t, m, S_eta, S_zeta, I_eta_eta, I_zeta_zeta, I_eta_zeta, Omega, Omega_dot, f, M, "
+        "C, K)"
+    )
+    doc = (
+        "section_inertia_kernel with the three hinges locked (zeta = 0, beta the precone, no "
+        "hinge rates; hinge rows and columns zero); see solver._codegen_inertia."
+    )
+    return _function(sig, doc, body)
 
 
 def _absorber_residual_kernel(model: _Model) -> str:
@@ -552,6 +582,7 @@ def generate_source() -> str:
         _section_frame_kernel(model),
         _section_residual_kernel(model),
         _section_residual_kernel_hingeless(model),
+        _section_kernel_hingeless(model),
         _absorber_residual_kernel(model),
     ]
     return _ruff_format("\n".join(parts) + "\n")

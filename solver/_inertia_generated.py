@@ -8296,6 +8296,1614 @@ def section_inertia_residual_kernel_hingeless(
 
 
 @numba.njit(**JIT)
+def section_inertia_kernel_hingeless(
+    z,
+    z_dot,
+    z_ddot,
+    hinge_trig,
+    x,
+    d_of,
+    d_fl,
+    d_lp,
+    theta_t,
+    m,
+    S_eta,
+    S_zeta,
+    I_eta_eta,
+    I_zeta_zeta,
+    I_eta_zeta,
+    Omega,
+    Omega_dot,
+    f,
+    M,
+    C,
+    K,
+):
+    """section_inertia_kernel with the three hinges locked (zeta = 0, beta the precone, no hinge rates; hinge rows and columns zero); see solver._codegen_inertia."""
+    theta = z[2]
+    u = z[3]
+    v = z[4]
+    w = z[5]
+    vp = z[6]
+    wp = z[7]
+    phi = z[8]
+    zd0 = z_dot[2]
+    zd1 = z_dot[3]
+    zd2 = z_dot[4]
+    zd3 = z_dot[5]
+    zd4 = z_dot[6]
+    zd5 = z_dot[7]
+    zd6 = z_dot[8]
+    zdd0 = z_ddot[2]
+    zdd1 = z_ddot[3]
+    zdd2 = z_ddot[4]
+    zdd3 = z_ddot[5]
+    zdd4 = z_ddot[6]
+    zdd5 = z_ddot[7]
+    zdd6 = z_ddot[8]
+    f[0] = 0.0
+    f[1] = 0.0
+    f[2] = 0.0
+    M[0, 0] = 0.0
+    M[0, 1] = 0.0
+    M[0, 2] = 0.0
+    M[0, 3] = 0.0
+    M[0, 4] = 0.0
+    M[0, 5] = 0.0
+    M[0, 6] = 0.0
+    M[0, 7] = 0.0
+    M[0, 8] = 0.0
+    M[1, 0] = 0.0
+    M[1, 1] = 0.0
+    M[1, 2] = 0.0
+    M[1, 3] = 0.0
+    M[1, 4] = 0.0
+    M[1, 5] = 0.0
+    M[1, 6] = 0.0
+    M[1, 7] = 0.0
+    M[1, 8] = 0.0
+    M[2, 0] = 0.0
+    M[2, 1] = 0.0
+    M[2, 2] = 0.0
+    M[2, 3] = 0.0
+    M[2, 4] = 0.0
+    M[2, 5] = 0.0
+    M[2, 6] = 0.0
+    M[2, 7] = 0.0
+    M[2, 8] = 0.0
+    M[3, 0] = 0.0
+    M[3, 1] = 0.0
+    M[3, 2] = 0.0
+    M[4, 0] = 0.0
+    M[4, 1] = 0.0
+    M[4, 2] = 0.0
+    M[5, 0] = 0.0
+    M[5, 1] = 0.0
+    M[5, 2] = 0.0
+    M[6, 0] = 0.0
+    M[6, 1] = 0.0
+    M[6, 2] = 0.0
+    M[7, 0] = 0.0
+    M[7, 1] = 0.0
+    M[7, 2] = 0.0
+    M[8, 0] = 0.0
+    M[8, 1] = 0.0
+    M[8, 2] = 0.0
+    C[0, 0] = 0.0
+    C[0, 1] = 0.0
+    C[0, 2] = 0.0
+    C[0, 3] = 0.0
+    C[0, 4] = 0.0
+    C[0, 5] = 0.0
+    C[0, 6] = 0.0
+    C[0, 7] = 0.0
+    C[0, 8] = 0.0
+    C[1, 0] = 0.0
+    C[1, 1] = 0.0
+    C[1, 2] = 0.0
+    C[1, 3] = 0.0
+    C[1, 4] = 0.0
+    C[1, 5] = 0.0
+    C[1, 6] = 0.0
+    C[1, 7] = 0.0
+    C[1, 8] = 0.0
+    C[2, 0] = 0.0
+    C[2, 1] = 0.0
+    C[2, 2] = 0.0
+    C[2, 3] = 0.0
+    C[2, 4] = 0.0
+    C[2, 5] = 0.0
+    C[2, 6] = 0.0
+    C[2, 7] = 0.0
+    C[2, 8] = 0.0
+    C[3, 0] = 0.0
+    C[3, 1] = 0.0
+    C[3, 2] = 0.0
+    C[4, 0] = 0.0
+    C[4, 1] = 0.0
+    C[4, 2] = 0.0
+    C[5, 0] = 0.0
+    C[5, 1] = 0.0
+    C[5, 2] = 0.0
+    C[6, 0] = 0.0
+    C[6, 1] = 0.0
+    C[6, 2] = 0.0
+    C[7, 0] = 0.0
+    C[7, 1] = 0.0
+    C[7, 2] = 0.0
+    C[8, 0] = 0.0
+    C[8, 1] = 0.0
+    C[8, 2] = 0.0
+    K[0, 0] = 0.0
+    K[0, 1] = 0.0
+    K[0, 2] = 0.0
+    K[0, 3] = 0.0
+    K[0, 4] = 0.0
+    K[0, 5] = 0.0
+    K[0, 6] = 0.0
+    K[0, 7] = 0.0
+    K[0, 8] = 0.0
+    K[1, 0] = 0.0
+    K[1, 1] = 0.0
+    K[1, 2] = 0.0
+    K[1, 3] = 0.0
+    K[1, 4] = 0.0
+    K[1, 5] = 0.0
+    K[1, 6] = 0.0
+    K[1, 7] = 0.0
+    K[1, 8] = 0.0
+    K[2, 0] = 0.0
+    K[2, 1] = 0.0
+    K[2, 2] = 0.0
+    K[2, 3] = 0.0
+    K[2, 4] = 0.0
+    K[2, 5] = 0.0
+    K[2, 6] = 0.0
+    K[2, 7] = 0.0
+    K[2, 8] = 0.0
+    K[3, 0] = 0.0
+    K[3, 1] = 0.0
+    K[3, 2] = 0.0
+    K[4, 0] = 0.0
+    K[4, 1] = 0.0
+    K[4, 2] = 0.0
+    K[5, 0] = 0.0
+    K[5, 1] = 0.0
+    K[5, 2] = 0.0
+    K[6, 0] = 0.0
+    K[6, 1] = 0.0
+    K[6, 2] = 0.0
+    K[7, 0] = 0.0
+    K[7, 1] = 0.0
+    K[7, 2] = 0.0
+    K[8, 0] = 0.0
+    K[8, 1] = 0.0
+    K[8, 2] = 0.0
+    cb = hinge_trig[0]
+    sb = hinge_trig[1]
+    cz = hinge_trig[2]
+    sz = hinge_trig[3]
+    ct = hinge_trig[4]
+    st = hinge_trig[5]
+    c1 = math.cos(theta_t + phi)
+    s1 = math.sin(theta_t + phi)
+    x0 = ct * sb
+    x1 = w * x0
+    x2 = sb * st
+    x3 = v * x2
+    x4 = -sb * st * w + v * x0
+    x5 = -x0
+    x6 = ct * v
+    x7 = st * w
+    x8 = x6 - x7
+    x9 = ct * w
+    x10 = st * v
+    x11 = x10 + x9
+    x12 = -st
+    x13 = -ct
+    x14 = cb * x10 + cb * x9
+    x15 = cb * x6 - cb * x7
+    x16 = cb * st
+    x17 = cb * ct
+    x18 = -x16
+    x19 = c1 * cb
+    x20 = cb * s1
+    x21 = c1 * x2
+    x22 = vp**2
+    x23 = x22 / 2
+    x24 = x21 * x23
+    x25 = s1 * x0
+    x26 = wp**2
+    x27 = x26 / 2
+    x28 = x25 * x27
+    x29 = s1 * x2
+    x30 = wp * x29
+    x31 = vp * x30
+    x32 = x21 + x25
+    x33 = vp * x19 + wp * x20 - x24 - x28 - x31 + x32
+    x34 = -x33
+    x35 = c1 * x0
+    x36 = wp * x25
+    x37 = x29 - x35
+    x38 = vp * x36 + x23 * x35 - x27 * x29 + x37
+    x39 = -x19
+    x40 = vp * x21
+    x41 = x30 + x40
+    x42 = x39 + x41
+    x43 = vp * x29
+    x44 = x36 + x43
+    x45 = -x20 + x44
+    x46 = wp * x40 - x23 * x29 + x27 * x35 + x37
+    x47 = vp * x20 - wp * x19 + x46
+    x48 = -x21
+    x49 = -x25
+    x50 = x24 + x28 + x31 + x48 + x49
+    x51 = vp * x35
+    x52 = x36 + x51
+    x53 = vp * x25
+    x54 = -x30 + x53
+    x55 = wp * x51 - x21 * x27 - x23 * x25 + x32
+    x56 = wp * x21
+    x57 = -x43 + x56
+    x58 = x20 + x57
+    x59 = wp * x35
+    x60 = x40 + x59
+    x61 = x39 + x60
+    x62 = -x38
+    x63 = -x46
+    x64 = -x53 + x59
+    x65 = -x29
+    x66 = x51 - x56
+    x67 = -x42
+    x68 = -x45
+    x69 = -x47
+    x70 = c1 * ct
+    x71 = ct * s1
+    x72 = wp * x71
+    x73 = s1 * st
+    x74 = -x70
+    x75 = x73 + x74
+    x76 = -s1 * st * x26 / 2 + vp * x72 + x23 * x70 + x75
+    x77 = -x76
+    x78 = c1 * st
+    x79 = -x71
+    x80 = wp * x73
+    x81 = vp * x80 + x23 * x78 + x27 * x71 - x78 + x79
+    x82 = vp * x70
+    x83 = x72 + x82
+    x84 = vp * x71
+    x85 = -x80 + x84
+    x86 = -c1 * st * x26 / 2 - ct * s1 * x22 / 2 + wp * x82 + x71 + x78
+    x87 = -x86
+    x88 = vp * x78
+    x89 = x80 + x88
+    x90 = vp * x73
+    x91 = x72 + x90
+    x92 = wp * x88 - x23 * x73 + x27 * x70 + x75
+    x93 = wp * x70
+    x94 = -x84 + x93
+    x95 = -x94
+    x96 = -c1 * st * wp + x82
+    x97 = -x96
+    x98 = -x81
+    x99 = wp * x78 - x90
+    x100 = x88 + x93
+    x101 = c1 * sb
+    x102 = s1 * sb
+    x103 = c1 * x16
+    x104 = -x103
+    x105 = s1 * x17
+    x106 = -x105
+    x107 = s1 * x16
+    x108 = wp * x107
+    x109 = vp * x108 + x103 * x23 + x104 + x105 * x27 + x106
+    x110 = vp * x101 + wp * x102 + x109
+    x111 = -x110
+    x112 = c1 * x17
+    x113 = wp * x105
+    x114 = -x112
+    x115 = x107 + x114
+    x116 = -cb * s1 * st * x26 / 2 + vp * x113 + x112 * x23 + x115
+    x117 = vp * x103
+    x118 = x108 + x117
+    x119 = x101 + x118
+    x120 = vp * x107
+    x121 = x113 + x120
+    x122 = x102 + x121
+    x123 = wp * x117 - x107 * x23 + x112 * x27 + x115
+    x124 = -s1 * sb * vp + wp * x101 + x123
+    x125 = -x124
+    x126 = vp * x112
+    x127 = x113 + x126
+    x128 = vp * x105
+    x129 = -x108 + x128
+    x130 = -c1 * cb * st * x26 / 2 - cb * ct * s1 * x22 / 2 + wp * x126 + x103 + x105
+    x131 = -x130
+    x132 = wp * x103
+    x133 = -x132
+    x134 = x102 + x120 + x133
+    x135 = wp * x112
+    x136 = x117 + x135
+    x137 = x101 + x136
+    x138 = -x137
+    x139 = x128 - x135
+    x140 = -x126 - x133
+    x141 = -x55
+    x142 = -x92
+    x143 = -x73
+    G0_0 = cb * d_fl + cb * d_lp + cb * u + cb * x + d_of - x1 - x3
+    G0_0_0 = -x4
+    G0_0_2 = -x2
+    G0_0_0_0 = x1 + x3
+    G0_1_0 = -x11
+    G0_1_0_0 = -x8
+    G0_2 = d_fl * sb + d_lp * sb + sb * u + sb * x + x14
+    G0_2_0_0 = -x14
+    G0_2_0_0_0 = -x15
+    G0_2_0_0_3 = -x17
+    G1_0_0_0 = -x50
+    G1_0_0_0_4 = -x41
+    G1_0_0_0_5 = -x44
+    G1_1_4 = -x83
+    G1_1_5 = -x85
+    G1_2_0 = -x116
+    G1_2_4 = -x119
+    G1_2_5 = -x122
+    G1_2_0_4 = -x127
+    G1_2_0_5 = -x129
+    G1_2_4_5 = -x107
+    G2_0_0_0_4 = -x57
+    G2_0_0_0_5 = -x60
+    G2_0_0_4_6 = -x52
+    G2_0_0_5_6 = -x54
+    G2_0_4_6_6 = -x58
+    G2_0_5_6_6 = -x61
+    G2_1_0_4_6 = -x89
+    G2_1_0_5_6 = -x91
+    G2_2_0_0_4 = -x120 + x132
+    G2_2_0_0_6 = -x109
+    G2_2_4_6_6 = -x134
+    V0_0 = G0_0_0 * zd0 + G0_0_2 * zd2 + cb * zd1 + x5 * zd3
+    V0_1 = G0_1_0 * zd0 + ct * zd2 + x12 * zd3
+    V0_2 = sb * zd1 + x15 * zd0 + x16 * zd2 + x17 * zd3
+    W0_0_0 = G0_0_0_0 * zd0 + x2 * zd3 + x5 * zd2
+    W0_1_0 = G0_1_0_0 * zd0 + x12 * zd2 + x13 * zd3
+    W0_2_0 = G0_2_0_0 * zd0 + x17 * zd2 + x18 * zd3
+    W0_0_2 = x5 * zd0
+    W0_1_2 = x12 * zd0
+    W0_2_2 = x17 * zd0
+    W0_0_3 = x2 * zd0
+    W0_1_3 = x13 * zd0
+    W0_2_3 = x18 * zd0
+    Y0_0_0 = 2 * x0 * zd0 * zd3 + 2 * x2 * zd0 * zd2 + x4 * zd0**2
+    Y0_1_0 = 2 * st * zd0 * zd3 + x11 * zd0**2 + 2 * x13 * zd0 * zd2
+    Y0_2_0 = G0_2_0_0_0 * zd0**2 + 2 * G0_2_0_0_3 * zd0 * zd3 + 2 * x18 * zd0 * zd2
+    Y0_0_2 = x2 * zd0**2
+    Y0_1_2 = x13 * zd0**2
+    Y0_2_2 = x18 * zd0**2
+    Y0_0_3 = x0 * zd0**2
+    Y0_1_3 = st * zd0**2
+    Y0_2_3 = G0_2_0_0_3 * zd0**2
+    A0_0 = (
+        -G0_0 * Omega**2
+        + G0_0_0 * zdd0
+        + G0_0_2 * zdd2
+        - 2 * Omega * V0_1
+        - Omega_dot * x8
+        + W0_0_0 * zd0
+        + W0_0_2 * zd2
+        + W0_0_3 * zd3
+        + cb * zdd1
+        + x5 * zdd3
+    )
+    A0_1 = (
+        G0_0 * Omega_dot
+        + G0_1_0 * zdd0
+        - Omega**2 * x8
+        + 2 * Omega * V0_0
+        + W0_1_0 * zd0
+        + W0_1_2 * zd2
+        + W0_1_3 * zd3
+        + ct * zdd2
+        + x12 * zdd3
+    )
+    A0_2 = (
+        W0_2_0 * zd0
+        + W0_2_2 * zd2
+        + W0_2_3 * zd3
+        + sb * zdd1
+        + x15 * zdd0
+        + x16 * zdd2
+        + x17 * zdd3
+    )
+    AD0_0_0 = -2 * G0_1_0 * Omega + 2 * W0_0_0
+    AD0_1_0 = 2 * G0_0_0 * Omega + 2 * W0_1_0
+    AD0_2_0 = 2 * W0_2_0
+    AZ0_0_0 = (
+        -G0_0_0 * Omega**2
+        + G0_0_0_0 * zdd0
+        - G0_1_0 * Omega_dot
+        - 2 * Omega * W0_1_0
+        + Y0_0_0
+        + x2 * zdd3
+        + x5 * zdd2
+    )
+    AZ0_1_0 = (
+        G0_0_0 * Omega_dot
+        - G0_1_0 * Omega**2
+        + G0_1_0_0 * zdd0
+        + 2 * Omega * W0_0_0
+        + Y0_1_0
+        + x12 * zdd2
+        + x13 * zdd3
+    )
+    AZ0_2_0 = G0_2_0_0 * zdd0 + Y0_2_0 + x17 * zdd2 + x18 * zdd3
+    AD0_1_1 = 2 * Omega * cb
+    AZ0_0_1 = -(Omega**2) * cb
+    AZ0_1_1 = Omega_dot * cb
+    AD0_0_2 = -2 * Omega * ct + 2 * W0_0_2
+    AD0_1_2 = 2 * G0_0_2 * Omega + 2 * W0_1_2
+    AD0_2_2 = 2 * W0_2_2
+    AZ0_0_2 = -G0_0_2 * Omega**2 - 2 * Omega * W0_1_2 - Omega_dot * ct + Y0_0_2 + x5 * zdd0
+    AZ0_1_2 = G0_0_2 * Omega_dot - Omega**2 * ct + 2 * Omega * W0_0_2 + Y0_1_2 + x12 * zdd0
+    AZ0_2_2 = Y0_2_2 + x17 * zdd0
+    AD0_0_3 = -2 * Omega * x12 + 2 * W0_0_3
+    AD0_1_3 = 2 * Omega * x5 + 2 * W0_1_3
+    AD0_2_3 = 2 * W0_2_3
+    AZ0_0_3 = -(Omega**2) * x5 - 2 * Omega * W0_1_3 - Omega_dot * x12 + Y0_0_3 + x2 * zdd0
+    AZ0_1_3 = -(Omega**2) * x12 + 2 * Omega * W0_0_3 + Omega_dot * x5 + Y0_1_3 + x13 * zdd0
+    AZ0_2_3 = Y0_2_3 + x18 * zdd0
+    V1_0 = x38 * zd0 + x42 * zd4 + x45 * zd5 + x47 * zd6
+    V1_1 = G1_1_4 * zd4 + G1_1_5 * zd5 + x81 * zd0 + x87 * zd6
+    V1_2 = G1_2_0 * zd0 + G1_2_4 * zd4 + G1_2_5 * zd5 + x125 * zd6
+    W1_0_0 = G1_0_0_0 * zd0 + x52 * zd4 + x54 * zd5 + x55 * zd6
+    W1_1_0 = x76 * zd0 + x89 * zd4 + x91 * zd5 + x92 * zd6
+    W1_2_0 = G1_2_0_4 * zd4 + G1_2_0_5 * zd5 + x109 * zd0 + x131 * zd6
+    W1_0_4 = x21 * zd4 + x29 * zd5 + x52 * zd0 + x58 * zd6
+    W1_1_4 = x74 * zd4 + x79 * zd5 + x89 * zd0 + x95 * zd6
+    W1_2_4 = G1_2_0_4 * zd0 + G1_2_4_5 * zd5 + x104 * zd4 + x134 * zd6
+    W1_0_5 = x25 * zd5 + x29 * zd4 + x54 * zd0 + x61 * zd6
+    W1_1_5 = x73 * zd5 + x79 * zd4 + x91 * zd0 + x97 * zd6
+    W1_2_5 = G1_2_0_5 * zd0 + G1_2_4_5 * zd4 + x106 * zd5 + x138 * zd6
+    W1_0_6 = x33 * zd6 + x55 * zd0 + x58 * zd4 + x61 * zd5
+    W1_1_6 = x76 * zd6 + x92 * zd0 + x95 * zd4 + x97 * zd5
+    W1_2_6 = x110 * zd6 + x131 * zd0 + x134 * zd4 + x138 * zd5
+    Y1_0_0 = (
+        2 * G1_0_0_0_4 * zd0 * zd4
+        + 2 * G1_0_0_0_5 * zd0 * zd5
+        + 2 * x25 * zd4 * zd5
+        + x35 * zd4**2
+        + x62 * zd0**2
+        + x62 * zd6**2
+        + 2 * x63 * zd0 * zd6
+        + 2 * x64 * zd4 * zd6
+        + x65 * zd5**2
+        + 2 * x66 * zd5 * zd6
+    )
+    Y1_1_0 = (
+        2 * x100 * zd5 * zd6
+        + x71 * zd5**2
+        + 2 * x73 * zd4 * zd5
+        + x78 * zd4**2
+        + 2 * x83 * zd0 * zd4
+        + 2 * x85 * zd0 * zd5
+        + 2 * x86 * zd0 * zd6
+        + x98 * zd0**2
+        + x98 * zd6**2
+        + 2 * x99 * zd4 * zd6
+    )
+    Y1_2_0 = (
+        2 * x106 * zd4 * zd5
+        + x107 * zd5**2
+        + x114 * zd4**2
+        + x116 * zd0**2
+        + x116 * zd6**2
+        + 2 * x118 * zd0 * zd4
+        + 2 * x121 * zd0 * zd5
+        + 2 * x123 * zd0 * zd6
+        + 2 * x139 * zd4 * zd6
+        + 2 * x140 * zd5 * zd6
+    )
+    Y1_0_4 = (
+        G1_0_0_0_4 * zd0**2
+        + 2 * x21 * zd5 * zd6
+        + 2 * x25 * zd0 * zd5
+        + 2 * x35 * zd0 * zd4
+        + 2 * x64 * zd0 * zd6
+        + 2 * x65 * zd4 * zd6
+        + x67 * zd6**2
+    )
+    Y1_1_4 = (
+        2 * x71 * zd4 * zd6
+        + 2 * x73 * zd0 * zd5
+        + 2 * x74 * zd5 * zd6
+        + 2 * x78 * zd0 * zd4
+        + x83 * zd0**2
+        + x83 * zd6**2
+        + 2 * x99 * zd0 * zd6
+    )
+    Y1_2_4 = (
+        2 * x104 * zd5 * zd6
+        + 2 * x106 * zd0 * zd5
+        + 2 * x107 * zd4 * zd6
+        + 2 * x114 * zd0 * zd4
+        + x118 * zd0**2
+        + x119 * zd6**2
+        + 2 * x139 * zd0 * zd6
+    )
+    Y1_0_5 = (
+        G1_0_0_0_5 * zd0**2
+        + 2 * x21 * zd4 * zd6
+        + 2 * x25 * zd0 * zd4
+        + 2 * x35 * zd5 * zd6
+        + 2 * x65 * zd0 * zd5
+        + 2 * x66 * zd0 * zd6
+        + x68 * zd6**2
+    )
+    Y1_1_5 = (
+        2 * x100 * zd0 * zd6
+        + 2 * x71 * zd0 * zd5
+        + 2 * x73 * zd0 * zd4
+        + 2 * x74 * zd4 * zd6
+        + 2 * x78 * zd5 * zd6
+        + x85 * zd0**2
+        + x85 * zd6**2
+    )
+    Y1_2_5 = (
+        2 * x104 * zd4 * zd6
+        + 2 * x106 * zd0 * zd4
+        + 2 * x107 * zd0 * zd5
+        + 2 * x114 * zd5 * zd6
+        + x121 * zd0**2
+        + x122 * zd6**2
+        + 2 * x140 * zd0 * zd6
+    )
+    Y1_0_6 = (
+        2 * x21 * zd4 * zd5
+        + x35 * zd5**2
+        + 2 * x62 * zd0 * zd6
+        + x63 * zd0**2
+        + 2 * x64 * zd0 * zd4
+        + x65 * zd4**2
+        + 2 * x66 * zd0 * zd5
+        + 2 * x67 * zd4 * zd6
+        + 2 * x68 * zd5 * zd6
+        + x69 * zd6**2
+    )
+    Y1_1_6 = (
+        2 * x100 * zd0 * zd5
+        + x71 * zd4**2
+        + 2 * x74 * zd4 * zd5
+        + x78 * zd5**2
+        + 2 * x83 * zd4 * zd6
+        + 2 * x85 * zd5 * zd6
+        + x86 * zd0**2
+        + x86 * zd6**2
+        + 2 * x98 * zd0 * zd6
+        + 2 * x99 * zd0 * zd4
+    )
+    Y1_2_6 = (
+        2 * x104 * zd4 * zd5
+        + x107 * zd4**2
+        + x114 * zd5**2
+        + 2 * x116 * zd0 * zd6
+        + 2 * x119 * zd4 * zd6
+        + 2 * x122 * zd5 * zd6
+        + x123 * zd0**2
+        + x124 * zd6**2
+        + 2 * x139 * zd0 * zd4
+        + 2 * x140 * zd0 * zd5
+    )
+    A1_0 = (
+        -(Omega**2) * x34
+        - 2 * Omega * V1_1
+        - Omega_dot * x77
+        + W1_0_0 * zd0
+        + W1_0_4 * zd4
+        + W1_0_5 * zd5
+        + W1_0_6 * zd6
+        + x38 * zdd0
+        + x42 * zdd4
+        + x45 * zdd5
+        + x47 * zdd6
+    )
+    A1_1 = (
+        G1_1_4 * zdd4
+        + G1_1_5 * zdd5
+        - Omega**2 * x77
+        + 2 * Omega * V1_0
+        + Omega_dot * x34
+        + W1_1_0 * zd0
+        + W1_1_4 * zd4
+        + W1_1_5 * zd5
+        + W1_1_6 * zd6
+        + x81 * zdd0
+        + x87 * zdd6
+    )
+    A1_2 = (
+        G1_2_0 * zdd0
+        + G1_2_4 * zdd4
+        + G1_2_5 * zdd5
+        + W1_2_0 * zd0
+        + W1_2_4 * zd4
+        + W1_2_5 * zd5
+        + W1_2_6 * zd6
+        + x125 * zdd6
+    )
+    AD1_0_0 = -2 * Omega * x81 + 2 * W1_0_0
+    AD1_1_0 = 2 * Omega * x38 + 2 * W1_1_0
+    AD1_2_0 = 2 * W1_2_0
+    AZ1_0_0 = (
+        G1_0_0_0 * zdd0
+        - Omega**2 * x38
+        - 2 * Omega * W1_1_0
+        - Omega_dot * x81
+        + Y1_0_0
+        + x52 * zdd4
+        + x54 * zdd5
+        + x55 * zdd6
+    )
+    AZ1_1_0 = (
+        -(Omega**2) * x81
+        + 2 * Omega * W1_0_0
+        + Omega_dot * x38
+        + Y1_1_0
+        + x76 * zdd0
+        + x89 * zdd4
+        + x91 * zdd5
+        + x92 * zdd6
+    )
+    AZ1_2_0 = G1_2_0_4 * zdd4 + G1_2_0_5 * zdd5 + Y1_2_0 + x109 * zdd0 + x131 * zdd6
+    AD1_0_4 = -2 * G1_1_4 * Omega + 2 * W1_0_4
+    AD1_1_4 = 2 * Omega * x42 + 2 * W1_1_4
+    AD1_2_4 = 2 * W1_2_4
+    AZ1_0_4 = (
+        -G1_1_4 * Omega_dot
+        - Omega**2 * x42
+        - 2 * Omega * W1_1_4
+        + Y1_0_4
+        + x21 * zdd4
+        + x29 * zdd5
+        + x52 * zdd0
+        + x58 * zdd6
+    )
+    AZ1_1_4 = (
+        -G1_1_4 * Omega**2
+        + 2 * Omega * W1_0_4
+        + Omega_dot * x42
+        + Y1_1_4
+        + x74 * zdd4
+        + x79 * zdd5
+        + x89 * zdd0
+        + x95 * zdd6
+    )
+    AZ1_2_4 = G1_2_0_4 * zdd0 + G1_2_4_5 * zdd5 + Y1_2_4 + x104 * zdd4 + x134 * zdd6
+    AD1_0_5 = -2 * G1_1_5 * Omega + 2 * W1_0_5
+    AD1_1_5 = 2 * Omega * x45 + 2 * W1_1_5
+    AD1_2_5 = 2 * W1_2_5
+    AZ1_0_5 = (
+        -G1_1_5 * Omega_dot
+        - Omega**2 * x45
+        - 2 * Omega * W1_1_5
+        + Y1_0_5
+        + x25 * zdd5
+        + x29 * zdd4
+        + x54 * zdd0
+        + x61 * zdd6
+    )
+    AZ1_1_5 = (
+        -G1_1_5 * Omega**2
+        + 2 * Omega * W1_0_5
+        + Omega_dot * x45
+        + Y1_1_5
+        + x73 * zdd5
+        + x79 * zdd4
+        + x91 * zdd0
+        + x97 * zdd6
+    )
+    AZ1_2_5 = G1_2_0_5 * zdd0 + G1_2_4_5 * zdd4 + Y1_2_5 + x106 * zdd5 + x138 * zdd6
+    AD1_0_6 = -2 * Omega * x87 + 2 * W1_0_6
+    AD1_1_6 = 2 * Omega * x47 + 2 * W1_1_6
+    AD1_2_6 = 2 * W1_2_6
+    AZ1_0_6 = (
+        -(Omega**2) * x47
+        - 2 * Omega * W1_1_6
+        - Omega_dot * x87
+        + Y1_0_6
+        + x33 * zdd6
+        + x55 * zdd0
+        + x58 * zdd4
+        + x61 * zdd5
+    )
+    AZ1_1_6 = (
+        -(Omega**2) * x87
+        + 2 * Omega * W1_0_6
+        + Omega_dot * x47
+        + Y1_1_6
+        + x76 * zdd6
+        + x92 * zdd0
+        + x95 * zdd4
+        + x97 * zdd5
+    )
+    AZ1_2_6 = Y1_2_6 + x110 * zdd6 + x131 * zdd0 + x134 * zdd4 + x138 * zdd5
+    V2_0 = x33 * zd6 + x55 * zd0 + x58 * zd4 + x61 * zd5
+    V2_1 = x76 * zd6 + x92 * zd0 + x95 * zd4 + x97 * zd5
+    V2_2 = x110 * zd6 + x131 * zd0 + x134 * zd4 + x138 * zd5
+    W2_0_0 = x62 * zd6 + x63 * zd0 + x64 * zd4 + x66 * zd5
+    W2_1_0 = x100 * zd5 + x86 * zd0 + x98 * zd6 + x99 * zd4
+    W2_2_0 = x116 * zd6 + x123 * zd0 + x139 * zd4 + x140 * zd5
+    W2_0_4 = x21 * zd5 + x64 * zd0 + x65 * zd4 + x67 * zd6
+    W2_1_4 = x71 * zd4 + x74 * zd5 + x83 * zd6 + x99 * zd0
+    W2_2_4 = x104 * zd5 + x107 * zd4 + x119 * zd6 + x139 * zd0
+    W2_0_5 = x21 * zd4 + x35 * zd5 + x66 * zd0 + x68 * zd6
+    W2_1_5 = x100 * zd0 + x74 * zd4 + x78 * zd5 + x85 * zd6
+    W2_2_5 = x104 * zd4 + x114 * zd5 + x122 * zd6 + x140 * zd0
+    W2_0_6 = x62 * zd0 + x67 * zd4 + x68 * zd5 + x69 * zd6
+    W2_1_6 = x83 * zd4 + x85 * zd5 + x86 * zd6 + x98 * zd0
+    W2_2_6 = x116 * zd0 + x119 * zd4 + x122 * zd5 + x124 * zd6
+    Y2_0_0 = (
+        2 * G2_0_0_0_4 * zd0 * zd4
+        + 2 * G2_0_0_0_5 * zd0 * zd5
+        + 2 * G2_0_0_4_6 * zd4 * zd6
+        + 2 * G2_0_0_5_6 * zd5 * zd6
+        + x141 * zd0**2
+        + x141 * zd6**2
+        + 2 * x35 * zd4 * zd5
+        + x48 * zd5**2
+        + x49 * zd4**2
+        + 2 * x50 * zd0 * zd6
+    )
+    Y2_1_0 = (
+        2 * G2_1_0_4_6 * zd4 * zd6
+        + 2 * G2_1_0_5_6 * zd5 * zd6
+        + x142 * zd0**2
+        + x142 * zd6**2
+        + x143 * zd4**2
+        + x70 * zd5**2
+        + 2 * x77 * zd0 * zd6
+        + 2 * x78 * zd4 * zd5
+        + 2 * x94 * zd0 * zd4
+        + 2 * x96 * zd0 * zd5
+    )
+    Y2_2_0 = (
+        2 * G2_2_0_0_4 * zd0 * zd4
+        + 2 * G2_2_0_0_6 * zd0 * zd6
+        + x103 * zd5**2
+        + x105 * zd4**2
+        + 2 * x114 * zd4 * zd5
+        + 2 * x127 * zd4 * zd6
+        + 2 * x129 * zd5 * zd6
+        + x130 * zd0**2
+        + x130 * zd6**2
+        + 2 * x136 * zd0 * zd5
+    )
+    Y2_0_4 = (
+        G2_0_0_0_4 * zd0**2
+        + 2 * G2_0_0_4_6 * zd0 * zd6
+        + G2_0_4_6_6 * zd6**2
+        + 2 * x35 * zd0 * zd5
+        + 2 * x48 * zd4 * zd6
+        + 2 * x49 * zd0 * zd4
+        + 2 * x65 * zd5 * zd6
+    )
+    Y2_1_4 = (
+        2 * G2_1_0_4_6 * zd0 * zd6
+        + 2 * x143 * zd0 * zd4
+        + 2 * x70 * zd4 * zd6
+        + 2 * x71 * zd5 * zd6
+        + 2 * x78 * zd0 * zd5
+        + x94 * zd0**2
+        + x94 * zd6**2
+    )
+    Y2_2_4 = (
+        G2_2_0_0_4 * zd0**2
+        + G2_2_4_6_6 * zd6**2
+        + 2 * x103 * zd4 * zd6
+        + 2 * x105 * zd0 * zd4
+        + 2 * x107 * zd5 * zd6
+        + 2 * x114 * zd0 * zd5
+        + 2 * x127 * zd0 * zd6
+    )
+    Y2_0_5 = (
+        G2_0_0_0_5 * zd0**2
+        + 2 * G2_0_0_5_6 * zd0 * zd6
+        + G2_0_5_6_6 * zd6**2
+        + 2 * x35 * zd0 * zd4
+        + 2 * x48 * zd0 * zd5
+        + 2 * x49 * zd5 * zd6
+        + 2 * x65 * zd4 * zd6
+    )
+    Y2_1_5 = (
+        2 * G2_1_0_5_6 * zd0 * zd6
+        + 2 * x143 * zd5 * zd6
+        + 2 * x70 * zd0 * zd5
+        + 2 * x71 * zd4 * zd6
+        + 2 * x78 * zd0 * zd4
+        + x96 * zd0**2
+        + x96 * zd6**2
+    )
+    Y2_2_5 = (
+        2 * x103 * zd0 * zd5
+        + 2 * x105 * zd5 * zd6
+        + 2 * x107 * zd4 * zd6
+        + 2 * x114 * zd0 * zd4
+        + 2 * x129 * zd0 * zd6
+        + x136 * zd0**2
+        + x137 * zd6**2
+    )
+    Y2_0_6 = (
+        2 * G2_0_0_4_6 * zd0 * zd4
+        + 2 * G2_0_0_5_6 * zd0 * zd5
+        + 2 * G2_0_4_6_6 * zd4 * zd6
+        + 2 * G2_0_5_6_6 * zd5 * zd6
+        + 2 * x141 * zd0 * zd6
+        + x34 * zd6**2
+        + x48 * zd4**2
+        + x49 * zd5**2
+        + x50 * zd0**2
+        + 2 * x65 * zd4 * zd5
+    )
+    Y2_1_6 = (
+        2 * G2_1_0_4_6 * zd0 * zd4
+        + 2 * G2_1_0_5_6 * zd0 * zd5
+        + 2 * x142 * zd0 * zd6
+        + x143 * zd5**2
+        + x70 * zd4**2
+        + 2 * x71 * zd4 * zd5
+        + x77 * zd0**2
+        + x77 * zd6**2
+        + 2 * x94 * zd4 * zd6
+        + 2 * x96 * zd5 * zd6
+    )
+    Y2_2_6 = (
+        G2_2_0_0_6 * zd0**2
+        + 2 * G2_2_4_6_6 * zd4 * zd6
+        + x103 * zd4**2
+        + x105 * zd5**2
+        + 2 * x107 * zd4 * zd5
+        + x111 * zd6**2
+        + 2 * x127 * zd0 * zd4
+        + 2 * x129 * zd0 * zd5
+        + 2 * x130 * zd0 * zd6
+        + 2 * x137 * zd5 * zd6
+    )
+    A2_0 = (
+        -(Omega**2) * x47
+        - 2 * Omega * V2_1
+        - Omega_dot * x87
+        + W2_0_0 * zd0
+        + W2_0_4 * zd4
+        + W2_0_5 * zd5
+        + W2_0_6 * zd6
+        + x33 * zdd6
+        + x55 * zdd0
+        + x58 * zdd4
+        + x61 * zdd5
+    )
+    A2_1 = (
+        -(Omega**2) * x87
+        + 2 * Omega * V2_0
+        + Omega_dot * x47
+        + W2_1_0 * zd0
+        + W2_1_4 * zd4
+        + W2_1_5 * zd5
+        + W2_1_6 * zd6
+        + x76 * zdd6
+        + x92 * zdd0
+        + x95 * zdd4
+        + x97 * zdd5
+    )
+    A2_2 = (
+        W2_2_0 * zd0
+        + W2_2_4 * zd4
+        + W2_2_5 * zd5
+        + W2_2_6 * zd6
+        + x110 * zdd6
+        + x131 * zdd0
+        + x134 * zdd4
+        + x138 * zdd5
+    )
+    AD2_0_0 = -2 * Omega * x92 + 2 * W2_0_0
+    AD2_1_0 = 2 * Omega * x55 + 2 * W2_1_0
+    AD2_2_0 = 2 * W2_2_0
+    AZ2_0_0 = (
+        -(Omega**2) * x55
+        - 2 * Omega * W2_1_0
+        - Omega_dot * x92
+        + Y2_0_0
+        + x62 * zdd6
+        + x63 * zdd0
+        + x64 * zdd4
+        + x66 * zdd5
+    )
+    AZ2_1_0 = (
+        -(Omega**2) * x92
+        + 2 * Omega * W2_0_0
+        + Omega_dot * x55
+        + Y2_1_0
+        + x100 * zdd5
+        + x86 * zdd0
+        + x98 * zdd6
+        + x99 * zdd4
+    )
+    AZ2_2_0 = Y2_2_0 + x116 * zdd6 + x123 * zdd0 + x139 * zdd4 + x140 * zdd5
+    AD2_0_4 = -2 * Omega * x95 + 2 * W2_0_4
+    AD2_1_4 = 2 * Omega * x58 + 2 * W2_1_4
+    AD2_2_4 = 2 * W2_2_4
+    AZ2_0_4 = (
+        -(Omega**2) * x58
+        - 2 * Omega * W2_1_4
+        - Omega_dot * x95
+        + Y2_0_4
+        + x21 * zdd5
+        + x64 * zdd0
+        + x65 * zdd4
+        + x67 * zdd6
+    )
+    AZ2_1_4 = (
+        -(Omega**2) * x95
+        + 2 * Omega * W2_0_4
+        + Omega_dot * x58
+        + Y2_1_4
+        + x71 * zdd4
+        + x74 * zdd5
+        + x83 * zdd6
+        + x99 * zdd0
+    )
+    AZ2_2_4 = Y2_2_4 + x104 * zdd5 + x107 * zdd4 + x119 * zdd6 + x139 * zdd0
+    AD2_0_5 = -2 * Omega * x97 + 2 * W2_0_5
+    AD2_1_5 = 2 * Omega * x61 + 2 * W2_1_5
+    AD2_2_5 = 2 * W2_2_5
+    AZ2_0_5 = (
+        -(Omega**2) * x61
+        - 2 * Omega * W2_1_5
+        - Omega_dot * x97
+        + Y2_0_5
+        + x21 * zdd4
+        + x35 * zdd5
+        + x66 * zdd0
+        + x68 * zdd6
+    )
+    AZ2_1_5 = (
+        -(Omega**2) * x97
+        + 2 * Omega * W2_0_5
+        + Omega_dot * x61
+        + Y2_1_5
+        + x100 * zdd0
+        + x74 * zdd4
+        + x78 * zdd5
+        + x85 * zdd6
+    )
+    AZ2_2_5 = Y2_2_5 + x104 * zdd4 + x114 * zdd5 + x122 * zdd6 + x140 * zdd0
+    AD2_0_6 = -2 * Omega * x76 + 2 * W2_0_6
+    AD2_1_6 = 2 * Omega * x33 + 2 * W2_1_6
+    AD2_2_6 = 2 * W2_2_6
+    AZ2_0_6 = (
+        -(Omega**2) * x33
+        - 2 * Omega * W2_1_6
+        - Omega_dot * x76
+        + Y2_0_6
+        + x62 * zdd0
+        + x67 * zdd4
+        + x68 * zdd5
+        + x69 * zdd6
+    )
+    AZ2_1_6 = (
+        -(Omega**2) * x76
+        + 2 * Omega * W2_0_6
+        + Omega_dot * x33
+        + Y2_1_6
+        + x83 * zdd4
+        + x85 * zdd5
+        + x86 * zdd6
+        + x98 * zdd0
+    )
+    AZ2_2_6 = Y2_2_6 + x116 * zdd0 + x119 * zdd4 + x122 * zdd5 + x124 * zdd6
+    B0_0 = A0_0 * m + A1_0 * S_eta + A2_0 * S_zeta
+    B0_1 = A0_1 * m + A1_1 * S_eta + A2_1 * S_zeta
+    B0_2 = A0_2 * m + A1_2 * S_eta + A2_2 * S_zeta
+    H0_0_0 = G0_0_0 * m + S_eta * x38 + S_zeta * x55
+    H0_1_0 = G0_1_0 * m + S_eta * x81 + S_zeta * x92
+    H0_2_0 = G1_2_0 * S_eta + S_zeta * x131 + m * x15
+    H0_0_1 = cb * m
+    H0_2_1 = m * sb
+    H0_0_2 = G0_0_2 * m
+    H0_1_2 = ct * m
+    H0_2_2 = m * x16
+    H0_0_3 = m * x5
+    H0_1_3 = m * x12
+    H0_2_3 = m * x17
+    H0_0_4 = S_eta * x42 + S_zeta * x58
+    H0_1_4 = G1_1_4 * S_eta + S_zeta * x95
+    H0_2_4 = G1_2_4 * S_eta + S_zeta * x134
+    H0_0_5 = S_eta * x45 + S_zeta * x61
+    H0_1_5 = G1_1_5 * S_eta + S_zeta * x97
+    H0_2_5 = G1_2_5 * S_eta + S_zeta * x138
+    H0_0_6 = S_eta * x47 + S_zeta * x33
+    H0_1_6 = S_eta * x87 + S_zeta * x76
+    H0_2_6 = S_eta * x125 + S_zeta * x110
+    BD0_0_0 = AD0_0_0 * m + AD1_0_0 * S_eta + AD2_0_0 * S_zeta
+    BD0_1_0 = AD0_1_0 * m + AD1_1_0 * S_eta + AD2_1_0 * S_zeta
+    BD0_2_0 = AD0_2_0 * m + AD1_2_0 * S_eta + AD2_2_0 * S_zeta
+    BD0_1_1 = AD0_1_1 * m
+    BD0_0_2 = AD0_0_2 * m
+    BD0_1_2 = AD0_1_2 * m
+    BD0_2_2 = AD0_2_2 * m
+    BD0_0_3 = AD0_0_3 * m
+    BD0_1_3 = AD0_1_3 * m
+    BD0_2_3 = AD0_2_3 * m
+    BD0_0_4 = AD1_0_4 * S_eta + AD2_0_4 * S_zeta
+    BD0_1_4 = AD1_1_4 * S_eta + AD2_1_4 * S_zeta
+    BD0_2_4 = AD1_2_4 * S_eta + AD2_2_4 * S_zeta
+    BD0_0_5 = AD1_0_5 * S_eta + AD2_0_5 * S_zeta
+    BD0_1_5 = AD1_1_5 * S_eta + AD2_1_5 * S_zeta
+    BD0_2_5 = AD1_2_5 * S_eta + AD2_2_5 * S_zeta
+    BD0_0_6 = AD1_0_6 * S_eta + AD2_0_6 * S_zeta
+    BD0_1_6 = AD1_1_6 * S_eta + AD2_1_6 * S_zeta
+    BD0_2_6 = AD1_2_6 * S_eta + AD2_2_6 * S_zeta
+    BZ0_0_0 = AZ0_0_0 * m + AZ1_0_0 * S_eta + AZ2_0_0 * S_zeta
+    BZ0_1_0 = AZ0_1_0 * m + AZ1_1_0 * S_eta + AZ2_1_0 * S_zeta
+    BZ0_2_0 = AZ0_2_0 * m + AZ1_2_0 * S_eta + AZ2_2_0 * S_zeta
+    BZ0_0_1 = AZ0_0_1 * m
+    BZ0_1_1 = AZ0_1_1 * m
+    BZ0_0_2 = AZ0_0_2 * m
+    BZ0_1_2 = AZ0_1_2 * m
+    BZ0_2_2 = AZ0_2_2 * m
+    BZ0_0_3 = AZ0_0_3 * m
+    BZ0_1_3 = AZ0_1_3 * m
+    BZ0_2_3 = AZ0_2_3 * m
+    BZ0_0_4 = AZ1_0_4 * S_eta + AZ2_0_4 * S_zeta
+    BZ0_1_4 = AZ1_1_4 * S_eta + AZ2_1_4 * S_zeta
+    BZ0_2_4 = AZ1_2_4 * S_eta + AZ2_2_4 * S_zeta
+    BZ0_0_5 = AZ1_0_5 * S_eta + AZ2_0_5 * S_zeta
+    BZ0_1_5 = AZ1_1_5 * S_eta + AZ2_1_5 * S_zeta
+    BZ0_2_5 = AZ1_2_5 * S_eta + AZ2_2_5 * S_zeta
+    BZ0_0_6 = AZ1_0_6 * S_eta + AZ2_0_6 * S_zeta
+    BZ0_1_6 = AZ1_1_6 * S_eta + AZ2_1_6 * S_zeta
+    BZ0_2_6 = AZ1_2_6 * S_eta + AZ2_2_6 * S_zeta
+    B1_0 = A0_0 * S_eta + A1_0 * I_eta_eta + A2_0 * I_eta_zeta
+    B1_1 = A0_1 * S_eta + A1_1 * I_eta_eta + A2_1 * I_eta_zeta
+    B1_2 = A0_2 * S_eta + A1_2 * I_eta_eta + A2_2 * I_eta_zeta
+    H1_0_0 = G0_0_0 * S_eta + I_eta_eta * x38 + I_eta_zeta * x55
+    H1_1_0 = G0_1_0 * S_eta + I_eta_eta * x81 + I_eta_zeta * x92
+    H1_2_0 = G1_2_0 * I_eta_eta + I_eta_zeta * x131 + S_eta * x15
+    H1_0_1 = S_eta * cb
+    H1_2_1 = S_eta * sb
+    H1_0_2 = G0_0_2 * S_eta
+    H1_1_2 = S_eta * ct
+    H1_2_2 = S_eta * x16
+    H1_0_3 = S_eta * x5
+    H1_1_3 = S_eta * x12
+    H1_2_3 = S_eta * x17
+    H1_0_4 = I_eta_eta * x42 + I_eta_zeta * x58
+    H1_1_4 = G1_1_4 * I_eta_eta + I_eta_zeta * x95
+    H1_2_4 = G1_2_4 * I_eta_eta + I_eta_zeta * x134
+    H1_0_5 = I_eta_eta * x45 + I_eta_zeta * x61
+    H1_1_5 = G1_1_5 * I_eta_eta + I_eta_zeta * x97
+    H1_2_5 = G1_2_5 * I_eta_eta + I_eta_zeta * x138
+    H1_0_6 = I_eta_eta * x47 + I_eta_zeta * x33
+    H1_1_6 = I_eta_eta * x87 + I_eta_zeta * x76
+    H1_2_6 = I_eta_eta * x125 + I_eta_zeta * x110
+    BD1_0_0 = AD0_0_0 * S_eta + AD1_0_0 * I_eta_eta + AD2_0_0 * I_eta_zeta
+    BD1_1_0 = AD0_1_0 * S_eta + AD1_1_0 * I_eta_eta + AD2_1_0 * I_eta_zeta
+    BD1_2_0 = AD0_2_0 * S_eta + AD1_2_0 * I_eta_eta + AD2_2_0 * I_eta_zeta
+    BD1_1_1 = AD0_1_1 * S_eta
+    BD1_0_2 = AD0_0_2 * S_eta
+    BD1_1_2 = AD0_1_2 * S_eta
+    BD1_2_2 = AD0_2_2 * S_eta
+    BD1_0_3 = AD0_0_3 * S_eta
+    BD1_1_3 = AD0_1_3 * S_eta
+    BD1_2_3 = AD0_2_3 * S_eta
+    BD1_0_4 = AD1_0_4 * I_eta_eta + AD2_0_4 * I_eta_zeta
+    BD1_1_4 = AD1_1_4 * I_eta_eta + AD2_1_4 * I_eta_zeta
+    BD1_2_4 = AD1_2_4 * I_eta_eta + AD2_2_4 * I_eta_zeta
+    BD1_0_5 = AD1_0_5 * I_eta_eta + AD2_0_5 * I_eta_zeta
+    BD1_1_5 = AD1_1_5 * I_eta_eta + AD2_1_5 * I_eta_zeta
+    BD1_2_5 = AD1_2_5 * I_eta_eta + AD2_2_5 * I_eta_zeta
+    BD1_0_6 = AD1_0_6 * I_eta_eta + AD2_0_6 * I_eta_zeta
+    BD1_1_6 = AD1_1_6 * I_eta_eta + AD2_1_6 * I_eta_zeta
+    BD1_2_6 = AD1_2_6 * I_eta_eta + AD2_2_6 * I_eta_zeta
+    BZ1_0_0 = AZ0_0_0 * S_eta + AZ1_0_0 * I_eta_eta + AZ2_0_0 * I_eta_zeta
+    BZ1_1_0 = AZ0_1_0 * S_eta + AZ1_1_0 * I_eta_eta + AZ2_1_0 * I_eta_zeta
+    BZ1_2_0 = AZ0_2_0 * S_eta + AZ1_2_0 * I_eta_eta + AZ2_2_0 * I_eta_zeta
+    BZ1_0_1 = AZ0_0_1 * S_eta
+    BZ1_1_1 = AZ0_1_1 * S_eta
+    BZ1_0_2 = AZ0_0_2 * S_eta
+    BZ1_1_2 = AZ0_1_2 * S_eta
+    BZ1_2_2 = AZ0_2_2 * S_eta
+    BZ1_0_3 = AZ0_0_3 * S_eta
+    BZ1_1_3 = AZ0_1_3 * S_eta
+    BZ1_2_3 = AZ0_2_3 * S_eta
+    BZ1_0_4 = AZ1_0_4 * I_eta_eta + AZ2_0_4 * I_eta_zeta
+    BZ1_1_4 = AZ1_1_4 * I_eta_eta + AZ2_1_4 * I_eta_zeta
+    BZ1_2_4 = AZ1_2_4 * I_eta_eta + AZ2_2_4 * I_eta_zeta
+    BZ1_0_5 = AZ1_0_5 * I_eta_eta + AZ2_0_5 * I_eta_zeta
+    BZ1_1_5 = AZ1_1_5 * I_eta_eta + AZ2_1_5 * I_eta_zeta
+    BZ1_2_5 = AZ1_2_5 * I_eta_eta + AZ2_2_5 * I_eta_zeta
+    BZ1_0_6 = AZ1_0_6 * I_eta_eta + AZ2_0_6 * I_eta_zeta
+    BZ1_1_6 = AZ1_1_6 * I_eta_eta + AZ2_1_6 * I_eta_zeta
+    BZ1_2_6 = AZ1_2_6 * I_eta_eta + AZ2_2_6 * I_eta_zeta
+    B2_0 = A0_0 * S_zeta + A1_0 * I_eta_zeta + A2_0 * I_zeta_zeta
+    B2_1 = A0_1 * S_zeta + A1_1 * I_eta_zeta + A2_1 * I_zeta_zeta
+    B2_2 = A0_2 * S_zeta + A1_2 * I_eta_zeta + A2_2 * I_zeta_zeta
+    H2_0_0 = G0_0_0 * S_zeta + I_eta_zeta * x38 + I_zeta_zeta * x55
+    H2_1_0 = G0_1_0 * S_zeta + I_eta_zeta * x81 + I_zeta_zeta * x92
+    H2_2_0 = G1_2_0 * I_eta_zeta + I_zeta_zeta * x131 + S_zeta * x15
+    H2_0_1 = S_zeta * cb
+    H2_2_1 = S_zeta * sb
+    H2_0_2 = G0_0_2 * S_zeta
+    H2_1_2 = S_zeta * ct
+    H2_2_2 = S_zeta * x16
+    H2_0_3 = S_zeta * x5
+    H2_1_3 = S_zeta * x12
+    H2_2_3 = S_zeta * x17
+    H2_0_4 = I_eta_zeta * x42 + I_zeta_zeta * x58
+    H2_1_4 = G1_1_4 * I_eta_zeta + I_zeta_zeta * x95
+    H2_2_4 = G1_2_4 * I_eta_zeta + I_zeta_zeta * x134
+    H2_0_5 = I_eta_zeta * x45 + I_zeta_zeta * x61
+    H2_1_5 = G1_1_5 * I_eta_zeta + I_zeta_zeta * x97
+    H2_2_5 = G1_2_5 * I_eta_zeta + I_zeta_zeta * x138
+    H2_0_6 = I_eta_zeta * x47 + I_zeta_zeta * x33
+    H2_1_6 = I_eta_zeta * x87 + I_zeta_zeta * x76
+    H2_2_6 = I_eta_zeta * x125 + I_zeta_zeta * x110
+    BD2_0_0 = AD0_0_0 * S_zeta + AD1_0_0 * I_eta_zeta + AD2_0_0 * I_zeta_zeta
+    BD2_1_0 = AD0_1_0 * S_zeta + AD1_1_0 * I_eta_zeta + AD2_1_0 * I_zeta_zeta
+    BD2_2_0 = AD0_2_0 * S_zeta + AD1_2_0 * I_eta_zeta + AD2_2_0 * I_zeta_zeta
+    BD2_1_1 = AD0_1_1 * S_zeta
+    BD2_0_2 = AD0_0_2 * S_zeta
+    BD2_1_2 = AD0_1_2 * S_zeta
+    BD2_2_2 = AD0_2_2 * S_zeta
+    BD2_0_3 = AD0_0_3 * S_zeta
+    BD2_1_3 = AD0_1_3 * S_zeta
+    BD2_2_3 = AD0_2_3 * S_zeta
+    BD2_0_4 = AD1_0_4 * I_eta_zeta + AD2_0_4 * I_zeta_zeta
+    BD2_1_4 = AD1_1_4 * I_eta_zeta + AD2_1_4 * I_zeta_zeta
+    BD2_2_4 = AD1_2_4 * I_eta_zeta + AD2_2_4 * I_zeta_zeta
+    BD2_0_5 = AD1_0_5 * I_eta_zeta + AD2_0_5 * I_zeta_zeta
+    BD2_1_5 = AD1_1_5 * I_eta_zeta + AD2_1_5 * I_zeta_zeta
+    BD2_2_5 = AD1_2_5 * I_eta_zeta + AD2_2_5 * I_zeta_zeta
+    BD2_0_6 = AD1_0_6 * I_eta_zeta + AD2_0_6 * I_zeta_zeta
+    BD2_1_6 = AD1_1_6 * I_eta_zeta + AD2_1_6 * I_zeta_zeta
+    BD2_2_6 = AD1_2_6 * I_eta_zeta + AD2_2_6 * I_zeta_zeta
+    BZ2_0_0 = AZ0_0_0 * S_zeta + AZ1_0_0 * I_eta_zeta + AZ2_0_0 * I_zeta_zeta
+    BZ2_1_0 = AZ0_1_0 * S_zeta + AZ1_1_0 * I_eta_zeta + AZ2_1_0 * I_zeta_zeta
+    BZ2_2_0 = AZ0_2_0 * S_zeta + AZ1_2_0 * I_eta_zeta + AZ2_2_0 * I_zeta_zeta
+    BZ2_0_1 = AZ0_0_1 * S_zeta
+    BZ2_1_1 = AZ0_1_1 * S_zeta
+    BZ2_0_2 = AZ0_0_2 * S_zeta
+    BZ2_1_2 = AZ0_1_2 * S_zeta
+    BZ2_2_2 = AZ0_2_2 * S_zeta
+    BZ2_0_3 = AZ0_0_3 * S_zeta
+    BZ2_1_3 = AZ0_1_3 * S_zeta
+    BZ2_2_3 = AZ0_2_3 * S_zeta
+    BZ2_0_4 = AZ1_0_4 * I_eta_zeta + AZ2_0_4 * I_zeta_zeta
+    BZ2_1_4 = AZ1_1_4 * I_eta_zeta + AZ2_1_4 * I_zeta_zeta
+    BZ2_2_4 = AZ1_2_4 * I_eta_zeta + AZ2_2_4 * I_zeta_zeta
+    BZ2_0_5 = AZ1_0_5 * I_eta_zeta + AZ2_0_5 * I_zeta_zeta
+    BZ2_1_5 = AZ1_1_5 * I_eta_zeta + AZ2_1_5 * I_zeta_zeta
+    BZ2_2_5 = AZ1_2_5 * I_eta_zeta + AZ2_2_5 * I_zeta_zeta
+    BZ2_0_6 = AZ1_0_6 * I_eta_zeta + AZ2_0_6 * I_zeta_zeta
+    BZ2_1_6 = AZ1_1_6 * I_eta_zeta + AZ2_1_6 * I_zeta_zeta
+    BZ2_2_6 = AZ1_2_6 * I_eta_zeta + AZ2_2_6 * I_zeta_zeta
+    f[3] = B0_0 * cb + B0_2 * sb
+    f[4] = B0_0 * G0_0_2 + B0_1 * ct + B0_2 * x16
+    f[5] = B0_0 * x5 + B0_1 * x12 + B0_2 * x17
+    f[6] = B1_0 * x42 + B1_1 * G1_1_4 + B1_2 * G1_2_4 + B2_0 * x58 + B2_1 * x95 + B2_2 * x134
+    f[7] = B1_0 * x45 + B1_1 * G1_1_5 + B1_2 * G1_2_5 + B2_0 * x61 + B2_1 * x97 + B2_2 * x138
+    f[8] = B1_0 * x47 + B1_1 * x87 + B1_2 * x125 + B2_0 * x33 + B2_1 * x76 + B2_2 * x110
+    M[3, 3] = H0_0_1 * cb + H0_2_1 * sb
+    M[3, 4] = H0_0_2 * cb + H0_2_2 * sb
+    M[4, 3] = M[3, 4]
+    M[3, 5] = H0_0_3 * cb + H0_2_3 * sb
+    M[5, 3] = M[3, 5]
+    M[3, 6] = H0_0_4 * cb + H0_2_4 * sb
+    M[6, 3] = M[3, 6]
+    M[3, 7] = H0_0_5 * cb + H0_2_5 * sb
+    M[7, 3] = M[3, 7]
+    M[3, 8] = H0_0_6 * cb + H0_2_6 * sb
+    M[8, 3] = M[3, 8]
+    M[4, 4] = G0_0_2 * H0_0_2 + H0_1_2 * ct + H0_2_2 * x16
+    M[4, 5] = G0_0_2 * H0_0_3 + H0_1_3 * ct + H0_2_3 * x16
+    M[5, 4] = M[4, 5]
+    M[4, 6] = G0_0_2 * H0_0_4 + H0_1_4 * ct + H0_2_4 * x16
+    M[6, 4] = M[4, 6]
+    M[4, 7] = G0_0_2 * H0_0_5 + H0_1_5 * ct + H0_2_5 * x16
+    M[7, 4] = M[4, 7]
+    M[4, 8] = G0_0_2 * H0_0_6 + H0_1_6 * ct + H0_2_6 * x16
+    M[8, 4] = M[4, 8]
+    M[5, 5] = H0_0_3 * x5 + H0_1_3 * x12 + H0_2_3 * x17
+    M[5, 6] = H0_0_4 * x5 + H0_1_4 * x12 + H0_2_4 * x17
+    M[6, 5] = M[5, 6]
+    M[5, 7] = H0_0_5 * x5 + H0_1_5 * x12 + H0_2_5 * x17
+    M[7, 5] = M[5, 7]
+    M[5, 8] = H0_0_6 * x5 + H0_1_6 * x12 + H0_2_6 * x17
+    M[8, 5] = M[5, 8]
+    M[6, 6] = (
+        G1_1_4 * H1_1_4
+        + G1_2_4 * H1_2_4
+        + H1_0_4 * x42
+        + H2_0_4 * x58
+        + H2_1_4 * x95
+        + H2_2_4 * x134
+    )
+    M[6, 7] = (
+        G1_1_4 * H1_1_5
+        + G1_2_4 * H1_2_5
+        + H1_0_5 * x42
+        + H2_0_5 * x58
+        + H2_1_5 * x95
+        + H2_2_5 * x134
+    )
+    M[7, 6] = M[6, 7]
+    M[6, 8] = (
+        G1_1_4 * H1_1_6
+        + G1_2_4 * H1_2_6
+        + H1_0_6 * x42
+        + H2_0_6 * x58
+        + H2_1_6 * x95
+        + H2_2_6 * x134
+    )
+    M[8, 6] = M[6, 8]
+    M[7, 7] = (
+        G1_1_5 * H1_1_5
+        + G1_2_5 * H1_2_5
+        + H1_0_5 * x45
+        + H2_0_5 * x61
+        + H2_1_5 * x97
+        + H2_2_5 * x138
+    )
+    M[7, 8] = (
+        G1_1_5 * H1_1_6
+        + G1_2_5 * H1_2_6
+        + H1_0_6 * x45
+        + H2_0_6 * x61
+        + H2_1_6 * x97
+        + H2_2_6 * x138
+    )
+    M[8, 7] = M[7, 8]
+    M[8, 8] = (
+        H1_0_6 * x47 + H1_1_6 * x87 + H1_2_6 * x125 + H2_0_6 * x33 + H2_1_6 * x76 + H2_2_6 * x110
+    )
+    C[3, 3] = 0.0
+    C[3, 4] = BD0_0_2 * cb + BD0_2_2 * sb
+    C[3, 5] = BD0_0_3 * cb + BD0_2_3 * sb
+    C[3, 6] = BD0_0_4 * cb + BD0_2_4 * sb
+    C[3, 7] = BD0_0_5 * cb + BD0_2_5 * sb
+    C[3, 8] = BD0_0_6 * cb + BD0_2_6 * sb
+    C[4, 3] = BD0_1_1 * ct
+    C[4, 4] = BD0_0_2 * G0_0_2 + BD0_1_2 * ct + BD0_2_2 * x16
+    C[4, 5] = BD0_0_3 * G0_0_2 + BD0_1_3 * ct + BD0_2_3 * x16
+    C[4, 6] = BD0_0_4 * G0_0_2 + BD0_1_4 * ct + BD0_2_4 * x16
+    C[4, 7] = BD0_0_5 * G0_0_2 + BD0_1_5 * ct + BD0_2_5 * x16
+    C[4, 8] = BD0_0_6 * G0_0_2 + BD0_1_6 * ct + BD0_2_6 * x16
+    C[5, 3] = BD0_1_1 * x12
+    C[5, 4] = BD0_0_2 * x5 + BD0_1_2 * x12 + BD0_2_2 * x17
+    C[5, 5] = BD0_0_3 * x5 + BD0_1_3 * x12 + BD0_2_3 * x17
+    C[5, 6] = BD0_0_4 * x5 + BD0_1_4 * x12 + BD0_2_4 * x17
+    C[5, 7] = BD0_0_5 * x5 + BD0_1_5 * x12 + BD0_2_5 * x17
+    C[5, 8] = BD0_0_6 * x5 + BD0_1_6 * x12 + BD0_2_6 * x17
+    C[6, 3] = BD1_1_1 * G1_1_4 + BD2_1_1 * x95
+    C[6, 4] = (
+        BD1_0_2 * x42
+        + BD1_1_2 * G1_1_4
+        + BD1_2_2 * G1_2_4
+        + BD2_0_2 * x58
+        + BD2_1_2 * x95
+        + BD2_2_2 * x134
+    )
+    C[6, 5] = (
+        BD1_0_3 * x42
+        + BD1_1_3 * G1_1_4
+        + BD1_2_3 * G1_2_4
+        + BD2_0_3 * x58
+        + BD2_1_3 * x95
+        + BD2_2_3 * x134
+    )
+    C[6, 6] = (
+        BD1_0_4 * x42
+        + BD1_1_4 * G1_1_4
+        + BD1_2_4 * G1_2_4
+        + BD2_0_4 * x58
+        + BD2_1_4 * x95
+        + BD2_2_4 * x134
+    )
+    C[6, 7] = (
+        BD1_0_5 * x42
+        + BD1_1_5 * G1_1_4
+        + BD1_2_5 * G1_2_4
+        + BD2_0_5 * x58
+        + BD2_1_5 * x95
+        + BD2_2_5 * x134
+    )
+    C[6, 8] = (
+        BD1_0_6 * x42
+        + BD1_1_6 * G1_1_4
+        + BD1_2_6 * G1_2_4
+        + BD2_0_6 * x58
+        + BD2_1_6 * x95
+        + BD2_2_6 * x134
+    )
+    C[7, 3] = BD1_1_1 * G1_1_5 + BD2_1_1 * x97
+    C[7, 4] = (
+        BD1_0_2 * x45
+        + BD1_1_2 * G1_1_5
+        + BD1_2_2 * G1_2_5
+        + BD2_0_2 * x61
+        + BD2_1_2 * x97
+        + BD2_2_2 * x138
+    )
+    C[7, 5] = (
+        BD1_0_3 * x45
+        + BD1_1_3 * G1_1_5
+        + BD1_2_3 * G1_2_5
+        + BD2_0_3 * x61
+        + BD2_1_3 * x97
+        + BD2_2_3 * x138
+    )
+    C[7, 6] = (
+        BD1_0_4 * x45
+        + BD1_1_4 * G1_1_5
+        + BD1_2_4 * G1_2_5
+        + BD2_0_4 * x61
+        + BD2_1_4 * x97
+        + BD2_2_4 * x138
+    )
+    C[7, 7] = (
+        BD1_0_5 * x45
+        + BD1_1_5 * G1_1_5
+        + BD1_2_5 * G1_2_5
+        + BD2_0_5 * x61
+        + BD2_1_5 * x97
+        + BD2_2_5 * x138
+    )
+    C[7, 8] = (
+        BD1_0_6 * x45
+        + BD1_1_6 * G1_1_5
+        + BD1_2_6 * G1_2_5
+        + BD2_0_6 * x61
+        + BD2_1_6 * x97
+        + BD2_2_6 * x138
+    )
+    C[8, 3] = BD1_1_1 * x87 + BD2_1_1 * x76
+    C[8, 4] = (
+        BD1_0_2 * x47
+        + BD1_1_2 * x87
+        + BD1_2_2 * x125
+        + BD2_0_2 * x33
+        + BD2_1_2 * x76
+        + BD2_2_2 * x110
+    )
+    C[8, 5] = (
+        BD1_0_3 * x47
+        + BD1_1_3 * x87
+        + BD1_2_3 * x125
+        + BD2_0_3 * x33
+        + BD2_1_3 * x76
+        + BD2_2_3 * x110
+    )
+    C[8, 6] = (
+        BD1_0_4 * x47
+        + BD1_1_4 * x87
+        + BD1_2_4 * x125
+        + BD2_0_4 * x33
+        + BD2_1_4 * x76
+        + BD2_2_4 * x110
+    )
+    C[8, 7] = (
+        BD1_0_5 * x47
+        + BD1_1_5 * x87
+        + BD1_2_5 * x125
+        + BD2_0_5 * x33
+        + BD2_1_5 * x76
+        + BD2_2_5 * x110
+    )
+    C[8, 8] = (
+        BD1_0_6 * x47
+        + BD1_1_6 * x87
+        + BD1_2_6 * x125
+        + BD2_0_6 * x33
+        + BD2_1_6 * x76
+        + BD2_2_6 * x110
+    )
+    K[3, 3] = BZ0_0_1 * cb
+    K[3, 4] = BZ0_0_2 * cb + BZ0_2_2 * sb
+    K[3, 5] = BZ0_0_3 * cb + BZ0_2_3 * sb
+    K[3, 6] = BZ0_0_4 * cb + BZ0_2_4 * sb
+    K[3, 7] = BZ0_0_5 * cb + BZ0_2_5 * sb
+    K[3, 8] = BZ0_0_6 * cb + BZ0_2_6 * sb
+    K[4, 3] = BZ0_0_1 * G0_0_2 + BZ0_1_1 * ct
+    K[4, 4] = BZ0_0_2 * G0_0_2 + BZ0_1_2 * ct + BZ0_2_2 * x16
+    K[4, 5] = BZ0_0_3 * G0_0_2 + BZ0_1_3 * ct + BZ0_2_3 * x16
+    K[4, 6] = BZ0_0_4 * G0_0_2 + BZ0_1_4 * ct + BZ0_2_4 * x16
+    K[4, 7] = BZ0_0_5 * G0_0_2 + BZ0_1_5 * ct + BZ0_2_5 * x16
+    K[4, 8] = BZ0_0_6 * G0_0_2 + BZ0_1_6 * ct + BZ0_2_6 * x16
+    K[5, 3] = BZ0_0_1 * x5 + BZ0_1_1 * x12
+    K[5, 4] = BZ0_0_2 * x5 + BZ0_1_2 * x12 + BZ0_2_2 * x17
+    K[5, 5] = BZ0_0_3 * x5 + BZ0_1_3 * x12 + BZ0_2_3 * x17
+    K[5, 6] = BZ0_0_4 * x5 + BZ0_1_4 * x12 + BZ0_2_4 * x17
+    K[5, 7] = BZ0_0_5 * x5 + BZ0_1_5 * x12 + BZ0_2_5 * x17
+    K[5, 8] = BZ0_0_6 * x5 + BZ0_1_6 * x12 + BZ0_2_6 * x17
+    K[6, 3] = BZ1_0_1 * x42 + BZ1_1_1 * G1_1_4 + BZ2_0_1 * x58 + BZ2_1_1 * x95
+    K[6, 4] = (
+        BZ1_0_2 * x42
+        + BZ1_1_2 * G1_1_4
+        + BZ1_2_2 * G1_2_4
+        + BZ2_0_2 * x58
+        + BZ2_1_2 * x95
+        + BZ2_2_2 * x134
+    )
+    K[6, 5] = (
+        BZ1_0_3 * x42
+        + BZ1_1_3 * G1_1_4
+        + BZ1_2_3 * G1_2_4
+        + BZ2_0_3 * x58
+        + BZ2_1_3 * x95
+        + BZ2_2_3 * x134
+    )
+    K[6, 6] = (
+        B1_0 * x21
+        + B1_1 * x74
+        + B1_2 * x104
+        + B2_0 * x65
+        + B2_1 * x71
+        + B2_2 * x107
+        + BZ1_0_4 * x42
+        + BZ1_1_4 * G1_1_4
+        + BZ1_2_4 * G1_2_4
+        + BZ2_0_4 * x58
+        + BZ2_1_4 * x95
+        + BZ2_2_4 * x134
+    )
+    K[6, 7] = (
+        B1_0 * x29
+        + B1_1 * x79
+        + B1_2 * G1_2_4_5
+        + B2_0 * x21
+        + B2_1 * x74
+        + B2_2 * x104
+        + BZ1_0_5 * x42
+        + BZ1_1_5 * G1_1_4
+        + BZ1_2_5 * G1_2_4
+        + BZ2_0_5 * x58
+        + BZ2_1_5 * x95
+        + BZ2_2_5 * x134
+    )
+    K[6, 8] = (
+        B1_0 * x58
+        + B1_1 * x95
+        + B1_2 * x134
+        + B2_0 * x67
+        + B2_1 * x83
+        + B2_2 * x119
+        + BZ1_0_6 * x42
+        + BZ1_1_6 * G1_1_4
+        + BZ1_2_6 * G1_2_4
+        + BZ2_0_6 * x58
+        + BZ2_1_6 * x95
+        + BZ2_2_6 * x134
+    )
+    K[7, 3] = BZ1_0_1 * x45 + BZ1_1_1 * G1_1_5 + BZ2_0_1 * x61 + BZ2_1_1 * x97
+    K[7, 4] = (
+        BZ1_0_2 * x45
+        + BZ1_1_2 * G1_1_5
+        + BZ1_2_2 * G1_2_5
+        + BZ2_0_2 * x61
+        + BZ2_1_2 * x97
+        + BZ2_2_2 * x138
+    )
+    K[7, 5] = (
+        BZ1_0_3 * x45
+        + BZ1_1_3 * G1_1_5
+        + BZ1_2_3 * G1_2_5
+        + BZ2_0_3 * x61
+        + BZ2_1_3 * x97
+        + BZ2_2_3 * x138
+    )
+    K[7, 6] = (
+        B1_0 * x29
+        + B1_1 * x79
+        + B1_2 * G1_2_4_5
+        + B2_0 * x21
+        + B2_1 * x74
+        + B2_2 * x104
+        + BZ1_0_4 * x45
+        + BZ1_1_4 * G1_1_5
+        + BZ1_2_4 * G1_2_5
+        + BZ2_0_4 * x61
+        + BZ2_1_4 * x97
+        + BZ2_2_4 * x138
+    )
+    K[7, 7] = (
+        B1_0 * x25
+        + B1_1 * x73
+        + B1_2 * x106
+        + B2_0 * x35
+        + B2_1 * x78
+        + B2_2 * x114
+        + BZ1_0_5 * x45
+        + BZ1_1_5 * G1_1_5
+        + BZ1_2_5 * G1_2_5
+        + BZ2_0_5 * x61
+        + BZ2_1_5 * x97
+        + BZ2_2_5 * x138
+    )
+    K[7, 8] = (
+        B1_0 * x61
+        + B1_1 * x97
+        + B1_2 * x138
+        + B2_0 * x68
+        + B2_1 * x85
+        + B2_2 * x122
+        + BZ1_0_6 * x45
+        + BZ1_1_6 * G1_1_5
+        + BZ1_2_6 * G1_2_5
+        + BZ2_0_6 * x61
+        + BZ2_1_6 * x97
+        + BZ2_2_6 * x138
+    )
+    K[8, 3] = BZ1_0_1 * x47 + BZ1_1_1 * x87 + BZ2_0_1 * x33 + BZ2_1_1 * x76
+    K[8, 4] = (
+        BZ1_0_2 * x47
+        + BZ1_1_2 * x87
+        + BZ1_2_2 * x125
+        + BZ2_0_2 * x33
+        + BZ2_1_2 * x76
+        + BZ2_2_2 * x110
+    )
+    K[8, 5] = (
+        BZ1_0_3 * x47
+        + BZ1_1_3 * x87
+        + BZ1_2_3 * x125
+        + BZ2_0_3 * x33
+        + BZ2_1_3 * x76
+        + BZ2_2_3 * x110
+    )
+    K[8, 6] = (
+        B1_0 * x58
+        + B1_1 * x95
+        + B1_2 * x134
+        + B2_0 * x67
+        + B2_1 * x83
+        + B2_2 * x119
+        + BZ1_0_4 * x47
+        + BZ1_1_4 * x87
+        + BZ1_2_4 * x125
+        + BZ2_0_4 * x33
+        + BZ2_1_4 * x76
+        + BZ2_2_4 * x110
+    )
+    K[8, 7] = (
+        B1_0 * x61
+        + B1_1 * x97
+        + B1_2 * x138
+        + B2_0 * x68
+        + B2_1 * x85
+        + B2_2 * x122
+        + BZ1_0_5 * x47
+        + BZ1_1_5 * x87
+        + BZ1_2_5 * x125
+        + BZ2_0_5 * x33
+        + BZ2_1_5 * x76
+        + BZ2_2_5 * x110
+    )
+    K[8, 8] = (
+        B1_0 * x33
+        + B1_1 * x76
+        + B1_2 * x110
+        + B2_0 * x69
+        + B2_1 * x86
+        + B2_2 * x124
+        + BZ1_0_6 * x47
+        + BZ1_1_6 * x87
+        + BZ1_2_6 * x125
+        + BZ2_0_6 * x33
+        + BZ2_1_6 * x76
+        + BZ2_2_6 * x110
+    )
+    return None
+
+
+@numba.njit(**JIT)
 def absorber_inertia_residual_kernel(
     z, z_dot, z_ddot, x, d_of, d_fl, d_lp, theta_t, y_a0, m_a, Omega, Omega_dot, f
 ):

@@ -34,6 +34,7 @@ from solver._inertia_generated import (
     absorber_inertia_kernel,
     absorber_inertia_residual_kernel,
     section_inertia_kernel,
+    section_inertia_kernel_hingeless,
     section_inertia_residual_kernel,
     section_inertia_residual_kernel_hingeless,
 )
@@ -179,14 +180,15 @@ def _z_from_local(J, loc, n_z, out):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
-def _accumulate(J, n_z, wl, fz, Mz, Cz, Kz, tangents, f_loc, M_loc, C_loc, K_loc, T):
+def _accumulate(J, n_z, wl, fz, Mz, Cz, Kz, tangents, f_loc, M_loc, C_loc, K_loc, T, i0=0):
     """f_loc += wl J^T fz; X_loc += J^T (wl Xz J) over the nonzero blocks of J only.
 
     Row i of J (n_z, n_loc) is nonzero in columns _J_COL0[i] .. _J_COL0[i] + _J_NCOL[i] - 1.
     The tangents go in two stages through the scratch T (3, >= n_z, >= n_loc): T_x = wl Xz J,
-    then X_loc += J^T T_x (about 3 n_z n_loc flops per matrix instead of (nnz J)^2).
+    then X_loc += J^T T_x (about 3 n_z n_loc flops per matrix instead of (nnz J)^2). Rows and
+    columns below ``i0`` of fz and Xz are zero and skipped (``i0 = 3``: the hingeless kernels).
     """
-    for i in range(n_z):
+    for i in range(i0, n_z):
         fi = wl * fz[i]
         if fi != 0.0:
             for a in range(_J_COL0[i], _J_COL0[i] + _J_NCOL[i]):
@@ -194,12 +196,12 @@ def _accumulate(J, n_z, wl, fz, Mz, Cz, Kz, tangents, f_loc, M_loc, C_loc, K_loc
     if not tangents:
         return
     n_loc = J.shape[1]
-    for i in range(n_z):
+    for i in range(i0, n_z):
         for b in range(n_loc):
             T[0, i, b] = 0.0
             T[1, i, b] = 0.0
             T[2, i, b] = 0.0
-        for j in range(n_z):
+        for j in range(i0, n_z):
             m = wl * Mz[i, j]
             c = wl * Cz[i, j]
             k = wl * Kz[i, j]
@@ -208,7 +210,7 @@ def _accumulate(J, n_z, wl, fz, Mz, Cz, Kz, tangents, f_loc, M_loc, C_loc, K_loc
                 T[0, i, b] += m * jb
                 T[1, i, b] += c * jb
                 T[2, i, b] += k * jb
-    for i in range(n_z):
+    for i in range(i0, n_z):
         for a in range(_J_COL0[i], _J_COL0[i] + _J_NCOL[i]):
             ja = J[i, a]
             for b in range(n_loc):
@@ -247,8 +249,14 @@ def _assemble(
     work, loc, loc_d, loc_dd, z, zd, zdd, fz, Mz, Cz, Kz, J,
     f_loc, M_loc, C_loc, K_loc, fe, Ke, loc_idx, T,
 ):  # fmt: skip  # pragma: no cover - numba
-    """Add elastic and inertial contributions of all elements (and the absorber mass)."""
+    """Add elastic and inertial contributions of all elements (and the absorber mass).
+
+    With all three hinges locked the tangents of the sections come from
+    `section_inertia_kernel_hingeless` (the same f, M, C, K on the beam variables, a third of
+    the operations; the hinge rows are skipped in `_accumulate`).
+    """
     n_el = emap.shape[0]
+    hingeless = hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0
     for h in range(3):
         loc_idx[h] = hinge_idx[h]
     for e in range(n_el):
@@ -274,7 +282,13 @@ def _assemble(
             _z_from_local(Jg, loc_d, 9, zd)
             _z_from_local(Jg, loc_dd, 9, zdd)
             p = in_props[e, g]
-            if tangents:
+            if tangents and hingeless:
+                section_inertia_kernel_hingeless(
+                    z[:9], zd[:9], zdd[:9], _hinge_trig(loc), in_x[e, g], d_of, d_fl, d_lp,
+                    in_twist[e, g], p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot,
+                    fz[:9], Mz[:9, :9], Cz[:9, :9], Kz[:9, :9],
+                )  # fmt: skip
+            elif tangents:
                 section_inertia_kernel(
                     z[:9], zd[:9], zdd[:9], in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
                     p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot,
@@ -288,7 +302,7 @@ def _assemble(
                 )  # fmt: skip
             _accumulate(
                 Jg, 9, in_w[g] * length, fz, Mz, Cz, Kz, tangents,
-                f_loc, M_loc, C_loc, K_loc, T,
+                f_loc, M_loc, C_loc, K_loc, T, 3 if tangents and hingeless else 0,
             )  # fmt: skip
         # the absorber mass, Eq. 14 (its element's DOFs plus y_a)
         if e == ab_elem:

@@ -18,6 +18,8 @@ import pytest
 
 from solver import inertia
 from solver._inertia_generated import (
+    section_inertia_kernel,
+    section_inertia_kernel_hingeless,
     section_inertia_residual_kernel,
     section_inertia_residual_kernel_hingeless,
 )
@@ -140,6 +142,27 @@ def test_hingeless_residual_kernel(seed: int) -> None:
     np.testing.assert_array_equal(f_h[:3], 0.0)
     assert rel_err(f_h[3:], fn[3:]) < 1e-8
     assert rel_err(f_h[3:], f_g[3:]) < 1e-12
+
+
+@pytest.mark.parametrize("seed", [13, 14])
+def test_hingeless_tangent_kernel(seed: int) -> None:
+    """`section_inertia_kernel_hingeless` equals the general kernel on the beam variables
+    (f, M, C, K [3:9, 3:9], 1e-12 of the largest entry) under the hingeless constraints
+    (zeta = 0, no hinge rates), with zero hinge rows and columns; its tangents are checked
+    against finite differences of the assembled residual in tests/solver/test_system.py."""
+    z, zd, zdd = random_motion(np.random.default_rng(seed))
+    z[1], zd[:2], zdd[:2] = 0.0, 0.0, 0.0
+    trig = (np.cos(z[0]), np.sin(z[0]), 1.0, 0.0, np.cos(z[2]), np.sin(z[2]))
+    args = (2.3, *HV, 0.1, *SECTION.values(), OMEGA, OMEGA_DOT)
+    general = [np.zeros(9)] + [np.zeros((9, 9)) for _ in range(3)]
+    hingeless = [np.full(9, np.nan)] + [np.full((9, 9), np.nan) for _ in range(3)]
+    section_inertia_kernel(z, zd, zdd, *args, *general)
+    section_inertia_kernel_hingeless(z, zd, zdd, trig, *args, *hingeless)
+    for g, h in zip(general, hingeless, strict=True):
+        beam = (slice(3, 9),) * g.ndim
+        assert float(np.max(np.abs(h[beam] - g[beam]))) <= 1e-12 * float(np.max(np.abs(g)))
+        h[beam] = 0.0
+        np.testing.assert_array_equal(h, 0.0)
 
 
 def test_point_mass_matches_naive_twin() -> None:
