@@ -43,8 +43,10 @@ through them. It is inlined into its caller at the numba-IR level (``inline="alw
 its 18 arguments, the call itself cost about 70 ns of the ~0.3 us per Gauss point.
 ``section_inertia_residual_kernel_hingeless`` is the same ``f`` for a blade with its three
 hinges locked (the stiff in-plane hingeless rotor of the paper): ``zeta = 0``, ``beta`` the
-constant precone, no hinge rates, no hinge entries of ``f``; half the operations (0.13 us
-against 0.26 us per Gauss point).
+constant precone, no hinge rates, no hinge entries of ``f``; half the operations (0.11 us
+against 0.23 us per Gauss point). ``section_inertia_kernel_hingeless`` is the full kernel
+(f, M, C, K) under the same constraints, with zero hinge rows and columns (0.44 us against
+1.37 us).
 """
 
 from __future__ import annotations
