@@ -73,7 +73,7 @@ theta_k)``; on the first correction of a step ``eta_1 = max(eta_old, eps)^0.8`` 
 and for the first correction after a mid-step refactorization, where eta is inf) the residual
 is evaluated and the tests above, the refactorization rule and the errors below apply
 unchanged. When the residual test then accepts an iterate k >= 1, one more correction is
-made from that residual (a triangular solve, no evaluation) and accepted: a better iterate,
+made from that residual (with the stored factors, no evaluation) and accepted: a better iterate,
 and a measured ``theta`` for the eta carried to the next step (without it, a step accepted
 on its residual after one correction would pass on ``eta_old^0.8``, and eta would creep
 towards 1 step after step until no first correction is accepted any more; the extra
@@ -124,7 +124,7 @@ Fast paths
   forces the latter.
 - ``system.is_linear`` true: ``M, C, K`` are constant and ``r`` is affine, so ``S`` is
   factorized once (at construction or when ``dt`` changes) and each step is one residual
-  evaluation at the predictor plus one triangular solve; no convergence test.
+  evaluation at the predictor plus one product with the inverse; no convergence test.
 
 Protocol
 --------
@@ -793,7 +793,7 @@ class NewmarkIntegrator:
             inc_ok = inc <= p.tol_increment if k > 0 else math.isfinite(p.tol_residual)
             if res <= p.tol_residual and inc_ok:
                 if contraction and k > 0:
-                    # one more correction from the residual just evaluated (a triangular
+                    # one more correction from the residual just evaluated (stored factors,
                     # solve, no evaluation): a better iterate, and the contraction eta of
                     # the next step's first correction (not counted in ``since``)
                     dq = self._solve_correction()
