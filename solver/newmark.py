@@ -793,8 +793,8 @@ class NewmarkIntegrator:
             inc_ok = inc <= p.tol_increment if k > 0 else math.isfinite(p.tol_residual)
             if res <= p.tol_residual and inc_ok:
                 if contraction and k > 0:
-                    # one more correction from the residual just evaluated (stored factors,
-                    # solve, no evaluation): a better iterate, and the contraction eta of
+                    # one more correction from the residual just evaluated (the stored
+                    # factors, no evaluation): a better iterate, and the contraction eta of
                     # the next step's first correction (not counted in ``since``)
                     dq = self._solve_correction()
                     inc_prev, inc = inc, _scaled_inf_norm(dq, s.q_scale)
