@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -15,6 +16,7 @@ from rotor_sim_node.cli import app
 from solver.bench import bench_model
 from solver.commands import write_preset
 from tests.reference.beam_closed_form import cantilever_bending_frequencies, torsion_frequencies
+from tests.solver.test_absorber_rotating import _eigenvalues
 
 runner = CliRunner(env={"COLUMNS": "240", "NO_COLOR": "1"})
 
@@ -65,15 +67,15 @@ def test_modes_text_output_lists_labels() -> None:
 
 
 def test_modes_flags_a_diverging_absorber(tmp_path: Path) -> None:
-    """The Sec. III absorber (5 Hz) spun to 300 rpm (5 Hz) diverges: a real root of +12.5 1/s
-    (the eigenvalue test is tests/solver/test_absorber_rotating.py). The table marks the
-    mode, warnings on stderr say why; the JSON carries the same; the stable bench blade (its
-    absorber retuned to 7.07 Hz) has no warning."""
+    """The Sec. III absorber (5 Hz) spun to 300 rpm (5 Hz) diverges. The table marks the
+    mode, warnings on stderr say why; the JSON growth rate is the largest real root of the
+    first-order linearization computed directly (numpy eigvals, +12.5 1/s; the closed-form
+    divergence rate is checked in tests/solver/test_absorber_rotating.py); the stable bench
+    blade (its absorber retuned to 7.07 Hz) has no warning."""
     path = tmp_path / "sec3.toml"
-    write_preset(bench_model(0.0), path)
-    result = CliRunner(env={"COLUMNS": "240", "NO_COLOR": "1"}).invoke(
-        app, ["modes", str(path), "--rpm", "300", "--count", "4"]
-    )
+    sec3 = bench_model(0.0)
+    write_preset(sec3, path)
+    result = invoke("modes", str(path), "--rpm", "300", "--count", "4")
     assert result.exit_code == 0
     assert "UNSTABLE" in result.stdout
     assert "mode A is unstable: it grows at 12.5 1/s (a real root" in result.stderr
@@ -81,7 +83,11 @@ def test_modes_flags_a_diverging_absorber(tmp_path: Path) -> None:
     data = json.loads(invoke("modes", str(path), "--rpm", "300", "--json").stdout)
     unstable = [m for m in data["modes"] if not m["stable"]]
     assert [m["label"] for m in unstable] == ["A"]
-    assert unstable[0]["growth_rate_1_s"] == pytest.approx(12.52, rel=1e-3)
+    spun = sec3.with_changes(
+        rotor=dataclasses.replace(sec3.rotor, rotor_speed_rad_s=300.0 * 2.0 * np.pi / 60.0)
+    )
+    growth = float(np.max(_eigenvalues(spun).real))
+    assert unstable[0]["growth_rate_1_s"] == pytest.approx(growth, rel=1e-6)
     assert len(data["warnings"]) == 2
     write_preset(bench_model(300.0), path)
     data = json.loads(invoke("modes", str(path), "--rpm", "300", "--json").stdout)
