@@ -28,15 +28,13 @@ import time
 
 import numpy as np
 
-from solver.bench import (
-    BENCH_RPM,
+from solver.bench import BENCH_RPM, bench_model, pluck_state
+from solver.newmark import NewmarkIntegrator, NewmarkParams, State
+from solver.settings import (
     BLADE_RHO_INF,
-    bench_model,
     blade_contraction_tolerance,
     blade_newton_tolerance,
-    pluck_state,
 )
-from solver.newmark import NewmarkIntegrator, NewmarkParams, State
 from solver.system import BladeSystem
 
 DT = 60.0 / BENCH_RPM / 360.0  # s

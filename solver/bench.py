@@ -105,28 +105,15 @@ import numpy as np
 from solver.modes import linearized_matrices, static_equilibrium
 from solver.newmark import (
     NewmarkIntegrator,
-    NewmarkParams,
     State,
     consistent_initial_acceleration,
 )
-from solver.params import Absorber, BladeModel, Rotor, load_preset
+from solver.params import Absorber, BladeModel, load_preset
+from solver.settings import blade_contraction_tolerance, blade_newton_tolerance
 from solver.system import BladeSystem
 
 BENCH_RPM = 300.0
 """Rotor speed of the rotating case (rpm), Table 3."""
-BLADE_RHO_INF = 0.9
-"""Generalized-alpha spectral radius at infinity of the recommended blade settings (-): damps
-the unresolved modes (omega dt >> 1) that the trapezoidal rule keeps and that a long, lightly
-damped nonlinear run can pump up until Newton fails (`solver.newmark`, `solver.shake`); second
-order, the low modes undamped to 1e-6 per step at omega dt = 0.01."""
-BENCH_TOL_RESIDUAL = 1e-4
-"""Newton tolerance on ``max |r_i| / r_scale_i`` (-), r_scale of `blade_newton_tolerance`."""
-BENCH_TOL_DISPLACEMENT = 1e-2
-"""``tol_q`` of the contraction stopping test (-), q_scale of `blade_displacement_scale`."""
-BENCH_CONTRACTION_KAPPA = 0.1
-"""Safety factor kappa of the contraction stopping test (-)."""
-GRAVITY_M_S2 = 9.80665
-"""Standard gravity (m/s^2), for the force scale ``W = m_blade g``."""
 BENCH_ABSORBER_HZ = 5.0
 """Absorber frequency in the rotating frame (Hz): Sec. III's 5 Hz (1/rev at 300 rpm)."""
 PLUCK_TIP_LAG_M = 1e-3
@@ -179,7 +166,7 @@ def bench_model(rotor_speed_rpm: float = 0.0, n_elements: int = 10) -> BladeMode
     """The benchmark blade: Table 1 uniform blade with a 6 kg, zeta 0.1 tip absorber tuned to
     5 Hz in rotation (`bench_absorber_frequency_hz`; the Sec. III absorber at rest)."""
     base = load_preset("uniform-blade")
-    return base.with_changes(
+    return base.with_rotor_speed(rotor_speed_rpm * 2.0 * math.pi / 60.0).with_changes(
         n_elements=n_elements,
         absorber=Absorber(
             mass_kg=6.0,
@@ -187,61 +174,7 @@ def bench_model(rotor_speed_rpm: float = 0.0, n_elements: int = 10) -> BladeMode
             damping_ratio=0.1,
             station_m=base.length_m,
         ),
-        rotor=Rotor(
-            radius_m=base.rotor.radius_m,
-            rotor_speed_rad_s=rotor_speed_rpm * 2.0 * math.pi / 60.0,
-            n_blades=base.rotor.n_blades,
-            chord_m=base.rotor.chord_m,
-        ),
     )
-
-
-def blade_newton_tolerance(
-    system: BladeSystem, newton: str = "reuse", **params
-) -> tuple[NewmarkParams, np.ndarray]:
-    """Recommended Newton settings for stepping the blade: ``(params, r_scale)``.
-
-    ``tol_residual = BENCH_TOL_RESIDUAL`` on ``r_scale = system.residual_scale(W)``, ``W`` the
-    blade weight (N); generalized-alpha with ``rho_inf = BLADE_RHO_INF``; see the module
-    docstring for the accuracy argument. Extra keyword arguments go to `NewmarkParams`.
-    """
-    weight = system.model.blade_mass_kg * GRAVITY_M_S2
-    params.setdefault("rho_inf", BLADE_RHO_INF)
-    p = NewmarkParams(tol_residual=BENCH_TOL_RESIDUAL, newton=newton, **params)
-    return p, system.residual_scale(weight)
-
-
-def blade_displacement_scale(system: BladeSystem, dt: float, r_scale: np.ndarray) -> np.ndarray:
-    """``q_scale_i = r_scale_i / |S_ii|`` (units of q), S the effective tangent at ``dt`` (s).
-
-    ``S = K + a1 C + a0 M`` (average acceleration, ``a0 = 4 / dt^2``, ``a1 = 2 / dt``) of the
-    linearized system at the static equilibrium: the displacement of DOF i under the force
-    ``r_scale_i`` (N, N m) on it alone.
-    """
-    M, C, K = linearized_matrices(system, static_equilibrium(system))
-    diag = np.abs(np.diag(K) + (2.0 / dt) * np.diag(C) + (4.0 / dt**2) * np.diag(M))
-    return np.asarray(r_scale, dtype=float) / diag
-
-
-def blade_contraction_tolerance(
-    system: BladeSystem, dt: float, **params
-) -> tuple[NewmarkParams, np.ndarray, np.ndarray]:
-    """Bench Newton settings with the contraction stopping test: ``(params, r_scale, q_scale)``.
-
-    ``newton="reuse"``, ``stop_test="contraction"`` with ``tol_displacement =
-    BENCH_TOL_DISPLACEMENT`` and ``contraction_kappa = BENCH_CONTRACTION_KAPPA`` on the
-    ``q_scale`` of `blade_displacement_scale` at ``dt`` (s); the residual test of
-    `blade_newton_tolerance` stays active. See the module docstring for the accuracy.
-    """
-    p, r_scale = blade_newton_tolerance(
-        system,
-        "reuse",
-        stop_test="contraction",
-        tol_displacement=BENCH_TOL_DISPLACEMENT,
-        contraction_kappa=BENCH_CONTRACTION_KAPPA,
-        **params,
-    )
-    return p, r_scale, blade_displacement_scale(system, dt, r_scale)
 
 
 def pluck_state(system: BladeSystem, tip_lag_m: float = PLUCK_TIP_LAG_M) -> State:

@@ -159,8 +159,7 @@ def _check_bracket(bracket: tuple[float, float], where: str) -> tuple[float, flo
 def _with_speed(model: BladeModel, rotor_speed_rad_s: float | None) -> BladeModel:
     if rotor_speed_rad_s is None:
         return model
-    rotor = dataclasses.replace(model.rotor, rotor_speed_rad_s=float(rotor_speed_rad_s))
-    return model.with_changes(rotor=rotor)
+    return model.with_rotor_speed(rotor_speed_rad_s)
 
 
 def scaled_model(

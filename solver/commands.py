@@ -40,8 +40,7 @@ def _with_rotor_speed(model: BladeModel, rpm: float | None) -> BladeModel:
     if rpm is None:
         return model
     _check_number(rpm, "--rpm")
-    rotor = dataclasses.replace(model.rotor, rotor_speed_rad_s=rpm * RPM)
-    return model.with_changes(rotor=rotor)
+    return model.with_rotor_speed(rpm * RPM)
 
 
 def _with_elements(model: BladeModel, elements: int | None) -> BladeModel:

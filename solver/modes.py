@@ -214,14 +214,7 @@ def compute_modes(
     from solver.system import BladeSystem
 
     if rotor_speed_rad_s is not None:
-        model = model.with_changes(
-            rotor=model.rotor.__class__(
-                radius_m=model.rotor.radius_m,
-                rotor_speed_rad_s=rotor_speed_rad_s,
-                n_blades=model.rotor.n_blades,
-                chord_m=model.rotor.chord_m,
-            )
-        )
+        model = model.with_rotor_speed(rotor_speed_rad_s)
     system = BladeSystem(model)
     if not include_damping:
         system.structural_damping[:, :] = 0.0
@@ -248,15 +241,7 @@ def bare_blade_modes(
     """
     from solver.system import BladeSystem
 
-    bare = model.with_changes(
-        absorber=None,
-        rotor=model.rotor.__class__(
-            radius_m=model.rotor.radius_m,
-            rotor_speed_rad_s=0.0,
-            n_blades=model.rotor.n_blades,
-            chord_m=model.rotor.chord_m,
-        ),
-    )
+    bare = model.with_rotor_speed(0.0).with_changes(absorber=None)
     system = BladeSystem(bare, structural_damping=np.zeros((0, 0)))
     M, _, K = linearized_matrices(system, np.zeros(system.n_dof))
     omega, Phi = normal_modes(M, K)

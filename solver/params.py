@@ -318,6 +318,11 @@ class BladeModel:
         """A copy with some fields replaced (validated again)."""
         return dataclasses.replace(self, **changes)
 
+    def with_rotor_speed(self, rotor_speed_rad_s: float) -> BladeModel:
+        """A copy spinning at ``rotor_speed_rad_s`` (rad/s, finite, >= 0), all else equal."""
+        rotor = dataclasses.replace(self.rotor, rotor_speed_rad_s=float(rotor_speed_rad_s))
+        return dataclasses.replace(self, rotor=rotor)
+
 
 # ------------------------------------------------------------------------------ TOML loading
 def available_presets() -> list[str]:

@@ -42,11 +42,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from solver.bench import BLADE_RHO_INF
 from solver.harmonics import harmonic_content, steady_state_reached
 from solver.loads import root_lag_moment
 from solver.newmark import NewmarkIntegrator, NewmarkParams, State
 from solver.params import Absorber, BladeModel, ParameterError
+from solver.settings import BLADE_RHO_INF
 from solver.system import BladeSystem
 
 FloatArray = NDArray[np.float64]

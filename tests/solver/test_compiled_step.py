@@ -13,7 +13,7 @@
    ``scipy.linalg.solve`` (1e-10 relative, cond(S) eps), ``_neg_matvec`` against numpy.
 3. A failing compiled step raises `NewmarkConvergenceError` with the time level, the number
    of corrections and the scaled residual of the Python path, and leaves the state at t_n.
-4. The bench tolerance (`solver.bench.blade_newton_tolerance`) changes the trajectory by much
+4. The bench tolerance (`solver.settings.blade_newton_tolerance`) changes the trajectory by much
    less than halving dt does: ratio below 0.05 over 90 steps of the pluck (measured 1e-3 and
    2e-3 at 0 and 300 rpm; reference trajectory to 1e-8 N absolute).
 5. ``residual_scale``: the force scale on force DOFs, times the element length on moment DOFs.
@@ -31,7 +31,7 @@
    a mid-step refactorization) and never evaluate the residual of the accepted iterate (a
    free correction follows an acceptance on the residual, so eta stays a measured one); the
    failure semantics of 3 (max_iter, non-finite) hold; invalid settings are rejected.
-9. The bench contraction setting (`solver.bench.blade_contraction_tolerance`) over one
+9. The bench contraction setting (`solver.settings.blade_contraction_tolerance`) over one
    revolution (360 steps, 0 and 300 rpm) changes the trajectory by less than 0.02 of the
    dt-halving change (measured 1e-3 and 3e-3, `benchmarks/bench_tolerance.py`; the uniform
    length scale that failed at 300 rpm gave 8e-2), against full Newton to 1e-8 N absolute,
@@ -51,14 +51,7 @@ import pytest
 import scipy.linalg
 from numba.core.runtime import _nrt_python, rtsys  # type: ignore[attr-defined]
 
-from solver.bench import (
-    BENCH_RPM,
-    BLADE_RHO_INF,
-    bench_model,
-    blade_contraction_tolerance,
-    blade_newton_tolerance,
-    pluck_state,
-)
+from solver.bench import BENCH_RPM, bench_model, pluck_state
 from solver.modes import static_equilibrium, structural_damping_matrix
 from solver.newmark import (
     LinearSystem,
@@ -69,6 +62,11 @@ from solver.newmark import (
     _neg_matvec,
     consistent_initial_acceleration,
     contraction_eta,
+)
+from solver.settings import (
+    BLADE_RHO_INF,
+    blade_contraction_tolerance,
+    blade_newton_tolerance,
 )
 from solver.system import BladeSystem, _blade_newton, _low_rank_factors
 from tests.solver.test_fast_paths import _rich_system

@@ -1,0 +1,157 @@
+"""The recommended integrator settings for stepping the blade, in one place.
+
+Every time loop (`solver.simulation.RotorSimulation`, and through it the shake runs and the
+bench) builds its Newmark parameters and norm weights here, from a :class:`StepSettings`.
+
+- Scheme: generalized-alpha with ``rho_inf = BLADE_RHO_INF`` (second order). It damps the
+  unresolved modes (axial, high lag slope: ``omega dt >> 1``) that the trapezoidal rule keeps
+  and that the moderate-deflection couplings pump up in a long, lightly damped run until
+  Newton fails (`solver.newmark`).
+- Newton: the factorized tangent kept across steps (``newton="reuse"``), refreshed when a
+  correction contracts slowly.
+- Residual test: ``max_i |r_i| / r_scale_i <= tol_residual`` with ``r_scale =
+  BladeSystem.residual_scale(F)`` (F on force DOFs, F l_e on moment DOFs), F the blade weight
+  by default: every residual below 0.06 N for the Table 1 blade.
+- Stopping test ``"contraction"`` (Hairer & Wanner, Solving ODEs II, Sec. IV.8): accept an
+  iterate without evaluating its residual when the estimated error ``eta_k |dq_k|`` is below
+  ``contraction_kappa * tol_displacement`` on ``q_scale_i = r_scale_i / |S_ii|``
+  (`blade_displacement_scale`): the residual test's bound in force-equivalent units.
+
+The Newton error these settings leave is at most 1/200 of the Newmark truncation error at
+dt = 1/360 rev (the change when dt is halved), on the pluck and under the Sec. III tip force:
+measured by ``benchmarks/bench_tolerance.py``, table in ``benchmarks/README.md``, asserted in
+``tests/solver/test_compiled_step.py``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from solver.modes import linearized_matrices, static_equilibrium
+from solver.newmark import NewmarkParams
+
+if TYPE_CHECKING:
+    from solver.system import BladeSystem
+
+BLADE_RHO_INF = 0.9
+"""Generalized-alpha spectral radius at infinite frequency of the blade settings (-): the
+unresolved modes lose 10 % per step, the low modes are undamped to 1e-6 per step at
+omega dt = 0.01."""
+TOL_RESIDUAL = 1e-4
+"""Newton tolerance on ``max |r_i| / r_scale_i`` (-), r_scale of the blade weight."""
+TOL_DISPLACEMENT = 1e-2
+"""``tol_q`` of the contraction stopping test (-), q_scale of `blade_displacement_scale`."""
+CONTRACTION_KAPPA = 0.1
+"""Safety factor kappa of the contraction stopping test (-)."""
+GRAVITY_M_S2 = 9.80665
+"""Standard gravity (m/s^2), for the force scale ``W = m_blade g``."""
+
+
+@dataclass(frozen=True)
+class StepSettings:
+    """How a time step is solved (module docstring); the defaults are the recommended ones.
+
+    Attributes
+    ----------
+    rho_inf : float
+        Generalized-alpha spectral radius at infinity (-), 0 <= rho_inf <= 1.
+    tol_residual : float
+        Residual tolerance (-) on the weights ``residual_scale(force_scale_n)``.
+    force_scale_n : float or None
+        Typical generalized force F (N) of the weights; None: the blade weight.
+    stop_test : str
+        ``"contraction"`` (default) or ``"residual"``.
+    tol_displacement, contraction_kappa : float
+        The contraction test's tolerance and safety factor (-).
+    newton : str
+        `solver.newmark.NewmarkParams.newton`: ``"reuse"`` (default), ``"modified"``, ``"full"``.
+    max_iter : int
+        Newton corrections per step before the step fails.
+    """
+
+    rho_inf: float = BLADE_RHO_INF
+    tol_residual: float = TOL_RESIDUAL
+    force_scale_n: float | None = None
+    stop_test: str = "contraction"
+    tol_displacement: float = TOL_DISPLACEMENT
+    contraction_kappa: float = CONTRACTION_KAPPA
+    newton: str = "reuse"
+    max_iter: int = 20
+
+    def __post_init__(self) -> None:
+        if self.force_scale_n is not None and not (
+            math.isfinite(self.force_scale_n) and self.force_scale_n > 0.0
+        ):
+            raise ValueError(f"force_scale_n must be finite and > 0 N, got {self.force_scale_n}")
+        self.newmark_params()  # validates the rest
+
+    def with_changes(self, **changes: Any) -> StepSettings:
+        """A copy with some fields replaced (validated again)."""
+        return replace(self, **changes)
+
+    def newmark_params(self) -> NewmarkParams:
+        """The `NewmarkParams` of these settings (the contraction test needs ``"reuse"``)."""
+        contraction = self.stop_test == "contraction"
+        extra: dict[str, Any] = {}
+        if contraction:
+            extra = dict(
+                tol_displacement=self.tol_displacement, contraction_kappa=self.contraction_kappa
+            )
+        return NewmarkParams(
+            tol_residual=self.tol_residual,
+            max_iter=self.max_iter,
+            newton=self.newton,
+            stop_test=self.stop_test,
+            rho_inf=self.rho_inf,
+            **extra,
+        )
+
+    def force_scale(self, system: BladeSystem) -> float:
+        """F (N): ``force_scale_n`` or the blade weight ``m_blade g``."""
+        if self.force_scale_n is not None:
+            return self.force_scale_n
+        return system.model.blade_mass_kg * GRAVITY_M_S2
+
+    def norm_weights(self, system: BladeSystem, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(r_scale, q_scale)`` (units of r, of q; each (n_dof,)) for time step ``dt`` (s);
+        q_scale is 1 unless the contraction test uses it."""
+        r_scale = system.residual_scale(self.force_scale(system))
+        if self.stop_test != "contraction":
+            return r_scale, np.ones(system.n_dof)
+        return r_scale, blade_displacement_scale(system, dt, r_scale)
+
+
+def blade_newton_tolerance(
+    system: BladeSystem, newton: str = "reuse", **params: Any
+) -> tuple[NewmarkParams, np.ndarray]:
+    """The residual-test settings: ``(params, r_scale)``; extra keyword arguments replace
+    fields of the `NewmarkParams`."""
+    settings = StepSettings(stop_test="residual", newton=newton)
+    r_scale, _ = settings.norm_weights(system, math.inf)
+    return replace(settings.newmark_params(), **params), r_scale
+
+
+def blade_displacement_scale(system: BladeSystem, dt: float, r_scale: np.ndarray) -> np.ndarray:
+    """``q_scale_i = r_scale_i / |S_ii|`` (units of q), S the effective tangent at ``dt`` (s).
+
+    ``S = K + a1 C + a0 M`` (average acceleration, ``a0 = 4 / dt^2``, ``a1 = 2 / dt``) of the
+    linearized system at the static equilibrium: the displacement of DOF i under the force
+    ``r_scale_i`` (N, N m) on it alone.
+    """
+    M, C, K = linearized_matrices(system, static_equilibrium(system))
+    diag = np.abs(np.diag(K) + (2.0 / dt) * np.diag(C) + (4.0 / dt**2) * np.diag(M))
+    return np.asarray(r_scale, dtype=float) / diag
+
+
+def blade_contraction_tolerance(
+    system: BladeSystem, dt: float, **params: Any
+) -> tuple[NewmarkParams, np.ndarray, np.ndarray]:
+    """The recommended settings (contraction test): ``(params, r_scale, q_scale)`` at ``dt``
+    (s); extra keyword arguments replace fields of the `NewmarkParams`."""
+    settings = StepSettings()
+    r_scale, q_scale = settings.norm_weights(system, dt)
+    return replace(settings.newmark_params(), **params), r_scale, q_scale
