@@ -13,6 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from solver.overrides import model_to_dict, write_preset
 from solver.params import (
     Absorber,
     BladeModel,
@@ -257,32 +258,6 @@ def calibrate_command(
         "per_rev": result.per_rev,
         "output": str(output) if output is not None else None,
     }
-
-
-def model_to_dict(model: BladeModel) -> dict[str, Any]:
-    """The TOML layout of a preset (the inverse of `solver.params.model_from_dict`)."""
-    data = dataclasses.asdict(model)
-    out: dict[str, Any] = {"name": data.pop("name"), "description": data.pop("description")}
-    out["rotor"] = data.pop("rotor")
-    out["blade"] = {"segments": data.pop("segments")}
-    out["hinges"] = data.pop("hinges")
-    absorber = data.pop("absorber")
-    if absorber is not None:
-        out["absorber"] = absorber
-    damping = data.pop("damping")
-    out["damping"] = {"modes": list(damping["modes"]), "ratio": damping["ratio"]}
-    out["mesh"] = {"n_elements": data.pop("n_elements")}
-    for key, value in data.items():  # e.g. lists of point masses
-        if value:
-            out[key] = list(value) if isinstance(value, tuple) else value
-    return out
-
-
-def write_preset(model: BladeModel, path: Path) -> None:
-    """Write ``model`` as a preset TOML file that :func:`load_preset` reads back equal."""
-    import tomli_w
-
-    path.write_text(tomli_w.dumps(model_to_dict(model)))
 
 
 __all__ = [

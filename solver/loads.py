@@ -23,12 +23,23 @@ section moment ``dU'/dv''`` otherwise.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
+from numpy.typing import NDArray
 
+from solver._jit import JIT
 from solver.kinematics import T_fr, T_lf, T_pl
-from solver.structure.element import section_energy_density, shape_matrix
+from solver.structure.element import (
+    _element_elastic_force_trig,
+    _fill_gradient,
+    _local_vars,
+    _section_terms_trig,
+    section_energy_density,
+    shape_matrix,
+)
 from solver.system import BladeSystem
 
 # element-local DOF indices (docs/solver-conventions.md)
@@ -73,6 +84,142 @@ def root_loads(system: BladeSystem, q: np.ndarray, t: float = 0.0) -> RootLoads:
         flap_shear=float(-f[_W1]),
         tip_lag_moment=tip_lag_moment(system, q),
     )
+
+
+LOAD_NAMES = (
+    "root_lag_moment_blade_nm",
+    "root_flap_moment_blade_nm",
+    "root_torsion_moment_blade_nm",
+    "root_lag_moment_hub_nm",
+    "root_flap_moment_hub_nm",
+    "root_torsion_moment_hub_nm",
+    "tip_lag_moment_nm",
+    "root_axial_force_n",
+    "root_lag_shear_n",
+    "root_flap_shear_n",
+)
+"""The entries of `CompiledLoads.evaluate`'s ``values``, named as in RotorLoads.msg."""
+DEFLECTION_NAMES = ("axial_m", "lag_m", "flap_m", "torsion_rad")
+"""The rows of `CompiledLoads.evaluate`'s ``deflections``: u, v, w, phi at the nodes."""
+
+
+class CompiledLoads:
+    """`root_loads` and the nodal deflections of one `BladeSystem`, compiled, no allocation.
+
+    The same loads as `root_loads` (to round-off: the residual-only elastic kernel), for the
+    per-step outputs of `solver.simulation.RotorSimulation`: about 1 us against 30 us.
+
+    Attributes
+    ----------
+    span_station_m : ndarray (n_elements + 1,)
+        The beam nodes, root (clamped, zero deflection) to tip (m), read-only.
+    """
+
+    def __init__(self, system: BladeSystem) -> None:
+        model, dofs = system.model, system.dofs
+        n_el, length = model.n_elements, system.element_length_m
+        self._root_idx = np.ascontiguousarray(dofs.element_dofs[0])
+        S_g, wl_g, props0, trig0 = system.elastic_quadrature(0)
+        self._S_g, self._wl_g, self._props0, self._trig0 = S_g, wl_g, props0, trig0
+        station = model.absorber.station_m if model.absorber is not None else model.length_m
+        element = min(max(int(np.ceil(station / length - 1e-9)) - 1, 0), n_el - 1)
+        xi = (station - element * length) / length
+        self._tip_on_node = abs(xi - 1.0) < 1e-9
+        self._tip_idx = np.ascontiguousarray(dofs.element_dofs[element])
+        _, _, self._tip_props_g, self._tip_trig_g = system.elastic_quadrature(element)
+        self._tip_S = shape_matrix(xi, length)
+        seg = model.segment_at(station)
+        self._tip_props = np.array(
+            [seg.ea_n, seg.ei_flap_nm2, seg.ei_lag_nm2, seg.gj_nm2, seg.ea_ka2_nm2]
+        )
+        self._tip_trig = np.array([math.cos(seg.pretwist_rad), math.sin(seg.pretwist_rad)])
+        self._hinge_idx = np.ascontiguousarray(dofs.hinge_index)
+        self._precone = model.hinges.precone_rad
+        nodal = np.full((4, n_el + 1), -1, dtype=np.int64)
+        for row, kind in enumerate(("u", "v", "w", "phi")):
+            for node in range(1, n_el + 1):
+                nodal[row, node] = dofs.node_dof(node, kind)
+        self._nodal_idx = nodal
+        self.span_station_m: NDArray[np.float64] = np.arange(n_el + 1, dtype=np.float64) * length
+        self.span_station_m.flags.writeable = False
+        self._work = np.zeros(50)
+
+    @property
+    def n_nodes(self) -> int:
+        """Beam nodes, root included."""
+        return self.span_station_m.shape[0]
+
+    def evaluate(
+        self,
+        q: np.ndarray,
+        swashplate_pitch_rad: float,
+        values: np.ndarray,
+        deflections: np.ndarray,
+    ) -> bool:
+        """Write the loads at state ``q`` (n_dof,) into ``values`` (10,) (`LOAD_NAMES`: N m,
+        N) and u, v, w, phi at the nodes into ``deflections`` (4, n_nodes) (m, rad); the pitch
+        frame at the root is turned by the swashplate pitch ``theta_p`` (rad) in force at q's
+        time. Returns False if q or any output is not finite."""
+        return _loads_kernel(
+            q, self._root_idx, self._S_g, self._wl_g, self._props0, self._trig0,
+            self._tip_on_node, self._tip_idx, self._tip_props_g, self._tip_trig_g,
+            self._tip_S, self._tip_props, self._tip_trig[0], self._tip_trig[1],
+            self._hinge_idx, self._precone, swashplate_pitch_rad, self._nodal_idx,
+            values, deflections, self._work,
+        )  # fmt: skip
+
+
+@numba.njit(**JIT)
+def _gather_element_dofs(q, idx, out):  # pragma: no cover - numba
+    for a in range(idx.shape[0]):
+        out[a] = q[idx[a]] if idx[a] >= 0 else 0.0
+
+
+@numba.njit(**JIT)
+def _loads_kernel(
+    q, root_idx, S_g, wl_g, props0, trig0, tip_on_node, tip_idx, tip_props_g, tip_trig_g,
+    tip_S, tip_props, tip_ct, tip_st, hinge_idx, precone, theta_p, nodal_idx,
+    values, deflections, work,
+):  # fmt: skip  # pragma: no cover - numba
+    """`CompiledLoads.evaluate`: the module docstring's loads, Eq. 5's frames for the hub."""
+    q_e, fe, z, g = work[:15], work[15:30], work[30:40], work[40:50]
+    _gather_element_dofs(q, root_idx, q_e)
+    _element_elastic_force_trig(q_e, S_g, wl_g, props0, trig0, fe, z, g)
+    m_tor, m_flap, m_lag = -fe[_PHI1], -fe[_WP1], -fe[_VP1]
+    beta = precone + (q[hinge_idx[0]] if hinge_idx[0] >= 0 else 0.0)
+    zeta = q[hinge_idx[1]] if hinge_idx[1] >= 0 else 0.0
+    theta = theta_p + (q[hinge_idx[2]] if hinge_idx[2] >= 0 else 0.0)
+    # M_hub = T_fr^T T_lf^T T_pl^T M_blade, M_blade = (m_tor, -m_flap, m_lag)
+    c, s = math.cos(theta), math.sin(theta)
+    x0, x1, x2 = m_tor, c * -m_flap - s * m_lag, s * -m_flap + c * m_lag
+    c, s = math.cos(zeta), math.sin(zeta)
+    x0, x1 = c * x0 + s * x1, -s * x0 + c * x1
+    c, s = math.cos(beta), math.sin(beta)
+    x0, x2 = c * x0 - s * x2, s * x0 + c * x2
+    values[0], values[1], values[2] = m_lag, m_flap, m_tor
+    values[3], values[4], values[5] = x2, -x1, x0
+    values[7], values[8], values[9] = -fe[_U1], -fe[_V1], -fe[_W1]
+    _gather_element_dofs(q, tip_idx, q_e)
+    if tip_on_node:
+        _element_elastic_force_trig(q_e, S_g, wl_g, tip_props_g, tip_trig_g, fe, z, g)
+        values[6] = fe[_VP2]
+    else:
+        _local_vars(tip_S, q_e, z)
+        e0, _, _, tau, n_ax, m_l, m_f, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p = _section_terms_trig(
+            z, tip_props, tip_ct, tip_st
+        )
+        _fill_gradient(z, tip_props, e0, tau, n_ax, m_l, m_f, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p, g)
+        values[6] = g[4]  # dU'/dv''
+    finite = True
+    for i in range(q.shape[0]):
+        finite = finite and math.isfinite(q[i])
+    for i in range(values.shape[0]):
+        finite = finite and math.isfinite(values[i])
+    for row in range(4):
+        for node in range(nodal_idx.shape[1]):
+            i = nodal_idx[row, node]
+            deflections[row, node] = q[i] if i >= 0 else 0.0
+    return finite
 
 
 def root_lag_moment(system: BladeSystem, q: np.ndarray) -> float:

@@ -154,6 +154,7 @@ from solver._jit import JIT
 FloatArray = NDArray[np.float64]
 
 __all__ = [
+    "IntegratorSnapshot",
     "LinearSystem",
     "NewmarkConvergenceError",
     "NewmarkIntegrator",
@@ -414,6 +415,28 @@ class Scratch:
         )
 
 
+@dataclass(frozen=True)
+class IntegratorSnapshot:
+    """Everything a `NewmarkIntegrator` step depends on, copied (`NewmarkIntegrator.save`).
+
+    The state (``t``, s; the rows of `Scratch.vectors`: q, q_dot, q_ddot and the
+    generalized-alpha acceleration, and the norm weights), the time step ``dt`` (s) and the
+    kept Newton matrices (``S`` and its LU pivots, ``S_inv``, the contraction estimate, which
+    factorization is valid): with them the Newton path, and so the result, of the next step
+    is reproduced exactly. About ``2 n^2`` floats (130 kB at n = 91).
+    """
+
+    t: float
+    dt: float
+    vectors: FloatArray
+    S: FloatArray
+    S_inv: FloatArray
+    piv: NDArray[np.int32] | None
+    contraction: FloatArray
+    flags: tuple[bool, bool, bool]
+    fresh_iterations: int
+
+
 #: Outcomes of a system's compiled ``newton_reuse`` iterations (see the module docstring).
 STEP_CONVERGED, STEP_NEED_TANGENT, STEP_MAX_ITER, STEP_NON_FINITE = 0, 1, 2, 3
 
@@ -655,6 +678,41 @@ class NewmarkIntegrator:
         self._params = value
         if old is not None and old.scheme() != value.scheme():
             self.dt = self._dt  # new coefficients (and a fresh factorization)
+
+    def save(self) -> IntegratorSnapshot:
+        """A copy of everything the next step depends on (see `IntegratorSnapshot`)."""
+        self._sync_state_rows()
+        s = self.scratch
+        return IntegratorSnapshot(
+            t=self.state.t,
+            dt=self._dt,
+            vectors=s.vectors.copy(),
+            S=s.S.copy(order="F"),
+            S_inv=s.S_inv.copy(order="F"),
+            piv=None if s.piv is None else s.piv.copy(),
+            contraction=s.contraction.copy(),
+            flags=(self._tangent_valid, self._lu_valid, self._use_inverse),
+            fresh_iterations=self._fresh_iterations,
+        )
+
+    def load(self, snapshot: IntegratorSnapshot) -> None:
+        """Return to a state saved by :meth:`save` (of an integrator of the same system and
+        parameters): the next step is then bit for bit the step that followed the save."""
+        s = self.scratch
+        if snapshot.vectors.shape != s.vectors.shape:
+            raise ValueError(
+                f"snapshot of {snapshot.vectors.shape[1]} DOF, integrator has {s.q.shape[0]}"
+            )
+        self.dt = snapshot.dt
+        self._sync_state_rows()
+        s.vectors[...] = snapshot.vectors
+        s.S[...] = snapshot.S
+        s.S_inv[...] = snapshot.S_inv
+        s.piv = None if snapshot.piv is None else snapshot.piv.copy()
+        s.contraction[...] = snapshot.contraction
+        self._tangent_valid, self._lu_valid, self._use_inverse = snapshot.flags
+        self._fresh_iterations = snapshot.fresh_iterations
+        self.state.t = snapshot.t
 
     def invalidate_tangent(self) -> None:
         """Make the next ``newton="reuse"`` step start with a fresh tangent.

@@ -116,10 +116,14 @@ class StepSettings:
             return self.force_scale_n
         return system.model.blade_mass_kg * GRAVITY_M_S2
 
+    def residual_weights(self, system: BladeSystem) -> np.ndarray:
+        """``r_scale = system.residual_scale(F)`` (n_dof,): N on force DOFs, N m on moments."""
+        return system.residual_scale(self.force_scale(system))
+
     def norm_weights(self, system: BladeSystem, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """``(r_scale, q_scale)`` (units of r, of q; each (n_dof,)) for time step ``dt`` (s);
-        q_scale is 1 unless the contraction test uses it."""
-        r_scale = system.residual_scale(self.force_scale(system))
+        q_scale is 1 unless the contraction test uses it (`blade_displacement_scale`)."""
+        r_scale = self.residual_weights(system)
         if self.stop_test != "contraction":
             return r_scale, np.ones(system.n_dof)
         return r_scale, blade_displacement_scale(system, dt, r_scale)
@@ -135,16 +139,29 @@ def blade_newton_tolerance(
     return replace(settings.newmark_params(), **params), r_scale
 
 
-def blade_displacement_scale(system: BladeSystem, dt: float, r_scale: np.ndarray) -> np.ndarray:
-    """``q_scale_i = r_scale_i / |S_ii|`` (units of q), S the effective tangent at ``dt`` (s).
+def effective_tangent_diagonals(
+    system: BladeSystem, q_equilibrium: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Diagonals of M, C, K (n_dof,) of the system linearized at its static equilibrium
+    (solved for unless given)."""
+    q0 = static_equilibrium(system) if q_equilibrium is None else q_equilibrium
+    M, C, K = linearized_matrices(system, q0)
+    return np.diag(M).copy(), np.diag(C).copy(), np.diag(K).copy()
 
-    ``S = K + a1 C + a0 M`` (average acceleration, ``a0 = 4 / dt^2``, ``a1 = 2 / dt``) of the
-    linearized system at the static equilibrium: the displacement of DOF i under the force
-    ``r_scale_i`` (N, N m) on it alone.
-    """
-    M, C, K = linearized_matrices(system, static_equilibrium(system))
-    diag = np.abs(np.diag(K) + (2.0 / dt) * np.diag(C) + (4.0 / dt**2) * np.diag(M))
-    return np.asarray(r_scale, dtype=float) / diag
+
+def displacement_scale(
+    r_scale: np.ndarray, diagonals: tuple[np.ndarray, np.ndarray, np.ndarray], dt: float
+) -> np.ndarray:
+    """``q_scale_i = r_scale_i / |S_ii|`` with ``S_ii = K_ii + (2 / dt) C_ii + (4 / dt^2)
+    M_ii`` (the average-acceleration effective tangent at ``dt``, s): the displacement of
+    DOF i under the force ``r_scale_i`` (N, N m) on it alone."""
+    dM, dC, dK = diagonals
+    return np.asarray(r_scale, dtype=float) / np.abs(dK + (2.0 / dt) * dC + (4.0 / dt**2) * dM)
+
+
+def blade_displacement_scale(system: BladeSystem, dt: float, r_scale: np.ndarray) -> np.ndarray:
+    """`displacement_scale` of the system at its static equilibrium, time step ``dt`` (s)."""
+    return displacement_scale(r_scale, effective_tangent_diagonals(system), dt)
 
 
 def blade_contraction_tolerance(

@@ -1039,6 +1039,15 @@ class BladeSystem:
         """Blade azimuth psi (rad) at time t (s): psi_0 + Omega (t - t_0), unwrapped."""
         return self._psi0 + self.rotor_speed_rad_s * (t - self._t0)
 
+    @property
+    def azimuth_origin(self) -> tuple[float, float]:
+        """``(psi_0, t_0)`` (rad, s) of :meth:`azimuth`."""
+        return self._psi0, self._t0
+
+    def set_azimuth_origin(self, psi0_rad: float, t0_s: float) -> None:
+        """Set ``psi_0`` (rad) and ``t_0`` (s) of :meth:`azimuth` (restoring a saved state)."""
+        self._psi0, self._t0 = float(psi0_rad), float(t0_s)
+
     def set_rotor_speed(self, omega_rad_s: float, t: float) -> None:
         """Change Omega (rad/s) from time ``t`` (s) on, keeping the azimuth continuous."""
         if not (math.isfinite(omega_rad_s) and omega_rad_s >= 0.0):
@@ -1153,6 +1162,20 @@ class BladeSystem:
             r_out -= self._applied
 
     # --- outputs -----------------------------------------------------------------------------
+    def elastic_quadrature(
+        self, element: int
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The elastic Gauss points of ``element`` (read-only views): shape matrices (g, 10,
+        15), weights times length (g,) (m), section properties (g, 5) (`PROPS_COLUMNS`: N,
+        N m^2) and cos, sin of the pretwist (g, 2)."""
+        views = (self._el_S, self._el_wl, self._el_props[element], self._el_trig[element])
+        out = []
+        for a in views:
+            v = a.view()
+            v.flags.writeable = False
+            out.append(v)
+        return out[0], out[1], out[2], out[3]
+
     def element_elastic_force(self, q: np.ndarray, element: int) -> np.ndarray:
         """Elastic generalized force f_E (15,) of one element at state q (N, N m)."""
         q_e = np.zeros(N_DOF)

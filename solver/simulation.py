@@ -1,0 +1,629 @@
+"""`RotorSimulation`: the rotor advanced one azimuth step at a time; what everything steps.
+
+The node, the replay, the studies and the CLI all call :meth:`RotorSimulation.step`; none of
+them owns physics. The contract (after OpenFAST's modules and Drake's systems):
+
+- **Params**: the frozen `BladeModel` and the `StepSettings`, fixed at construction.
+- **Inputs**: what may change between steps (:class:`Inputs`, field names of the messages in
+  ``msg_defs/``); a field left out keeps the value in force. Validated at the boundary: a
+  rejected input raises :class:`InputError` naming the field and changes nothing.
+- **State**: q, q_dot, q_ddot, the generalized-alpha acceleration, the azimuth origin, the
+  inputs in force and the kept Newton matrices; :meth:`snapshot` copies it whole and
+  :meth:`restore` returns to it, after which the same inputs give the same outputs bit for bit.
+- **Outputs**: computed from the new state and the inputs in force during the step (the
+  equations of motion hold at ``t_{n+1}`` with those inputs, so loads and deflections are at
+  the step's time level), field names of RotorLoads, AbsorberState and BladeDeflection.
+
+One step is one azimuth step ``dpsi`` (``dt = dpsi / Omega``), or a fixed ``time_step_s``
+(required at 0 rpm). A step that fails (no Newton convergence, a non-finite state) leaves the
+state as it was and raises :class:`StepFailedError`; the caller may retry with smaller steps.
+
+Flight-state inputs (advance ratio, shaft angle, air density) are accepted and held now; they
+act once the aerodynamics land (Sec. II-C, II-F).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from solver.loads import CompiledLoads
+from solver.modes import static_equilibrium
+from solver.newmark import (
+    IntegratorSnapshot,
+    NewmarkConvergenceError,
+    NewmarkIntegrator,
+    State,
+)
+from solver.overrides import apply_changes
+from solver.params import BladeModel, load_preset
+from solver.settings import StepSettings, displacement_scale, effective_tangent_diagonals
+from solver.system import AppliedForce, BladeSystem, Controls
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "INPUT_LIMITS",
+    "InputError",
+    "Inputs",
+    "Outputs",
+    "RotorSimulation",
+    "Snapshot",
+    "StepFailedError",
+]
+
+SPEED_OF_SOUND_M_S = 340.3
+"""Sea-level speed of sound (m/s): the rotor speed input must keep the tip below it."""
+
+INPUT_LIMITS: dict[str, tuple[float, float]] = {
+    "collective_rad": (-math.radians(30.0), math.radians(30.0)),
+    "lateral_cyclic_rad": (-math.radians(20.0), math.radians(20.0)),
+    "longitudinal_cyclic_rad": (-math.radians(20.0), math.radians(20.0)),
+    "rotor_speed_rad_s": (0.0, 1000.0),
+    "advance_ratio": (0.0, 1.0),
+    "shaft_angle_rad": (-math.radians(90.0), math.radians(90.0)),
+    "air_density_kg_m3": (1e-3, 2.0),
+    "absorber_natural_frequency_hz": (1e-3, 1000.0),
+    "absorber_stiffness_n_m": (1e-6, 1e9),
+    "absorber_damping_ratio": (0.0, 5.0),
+}
+"""Closed range ``(low, high)`` of every :class:`Inputs` field (SI units, rad). Pitch within
++-30 deg (collective) and +-20 deg (cyclic); the rotor speed is further limited by the model
+(tip below the speed of sound; above 0 when stepping in azimuth)."""
+
+
+class InputError(ValueError):
+    """An input is not a finite number in its range, or does not fit the model.
+
+    Attributes
+    ----------
+    field : str
+        The :class:`Inputs` field refused.
+    value : object
+        The value given.
+    """
+
+    def __init__(self, field: str, value: object, reason: str) -> None:
+        self.field = field
+        self.value = value
+        super().__init__(f"{field}: {reason}, got {value!r}")
+
+
+class StepFailedError(RuntimeError):
+    """A step failed; the state is as it was before it.
+
+    Attributes
+    ----------
+    time_s : float
+        The time level the step tried to reach (s).
+    iterations : int
+        Newton corrections made.
+    residual_norm : float
+        Last scaled residual norm (-), NaN if not evaluated.
+    """
+
+    def __init__(self, time_s: float, iterations: int, residual_norm: float, reason: str):
+        self.time_s = time_s
+        self.iterations = iterations
+        self.residual_norm = residual_norm
+        super().__init__(
+            f"step to t = {time_s:.9g} s failed after {iterations} Newton iterations "
+            f"(scaled residual {residual_norm:.3e}): {reason}; the state is unchanged"
+        )
+
+
+def _check_input(name: str, value: object) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        raise InputError(name, value, "must be a number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise InputError(name, value, "must be finite")
+    low, high = INPUT_LIMITS[name]
+    if not low <= v <= high:
+        raise InputError(name, value, f"must be in [{low:.6g}, {high:.6g}]")
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """What may change between steps (SI units, rad); None keeps the value in force.
+
+    Field names follow PitchControl, FlightState and AbsorberCommand (msg_defs/). Each given
+    field is checked at construction against `INPUT_LIMITS` (:class:`InputError`); give at
+    most one of ``absorber_natural_frequency_hz`` (nonrotating, ``k_a = m_a (2 pi f_a)^2``)
+    and ``absorber_stiffness_n_m``. The absorber damper follows the damping ratio in force,
+    ``c_a = 2 zeta_a sqrt(k_a m_a)``.
+    """
+
+    collective_rad: float | None = None
+    lateral_cyclic_rad: float | None = None
+    longitudinal_cyclic_rad: float | None = None
+    rotor_speed_rad_s: float | None = None
+    advance_ratio: float | None = None
+    shaft_angle_rad: float | None = None
+    air_density_kg_m3: float | None = None
+    absorber_natural_frequency_hz: float | None = None
+    absorber_stiffness_n_m: float | None = None
+    absorber_damping_ratio: float | None = None
+
+    def __post_init__(self) -> None:
+        for f in _INPUT_FIELDS:
+            value = getattr(self, f)
+            if value is not None:
+                _check_input(f, value)
+        if (
+            self.absorber_natural_frequency_hz is not None
+            and self.absorber_stiffness_n_m is not None
+        ):
+            raise InputError(
+                "absorber_stiffness_n_m",
+                self.absorber_stiffness_n_m,
+                "give the absorber's natural frequency or its stiffness, not both",
+            )
+
+    def given(self) -> dict[str, float]:
+        """The fields given (not None)."""
+        return {f: getattr(self, f) for f in _INPUT_FIELDS if getattr(self, f) is not None}
+
+
+_INPUT_FIELDS = tuple(f.name for f in dataclasses.fields(Inputs))
+NO_CHANGE = Inputs()
+"""``Inputs()``: a step with every input as it was."""
+
+
+@dataclass(frozen=True)
+class InputsInForce:
+    """Every input's value during a step (SI units, rad): :class:`Inputs` resolved.
+
+    The absorber fields are NaN for a model without absorber; its frequency and stiffness
+    always agree (``k_a = m_a (2 pi f_a)^2``).
+    """
+
+    collective_rad: float
+    lateral_cyclic_rad: float
+    longitudinal_cyclic_rad: float
+    rotor_speed_rad_s: float
+    advance_ratio: float
+    shaft_angle_rad: float
+    air_density_kg_m3: float
+    absorber_natural_frequency_hz: float
+    absorber_stiffness_n_m: float
+    absorber_damping_ratio: float
+
+
+@dataclass(slots=True)
+class Outputs:
+    """The step's results at its end, ``t_{n+1}`` (SI units, rad), names of the messages.
+
+    Loads (RotorLoads.msg: blade and hub frame, signs in `solver.loads`), absorber
+    (AbsorberState.msg; NaN without absorber), deflections (BladeDeflection.msg: arrays over
+    the beam nodes ``span_station_m``, root to tip), the Newton corrections of the step and
+    the inputs in force during it.
+    """
+
+    time_s: float
+    azimuth_rad: float
+    root_lag_moment_blade_nm: float
+    root_flap_moment_blade_nm: float
+    root_torsion_moment_blade_nm: float
+    root_lag_moment_hub_nm: float
+    root_flap_moment_hub_nm: float
+    root_torsion_moment_hub_nm: float
+    tip_lag_moment_nm: float
+    root_axial_force_n: float
+    root_lag_shear_n: float
+    root_flap_shear_n: float
+    stroke_m: float
+    velocity_m_s: float
+    chordwise_position_m: float
+    spring_stiffness_n_m: float
+    damping_ratio: float
+    span_station_m: FloatArray = field(repr=False)
+    axial_m: FloatArray = field(repr=False)
+    lag_m: FloatArray = field(repr=False)
+    flap_m: FloatArray = field(repr=False)
+    torsion_rad: FloatArray = field(repr=False)
+    newton_iterations: int
+    inputs: InputsInForce
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The whole state of a `RotorSimulation` (:meth:`RotorSimulation.snapshot`).
+
+    Attributes
+    ----------
+    integrator : IntegratorSnapshot
+        Time (s), q, q_dot, q_ddot, the generalized-alpha acceleration, the time step and
+        the kept Newton matrices.
+    azimuth_origin : tuple of float
+        ``(psi_0, t_0)`` (rad, s): ``psi(t) = psi_0 + Omega (t - t_0)``.
+    inputs : InputsInForce
+        The inputs in force.
+    model_name : str, n_dof : int
+        What the snapshot belongs to (checked on restore).
+    """
+
+    integrator: IntegratorSnapshot
+    azimuth_origin: tuple[float, float]
+    inputs: InputsInForce
+    model_name: str
+    n_dof: int
+
+    @property
+    def time_s(self) -> float:
+        """Simulation time of the state (s)."""
+        return self.integrator.t
+
+    @property
+    def q(self) -> FloatArray:
+        """Generalized coordinates (n_dof,), a copy."""
+        return self.integrator.vectors[0].copy()
+
+
+class RotorSimulation:
+    """The blade-absorber rotor, stepped in azimuth (module docstring).
+
+    Parameters
+    ----------
+    model : BladeModel
+    azimuth_step_deg : float
+        Azimuth step (deg), in (0, 30]; ``dt = dpsi / Omega``.
+    time_step_s : float, optional
+        A fixed time step (s) instead (required when the rotor is at rest).
+    settings : StepSettings, optional
+        How a step is solved (`solver.settings`); default the recommended settings.
+    applied_force : callable, optional
+        ``force(t, out)``: applied generalized forces (N, N m) added into ``out`` (n_dof,)
+        at time t (s); e.g. the Sec. III tip shaker.
+    initial_state : State, optional
+        Start here (t, q, q_dot, q_ddot, consistent) instead of the static equilibrium at rest.
+
+    The initial state is the static equilibrium at the model's rotor speed and zero pitch
+    (``r(q, 0, 0) = 0``), at rest, t = 0, psi = 0. The flight state starts at advance ratio
+    0, shaft angle 0 and the ISA sea-level density 1.225 kg/m^3.
+    """
+
+    def __init__(
+        self,
+        model: BladeModel,
+        azimuth_step_deg: float = 1.0,
+        *,
+        time_step_s: float | None = None,
+        settings: StepSettings | None = None,
+        applied_force: AppliedForce | None = None,
+        initial_state: State | None = None,
+    ) -> None:
+        if not isinstance(model, BladeModel):
+            raise TypeError(f"model must be a BladeModel, got {type(model).__name__}")
+        _check_step(azimuth_step_deg, time_step_s)
+        self.model = model
+        self.settings = settings if settings is not None else StepSettings()
+        self._dpsi = math.radians(azimuth_step_deg)
+        self._fixed_dt = None if time_step_s is None else float(time_step_s)
+        self._system = BladeSystem(model, applied_force=applied_force)
+        omega = model.rotor.rotor_speed_rad_s
+        if self._fixed_dt is None and omega <= 0.0:
+            raise ValueError(
+                f"{model.name} is at rest (rotor speed 0): give time_step_s, or a rotor speed"
+            )
+        self._inputs = _initial_inputs(model)
+        self._absorber_mass = model.absorber.mass_kg if model.absorber is not None else 0.0
+        dt = self._dt_for(omega)
+        system = self._system
+        q_equilibrium = static_equilibrium(system)
+        if initial_state is None:
+            n = system.n_dof
+            initial_state = State.from_arrays(0.0, q_equilibrium, np.zeros(n), np.zeros(n))
+        self._r_scale = self.settings.residual_weights(system)
+        self._diagonals = None
+        q_scale = np.ones(system.n_dof)
+        if self.settings.stop_test == "contraction":
+            self._diagonals = effective_tangent_diagonals(system, q_equilibrium)
+            q_scale = displacement_scale(self._r_scale, self._diagonals, dt)
+        self._integrator = NewmarkIntegrator(
+            system,
+            initial_state,
+            dt,
+            self.settings.newmark_params(),
+            r_scale=self._r_scale,
+            q_scale=q_scale,
+        )
+        self._loads = CompiledLoads(system)
+        self._values = np.zeros(10)
+        self._deflections = np.zeros((4, self._loads.n_nodes))
+        self._backup = self._integrator.scratch.vectors.copy()
+        self._ia = system.dofs.absorber_index
+        self._y0 = model.absorber.initial_offset_m if model.absorber is not None else 0.0
+
+    @classmethod
+    def from_preset(
+        cls,
+        name_or_path: str | Path,
+        azimuth_step_deg: float = 1.0,
+        *,
+        changes: Mapping[str, Any] | None = None,
+        **settings: Any,
+    ) -> RotorSimulation:
+        """The simulation of a preset (name or TOML path).
+
+        ``changes`` maps preset fields by their TOML path to new values (as ``--set``, e.g.
+        ``{"absorber.natural_frequency_hz": 7.07}``); the other keyword arguments are
+        ``time_step_s``, ``applied_force``, ``initial_state`` or fields of `StepSettings`.
+        """
+        model = apply_changes(load_preset(name_or_path), changes or {})
+        own = {}
+        for key in ("time_step_s", "applied_force", "initial_state"):
+            if key in settings:
+                own[key] = settings.pop(key)
+        return cls(model, azimuth_step_deg, settings=StepSettings(**settings), **own)
+
+    # --- state -------------------------------------------------------------------------------
+    @property
+    def system(self) -> BladeSystem:
+        """The assembled equations of motion (read; change inputs through :meth:`step`)."""
+        return self._system
+
+    @property
+    def integrator(self) -> NewmarkIntegrator:
+        """The Newmark integrator (its counters: n_steps, n_iterations, n_factorizations)."""
+        return self._integrator
+
+    @property
+    def time_s(self) -> float:
+        """Simulation time of the state (s)."""
+        return self._integrator.state.t
+
+    @property
+    def azimuth_rad(self) -> float:
+        """Blade azimuth psi of the state (rad), unwrapped (it grows by 2 pi per rev)."""
+        return self._system.azimuth(self.time_s)
+
+    @property
+    def inputs(self) -> InputsInForce:
+        """The inputs in force."""
+        return self._inputs
+
+    @property
+    def dt(self) -> float:
+        """The time step (s) of the next step at the rotor speed in force."""
+        return self._integrator.dt
+
+    @property
+    def state(self) -> State:
+        """The current state (t, q, q_dot, q_ddot); read-only by contract."""
+        return self._integrator.state
+
+    def snapshot(self) -> Snapshot:
+        """A copy of the whole state (see :class:`Snapshot`)."""
+        return Snapshot(
+            integrator=self._integrator.save(),
+            azimuth_origin=self._system.azimuth_origin,
+            inputs=self._inputs,
+            model_name=self.model.name,
+            n_dof=self._system.n_dof,
+        )
+
+    def restore(self, snapshot: Snapshot) -> None:
+        """Return to ``snapshot`` (of this model); then the same inputs give the same outputs
+        bit for bit."""
+        if not isinstance(snapshot, Snapshot):
+            raise TypeError(f"expected a Snapshot, got {type(snapshot).__name__}")
+        if snapshot.n_dof != self._system.n_dof or snapshot.model_name != self.model.name:
+            raise ValueError(
+                f"snapshot of {snapshot.model_name!r} ({snapshot.n_dof} DOF) does not fit "
+                f"{self.model.name!r} ({self._system.n_dof} DOF)"
+            )
+        self._apply(snapshot.inputs, None)
+        self._system.set_azimuth_origin(*snapshot.azimuth_origin)
+        self._integrator.load(snapshot.integrator)
+
+    # --- stepping ----------------------------------------------------------------------------
+    def step(self, inputs: Inputs = NO_CHANGE, out: Outputs | None = None) -> Outputs:
+        """Advance one azimuth step with ``inputs`` (fields left out keep their values).
+
+        Returns the outputs at the step's end; with ``out`` (a previous result), they are
+        written into it and it is returned (no allocation).
+
+        Raises
+        ------
+        InputError
+            An input out of range or not fitting the model; nothing changed.
+        StepFailedError
+            The step failed; the state (and the inputs in force) are as before.
+        """
+        before = self._inputs
+        if inputs is not NO_CHANGE:
+            if not isinstance(inputs, Inputs):
+                raise TypeError(f"inputs must be Inputs, got {type(inputs).__name__}")
+            resolved = self._resolve(inputs)
+            if resolved != before:
+                origin = self._system.azimuth_origin
+                self._apply(resolved, self.time_s)
+                try:
+                    return self._advance(out)
+                except StepFailedError:
+                    self._apply(before, None)
+                    self._system.set_azimuth_origin(*origin)
+                    raise
+        return self._advance(out)
+
+    def outputs(self, out: Outputs | None = None) -> Outputs:
+        """The outputs of the current state (e.g. the initial one) with the inputs in force."""
+        st = self._integrator.state
+        if not self._evaluate_loads(st.t, st.q):
+            raise StepFailedError(st.t, 0, math.nan, "the state is not finite")
+        return self._fill(out, st.t, 0)
+
+    def run(
+        self,
+        n_steps: int,
+        inputs: Inputs | Callable[[int], Inputs] = NO_CHANGE,
+        callback: Callable[[Outputs], None] | None = None,
+    ) -> Outputs:
+        """Take ``n_steps`` steps; ``inputs`` fixed or ``inputs(k)`` for step k (0-based);
+        ``callback(outputs)`` after each step (the object is reused: copy what you
+        keep). Returns the last outputs."""
+        if isinstance(n_steps, bool) or not isinstance(n_steps, int) or n_steps < 1:
+            raise ValueError(f"n_steps must be an integer >= 1, got {n_steps!r}")
+        out: Outputs | None = None
+        for k in range(n_steps):
+            given = inputs(k) if callable(inputs) else inputs
+            out = self.step(given, out)
+            if callback is not None:
+                callback(out)
+        assert out is not None
+        return out
+
+    # --- internals ---------------------------------------------------------------------------
+    def _advance(self, out: Outputs | None) -> Outputs:
+        ig = self._integrator
+        np.copyto(self._backup, ig.scratch.vectors)
+        t0 = ig.state.t
+        try:
+            st = ig.step()
+        except NewmarkConvergenceError as error:
+            raise StepFailedError(
+                error.t, error.iterations, error.residual_norm, "no Newton convergence"
+            ) from error
+        if not self._evaluate_loads(st.t, st.q):
+            np.copyto(ig.scratch.vectors, self._backup)
+            st.t = t0
+            ig.invalidate_tangent()
+            raise StepFailedError(st.t + ig.dt, ig.last_iterations, math.nan, "non-finite state")
+        return self._fill(out, st.t, ig.last_iterations)
+
+    def _evaluate_loads(self, t: float, q: FloatArray) -> bool:
+        theta_p = self._system.pitch(t)[0]
+        return self._loads.evaluate(q, theta_p, self._values, self._deflections)
+
+    def _fill(self, out: Outputs | None, t: float, iterations: int) -> Outputs:
+        v = self._values.tolist()
+        d = self._deflections
+        inp = self._inputs
+        st = self._integrator.state
+        psi = self._system.azimuth(t) % (2.0 * math.pi)
+        ia = self._ia
+        if ia >= 0:
+            stroke, velocity = float(st.q[ia]), float(st.q_dot[ia])
+            position = self._y0 + stroke
+        else:
+            stroke = velocity = position = math.nan
+        if out is None:
+            return Outputs(
+                t, psi, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9],
+                stroke, velocity, position,
+                inp.absorber_stiffness_n_m, inp.absorber_damping_ratio,
+                self._loads.span_station_m, d[0].copy(), d[1].copy(), d[2].copy(), d[3].copy(),
+                iterations, inp,
+            )  # fmt: skip
+        out.time_s, out.azimuth_rad = t, psi
+        (
+            out.root_lag_moment_blade_nm, out.root_flap_moment_blade_nm,
+            out.root_torsion_moment_blade_nm, out.root_lag_moment_hub_nm,
+            out.root_flap_moment_hub_nm, out.root_torsion_moment_hub_nm, out.tip_lag_moment_nm,
+            out.root_axial_force_n, out.root_lag_shear_n, out.root_flap_shear_n,
+        ) = v  # fmt: skip
+        out.stroke_m, out.velocity_m_s, out.chordwise_position_m = stroke, velocity, position
+        out.spring_stiffness_n_m = inp.absorber_stiffness_n_m
+        out.damping_ratio = inp.absorber_damping_ratio
+        out.axial_m[:], out.lag_m[:], out.flap_m[:], out.torsion_rad[:] = d
+        out.newton_iterations = iterations
+        out.inputs = inp
+        return out
+
+    def _dt_for(self, omega: float) -> float:
+        return self._fixed_dt if self._fixed_dt is not None else self._dpsi / omega
+
+    def _resolve(self, inputs: Inputs) -> InputsInForce:
+        """The inputs in force after ``inputs``; raises InputError (nothing changed)."""
+        given = inputs.given()
+        if not given:
+            return self._inputs
+        model = self.model
+        absorber_fields = [f for f in given if f.startswith("absorber_")]
+        if absorber_fields and model.absorber is None:
+            name = absorber_fields[0]
+            raise InputError(name, given[name], f"the model {model.name!r} has no absorber")
+        if "rotor_speed_rad_s" in given:
+            omega = float(given["rotor_speed_rad_s"])
+            tip_speed = omega * model.rotor.radius_m
+            if tip_speed >= SPEED_OF_SOUND_M_S:
+                raise InputError(
+                    "rotor_speed_rad_s",
+                    omega,
+                    f"puts the tip at {tip_speed:.0f} m/s, beyond the speed of sound",
+                )
+            if omega <= 0.0 and self._fixed_dt is None:
+                raise InputError("rotor_speed_rad_s", omega, "must be > 0 when stepping in azimuth")
+        new = dict(given)
+        m = self._absorber_mass
+        if "absorber_natural_frequency_hz" in new:
+            new["absorber_stiffness_n_m"] = m * (2.0 * math.pi * new[
+                "absorber_natural_frequency_hz"]) ** 2  # fmt: skip
+        elif "absorber_stiffness_n_m" in new:
+            new["absorber_natural_frequency_hz"] = math.sqrt(new["absorber_stiffness_n_m"] / m) / (
+                2.0 * math.pi
+            )
+        return dataclasses.replace(self._inputs, **{k: float(v) for k, v in new.items()})
+
+    def _apply(self, inp: InputsInForce, t: float | None) -> None:
+        """Put ``inp`` into the system (and the time step); ``t`` (s) keeps the azimuth
+        continuous through a rotor speed change (None: the caller sets the origin)."""
+        system = self._system
+        system.controls = Controls(
+            inp.collective_rad, inp.lateral_cyclic_rad, inp.longitudinal_cyclic_rad
+        )
+        omega = inp.rotor_speed_rad_s
+        if omega != system.rotor_speed_rad_s:
+            if t is None:
+                system.rotor_speed_rad_s = omega
+            else:
+                system.set_rotor_speed(omega, t)
+        if self.model.absorber is not None:
+            k = inp.absorber_stiffness_n_m
+            system.absorber_stiffness_n_m = k
+            system.absorber_damping_ns_m = (
+                2.0 * inp.absorber_damping_ratio * math.sqrt(k * self._absorber_mass)
+            )
+        dt = self._dt_for(omega)
+        ig = self._integrator
+        if dt != ig.dt:
+            ig.dt = dt
+            if self._diagonals is not None:
+                ig.scratch.q_scale[:] = displacement_scale(self._r_scale, self._diagonals, dt)
+        self._inputs = inp
+
+
+def _check_step(azimuth_step_deg: float, time_step_s: float | None) -> None:
+    a = azimuth_step_deg
+    if isinstance(a, bool) or not isinstance(a, int | float) or not (0.0 < a <= 30.0):
+        raise ValueError(f"azimuth_step_deg must be in (0, 30] deg, got {a!r}")
+    if time_step_s is not None and not (
+        isinstance(time_step_s, int | float) and math.isfinite(time_step_s) and time_step_s > 0
+    ):
+        raise ValueError(f"time_step_s must be finite and > 0 s, got {time_step_s!r}")
+
+
+def _initial_inputs(model: BladeModel) -> InputsInForce:
+    absorber = model.absorber
+    return InputsInForce(
+        collective_rad=0.0,
+        lateral_cyclic_rad=0.0,
+        longitudinal_cyclic_rad=0.0,
+        rotor_speed_rad_s=model.rotor.rotor_speed_rad_s,
+        advance_ratio=0.0,
+        shaft_angle_rad=0.0,
+        air_density_kg_m3=1.225,
+        absorber_natural_frequency_hz=math.nan
+        if absorber is None
+        else absorber.natural_frequency_hz,
+        absorber_stiffness_n_m=math.nan if absorber is None else absorber.stiffness_n_m,
+        absorber_damping_ratio=math.nan if absorber is None else absorber.damping_ratio,
+    )
