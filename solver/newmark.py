@@ -714,6 +714,19 @@ class NewmarkIntegrator:
         self._fresh_iterations = snapshot.fresh_iterations
         self.state.t = snapshot.t
 
+    def reset(self, state: State) -> None:
+        """Continue from ``state`` (copied; its q_ddot should be consistent): the
+        generalized-alpha acceleration restarts at q_ddot and the next step refactorizes."""
+        s = self.scratch
+        if state.q.shape != s.q.shape:
+            raise ValueError(f"state has shape {state.q.shape}, integrator {s.q.shape}")
+        self._sync_state_rows()
+        s.vectors[0], s.vectors[1], s.vectors[2] = state.q, state.q_dot, state.q_ddot
+        s.vectors[10] = state.q_ddot
+        self.state.t = float(state.t)
+        self._tangent_valid = False
+        self._lu_valid = False
+
     def invalidate_tangent(self) -> None:
         """Make the next ``newton="reuse"`` step start with a fresh tangent.
 

@@ -424,6 +424,18 @@ class RotorSimulation:
         self._system.set_azimuth_origin(*snapshot.azimuth_origin)
         self._integrator.load(snapshot.integrator)
 
+    def set_state(self, state: State) -> None:
+        """Continue from ``state`` (t in s, q, q_dot, q_ddot; copied, q_ddot consistent with
+        the equations of motion), the inputs in force and the azimuth line psi(t) kept: e.g.
+        a periodic state found by shooting."""
+        if not isinstance(state, State):
+            raise TypeError(f"expected a State, got {type(state).__name__}")
+        for name in ("q", "q_dot", "q_ddot"):
+            a = getattr(state, name)
+            if a.shape != (self._system.n_dof,) or not np.all(np.isfinite(a)):
+                raise ValueError(f"state.{name} must be finite, shape ({self._system.n_dof},)")
+        self._integrator.reset(state)
+
     # --- stepping ----------------------------------------------------------------------------
     def step(self, inputs: Inputs = NO_CHANGE, out: Outputs | None = None) -> Outputs:
         """Advance one azimuth step with ``inputs`` (fields left out keep their values).

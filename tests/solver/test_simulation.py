@@ -29,7 +29,7 @@ import numpy as np
 import pytest
 
 from solver.loads import root_loads
-from solver.newmark import _scaled_inf_norm
+from solver.newmark import State, _scaled_inf_norm
 from solver.params import load_preset
 from solver.simulation import (
     INPUT_LIMITS,
@@ -220,3 +220,23 @@ def test_rotor_at_rest_needs_a_time_step() -> None:
     sim = RotorSimulation(uniform, time_step_s=1e-3)
     out = sim.step()
     assert out.time_s == pytest.approx(1e-3) and out.azimuth_rad == 0.0
+
+
+def test_set_state_continues_like_the_run_it_came_from(model) -> None:
+    """A state put back with set_state (fresh tangent) steps to the same outputs as the
+    original run to the Newton tolerance (not bit for bit: the kept tangent differs)."""
+    sim = RotorSimulation(model, 2.0)
+    sim.run(10, inputs=_inputs)
+    st = sim.state
+    saved = State.from_arrays(st.t, st.q, st.q_dot, st.q_ddot)
+    sim.step(Inputs(collective_rad=0.1))
+    first = sim.step().root_lag_moment_hub_nm
+    sim.run(5, inputs=Inputs(collective_rad=0.0))
+    sim.step(Inputs(collective_rad=0.0))
+    sim.set_state(saved)
+    assert sim.time_s == saved.t
+    sim.step(Inputs(collective_rad=0.1))
+    again = sim.step().root_lag_moment_hub_nm
+    assert again == pytest.approx(first, rel=1e-3, abs=1e-3)
+    with pytest.raises(ValueError, match="finite"):
+        sim.set_state(State.from_arrays(0.0, saved.q * np.nan, saved.q_dot, saved.q_ddot))
