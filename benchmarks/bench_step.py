@@ -1,8 +1,8 @@
 """Per-step time of the 10-element blade with absorber against the 50 us goal (not a test).
 
-Runs the `solver.bench` cases (pluck from the equilibrium, dt = 1/360 rev at 300 rpm,
-the Newton tolerance of `solver.bench.blade_newton_tolerance`) for the recommended
-``newton="reuse"`` and for full Newton, and
+Runs the `solver.bench` cases (`RotorSimulation.step` from the pluck, dt = 1/360 rev at 300
+rpm, the settings of `solver.settings`) for the recommended ``newton="reuse"`` and for full
+Newton, and
 prints the median / mean wall time per step, the Newton work per step and the ratio of the
 median to the goal. Also prints the cost of the pieces of a step (residual-only and
 tangent evaluations of ``BladeSystem``, the LU of the effective tangent) as the minimum over
@@ -62,7 +62,7 @@ def pieces(rpm: float) -> dict[str, float]:
             lambda: system.evaluate(st.t, st.q, st.q_dot, st.q_ddot, r, None, None, None)
         ),
         "tangents": cpu_us(lambda: system.evaluate(st.t, st.q, st.q_dot, st.q_ddot, r, M, C, K)),
-        "lu": cpu_us(integ._factorize),
+        "tangents + LU": cpu_us(integ.refresh_tangent),
     }
 
 
@@ -85,7 +85,7 @@ def main(n_steps: int = 400) -> None:
         p = pieces(rpm)
         print(
             f"{case:>12}: residual-only evaluate {p['residual']:6.1f} us, "
-            f"with tangents {p['tangents']:6.1f} us, LU {p['lu']:5.1f} us"
+            f"with tangents {p['tangents']:6.1f} us, tangents and LU {p['tangents + LU']:5.1f} us"
         )
 
 

@@ -33,6 +33,38 @@ PresetArg = Annotated[
     str, typer.Argument(help="Preset name (see `rotor-sim presets`) or path to a TOML file.")
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print machine-readable JSON.")]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        metavar="FIELD=VALUE",
+        help="Change a preset field by its TOML path, e.g. absorber.natural_frequency_hz=7.07"
+        " or blade.segments[*].ei_lag_nm2=1e6 (repeatable; validated like the preset).",
+    ),
+]
+AbsorberMassOpt = Annotated[float | None, typer.Option(help="Absorber mass (kg).")]
+AbsorberFrequencyOpt = Annotated[
+    float | None, typer.Option(help="Absorber nonrotating natural frequency (Hz).")
+]
+AbsorberDampingOpt = Annotated[float | None, typer.Option(help="Absorber damping ratio (-).")]
+AbsorberStationOpt = Annotated[
+    float | None, typer.Option(help="Absorber span station from the blade root (m).")
+]
+
+
+def _changes(assignments: list[str] | None) -> dict[str, Any]:
+    """``--set`` options as ``{path: value}`` (a malformed one is a usage error)."""
+    from solver.overrides import parse_assignment
+    from solver.params import ParameterError
+
+    out: dict[str, Any] = {}
+    for text in assignments or []:
+        try:
+            path, value = parse_assignment(text)
+        except ParameterError as error:
+            raise typer.BadParameter(str(error)) from None
+        out[path] = value
+    return out
 
 
 def versions() -> dict[str, str]:
@@ -100,12 +132,28 @@ def modes_cli(
         int | None, typer.Option(help="Number of beam elements; default: the preset's.")
     ] = None,
     count: Annotated[int, typer.Option(help="Number of modes to list.")] = 10,
+    absorber_mass: AbsorberMassOpt = None,
+    absorber_frequency: AbsorberFrequencyOpt = None,
+    absorber_damping: AbsorberDampingOpt = None,
+    absorber_station: AbsorberStationOpt = None,
+    set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Modes linearized about the equilibrium at a rotor speed, labelled (1F, 1L, 1T, A...)."""
     from solver.commands import modes_command
 
-    data = _run(modes_command, preset=preset, rpm=rpm, elements=elements, count=count)
+    data = _run(
+        modes_command,
+        preset=preset,
+        rpm=rpm,
+        elements=elements,
+        count=count,
+        absorber_mass=absorber_mass,
+        absorber_frequency=absorber_frequency,
+        absorber_damping=absorber_damping,
+        absorber_station=absorber_station,
+        changes=_changes(set_),
+    )
 
     def render(d: dict[str, Any]) -> None:
         typer.echo(f"{d['preset']} at {d['rotor_speed_rpm']:g} rpm")
@@ -128,16 +176,11 @@ def shake_cli(
     preset: PresetArg,
     force_amplitude: Annotated[float, typer.Option(help="Tip lag force amplitude F0 (N).")],
     force_frequency: Annotated[float, typer.Option(help="Force frequency (Hz).")],
-    absorber_mass: Annotated[float | None, typer.Option(help="Absorber mass (kg).")] = None,
-    absorber_frequency: Annotated[
-        float | None, typer.Option(help="Absorber nonrotating natural frequency (Hz).")
-    ] = None,
-    absorber_damping: Annotated[
-        float | None, typer.Option(help="Absorber damping ratio (-).")
-    ] = None,
-    absorber_station: Annotated[
-        float | None, typer.Option(help="Absorber span station from the blade root (m).")
-    ] = None,
+    absorber_mass: AbsorberMassOpt = None,
+    absorber_frequency: AbsorberFrequencyOpt = None,
+    absorber_damping: AbsorberDampingOpt = None,
+    absorber_station: AbsorberStationOpt = None,
+    set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Sec. III: harmonic lag force at the tip of the blade, Newmark to steady state."""
@@ -156,6 +199,7 @@ def shake_cli(
             absorber_frequency=absorber_frequency,
             absorber_damping=absorber_damping,
             absorber_station=absorber_station,
+            changes=_changes(set_),
             progress=lambda fraction: bar.update(task, completed=fraction),
         )
 
@@ -174,12 +218,14 @@ def shake_cli(
 @app.command("bench")
 def bench_cli(
     steps: Annotated[int, typer.Option(help="Timed steps per case.")] = 200,
+    set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Time per Newmark step of the 10-element blade with absorber (0 and 300 rpm)."""
+    """Time per step of the 10-element blade with absorber (0 and 300 rpm); --set changes
+    the bench blade."""
     from solver.commands import bench_command
 
-    data = _run(bench_command, steps=steps)
+    data = _run(bench_command, steps=steps, changes=_changes(set_))
 
     def render(d: dict[str, Any]) -> None:
         for case, value in d["step_time_us"].items():
@@ -201,6 +247,7 @@ def calibrate_cli(
     output: Annotated[
         Path | None, typer.Option(help="Write the calibrated preset to this TOML file.")
     ] = None,
+    set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Scale a stiffness so that a named mode lands on a target frequency."""
@@ -215,6 +262,7 @@ def calibrate_cli(
         field=field,
         rpm=rpm,
         output=output,
+        changes=_changes(set_),
     )
 
     def render(d: dict[str, Any]) -> None:

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from solver.overrides import model_to_dict, write_preset
+from solver.overrides import apply_changes, model_to_dict, write_preset
 from solver.params import (
     Absorber,
     BladeModel,
@@ -52,6 +52,15 @@ def _with_elements(model: BladeModel, elements: int | None) -> BladeModel:
     return model.with_changes(n_elements=elements)
 
 
+def resolve_model(
+    preset: str | Path | BladeModel, changes: Mapping[str, Any] | None = None
+) -> BladeModel:
+    """The model of ``preset`` (a name, a TOML path or a model) with ``changes`` applied
+    (``{"absorber.natural_frequency_hz": 7.07}``: fields by TOML path, as ``--set``)."""
+    model = preset if isinstance(preset, BladeModel) else load_preset(preset)
+    return apply_changes(model, changes or {})
+
+
 def presets_command() -> dict[str, Any]:
     """The shipped presets: ``{"presets": [{"name", "summary", "description"}]}``."""
     items = []
@@ -63,10 +72,15 @@ def presets_command() -> dict[str, Any]:
 
 
 def modes_command(
-    preset: str | Path,
+    preset: str | Path | BladeModel,
     rpm: float | None = None,
     elements: int | None = None,
     count: int = 10,
+    absorber_mass: float | None = None,
+    absorber_frequency: float | None = None,
+    absorber_damping: float | None = None,
+    absorber_station: float | None = None,
+    changes: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Labelled modes about the equilibrium at ``rpm`` (default: the preset's rotor speed).
 
@@ -81,7 +95,14 @@ def modes_command(
 
     if count < 1:
         raise ParameterError(f"--count: must be >= 1, got {count}")
-    model = _with_elements(_with_rotor_speed(load_preset(preset), rpm), elements)
+    model = _with_absorber_options(
+        resolve_model(preset, changes),
+        absorber_mass,
+        absorber_frequency,
+        absorber_damping,
+        absorber_station,
+    )
+    model = _with_elements(_with_rotor_speed(model, rpm), elements)
     modes = compute_modes(model, n_modes=count)
     return {
         "preset": model.name,
@@ -123,7 +144,7 @@ def _stability_warnings(model: BladeModel, modes: list) -> list[str]:
 
 
 def shake_command(
-    preset: str | Path,
+    preset: str | Path | BladeModel,
     force_amplitude: float,
     force_frequency: float,
     absorber_mass: float | None = None,
@@ -131,6 +152,7 @@ def shake_command(
     absorber_damping: float | None = None,
     absorber_station: float | None = None,
     progress: Callable[[float], None] | None = None,
+    changes: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Sec. III experiment on a preset, with an absorber given by the options or the preset.
 
@@ -142,11 +164,7 @@ def shake_command(
 
     _check_number(force_amplitude, "--force-amplitude", positive=True)
     _check_number(force_frequency, "--force-frequency", positive=True)
-    _check_number(absorber_mass, "--absorber-mass", positive=True)
-    _check_number(absorber_frequency, "--absorber-frequency", positive=True)
-    _check_number(absorber_damping, "--absorber-damping")
-    _check_number(absorber_station, "--absorber-station")
-    model = load_preset(preset)
+    model = resolve_model(preset, changes)
     absorber = _absorber_from_options(
         model, absorber_mass, absorber_frequency, absorber_damping, absorber_station
     )
@@ -169,6 +187,18 @@ def shake_command(
     } | {k: v for k, v in data.items() if isinstance(v, str | int | float | bool | type(None))}
 
 
+def _with_absorber_options(
+    model: BladeModel,
+    mass: float | None,
+    frequency: float | None,
+    damping: float | None,
+    station: float | None,
+) -> BladeModel:
+    """``model`` with the absorber of the ``--absorber-*`` options (`_absorber_from_options`)."""
+    absorber = _absorber_from_options(model, mass, frequency, damping, station)
+    return model if absorber is model.absorber else model.with_changes(absorber=absorber)
+
+
 def _absorber_from_options(
     model: BladeModel,
     mass: float | None,
@@ -176,6 +206,10 @@ def _absorber_from_options(
     damping: float | None,
     station: float | None,
 ) -> Absorber | None:
+    _check_number(mass, "--absorber-mass", positive=True)
+    _check_number(frequency, "--absorber-frequency", positive=True)
+    _check_number(damping, "--absorber-damping")
+    _check_number(station, "--absorber-station")
     options = {
         "mass_kg": mass,
         "natural_frequency_hz": frequency,
@@ -184,6 +218,8 @@ def _absorber_from_options(
     }
     given: dict[str, float] = {k: v for k, v in options.items() if v is not None}
     if model.absorber is not None:
+        if not given:
+            return model.absorber
         absorber = dataclasses.replace(model.absorber, **given)
     elif not given:
         return None
@@ -214,13 +250,14 @@ def _absorber_from_options(
     return absorber
 
 
-def bench_command(steps: int = 200) -> dict[str, Any]:
-    """``{"step_time_us": {"nonrotating": .., "rotating": ..}, "details": {...}}``."""
+def bench_command(steps: int = 200, changes: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """``{"step_time_us": {"nonrotating": .., "rotating": ..}, "details": {...}}``; ``changes``
+    apply to the bench blade."""
     from solver.bench import run_bench
 
     if not 1 <= steps <= 100_000:
         raise ParameterError(f"--steps: must be in 1..100000, got {steps}")
-    details = run_bench(n_steps=steps)
+    details = run_bench(n_steps=steps, changes=changes)
     return {
         "step_time_us": {case: d["median_us"] for case, d in details.items()},
         "details": details,
@@ -228,13 +265,14 @@ def bench_command(steps: int = 200) -> dict[str, Any]:
 
 
 def calibrate_command(
-    preset: str | Path,
+    preset: str | Path | BladeModel,
     mode: str,
     target_per_rev: float | None = None,
     target_hz: float | None = None,
     field: str = "ei_lag_nm2",
     rpm: float | None = None,
     output: Path | None = None,
+    changes: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Scale ``field`` of every segment so that mode ``mode`` lands on the target."""
     from solver.calibrate import calibrate_stiffness
@@ -243,7 +281,7 @@ def calibrate_command(
         raise ParameterError("give exactly one of --target-per-rev and --target-hz")
     _check_number(target_per_rev, "--target-per-rev", positive=True)
     _check_number(target_hz, "--target-hz", positive=True)
-    model = _with_rotor_speed(load_preset(preset), rpm)
+    model = _with_rotor_speed(resolve_model(preset, changes), rpm)
     result = calibrate_stiffness(
         model, mode_label=mode, target_hz=target_hz, target_per_rev=target_per_rev, field=field
     )
@@ -266,6 +304,7 @@ __all__ = [
     "model_to_dict",
     "modes_command",
     "presets_command",
+    "resolve_model",
     "shake_command",
     "write_preset",
 ]

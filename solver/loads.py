@@ -143,6 +143,16 @@ class CompiledLoads:
         self.span_station_m: NDArray[np.float64] = np.arange(n_el + 1, dtype=np.float64) * length
         self.span_station_m.flags.writeable = False
         self._work = np.zeros(50)
+        # one float and one int array for the compiled call (dispatch costs per argument)
+        floats = (
+            self._S_g, self._wl_g, self._props0, self._trig0, self._tip_props_g,
+            self._tip_trig_g, self._tip_S, self._tip_props, self._tip_trig,
+            np.array([self._precone]),
+        )  # fmt: skip
+        self._mf = np.concatenate([np.asarray(a, dtype=np.float64).ravel() for a in floats])
+        head = [S_g.shape[0], n_el + 1, int(self._tip_on_node)]
+        ints = (head, self._root_idx, self._tip_idx, self._hinge_idx, nodal.ravel())
+        self._mi = np.concatenate([np.asarray(a, dtype=np.int64).ravel() for a in ints])
 
     @property
     def n_nodes(self) -> int:
@@ -160,13 +170,38 @@ class CompiledLoads:
         N) and u, v, w, phi at the nodes into ``deflections`` (4, n_nodes) (m, rad); the pitch
         frame at the root is turned by the swashplate pitch ``theta_p`` (rad) in force at q's
         time. Returns False if q or any output is not finite."""
-        return _loads_kernel(
-            q, self._root_idx, self._S_g, self._wl_g, self._props0, self._trig0,
-            self._tip_on_node, self._tip_idx, self._tip_props_g, self._tip_trig_g,
-            self._tip_S, self._tip_props, self._tip_trig[0], self._tip_trig[1],
-            self._hinge_idx, self._precone, swashplate_pitch_rad, self._nodal_idx,
-            values, deflections, self._work,
-        )  # fmt: skip
+        return _packed_loads(
+            q, self._mf, self._mi, swashplate_pitch_rad, values, deflections, self._work
+        )
+
+
+@numba.njit(**JIT)
+def _packed_loads(q, mf, mi, theta_p, values, deflections, work):  # pragma: no cover - numba
+    """`_loads_kernel` on the packed arrays of `CompiledLoads` (layout of its constructor)."""
+    g, n_nodes, tip_on_node = mi[0], mi[1], mi[2] != 0
+    root_idx, tip_idx, hinge_idx = mi[3:18], mi[18:33], mi[33:36]
+    nodal_idx = mi[36 : 36 + 4 * n_nodes].reshape((4, n_nodes))
+    o = 0
+    S_g = mf[o : o + 150 * g].reshape((g, 10, 15))
+    o += 150 * g
+    wl_g = mf[o : o + g]
+    o += g
+    props0 = mf[o : o + 5 * g].reshape((g, 5))
+    o += 5 * g
+    trig0 = mf[o : o + 2 * g].reshape((g, 2))
+    o += 2 * g
+    tip_props_g = mf[o : o + 5 * g].reshape((g, 5))
+    o += 5 * g
+    tip_trig_g = mf[o : o + 2 * g].reshape((g, 2))
+    o += 2 * g
+    tip_S = mf[o : o + 150].reshape((10, 15))
+    tip_props = mf[o + 150 : o + 155]
+    tip_ct, tip_st, precone = mf[o + 155], mf[o + 156], mf[o + 157]
+    return _loads_kernel(
+        q, root_idx, S_g, wl_g, props0, trig0, tip_on_node, tip_idx, tip_props_g, tip_trig_g,
+        tip_S, tip_props, tip_ct, tip_st, hinge_idx, precone, theta_p, nodal_idx,
+        values, deflections, work,
+    )  # fmt: skip
 
 
 @numba.njit(**JIT)

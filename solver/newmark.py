@@ -727,6 +727,14 @@ class NewmarkIntegrator:
         self._tangent_valid = False
         self._lu_valid = False
 
+    def refresh_tangent(self) -> None:
+        """Evaluate the tangents at the current state and factorize the effective tangent now
+        (what a step that asks for a fresh tangent pays; the bench times it)."""
+        self._sync_state_rows()
+        st, s = self.state, self.scratch
+        self.system.evaluate(st.t, st.q, st.q_dot, st.q_ddot, s.r, s.M, s.C, s.K)
+        self._factorize()
+
     def invalidate_tangent(self) -> None:
         """Make the next ``newton="reuse"`` step start with a fresh tangent.
 

@@ -203,8 +203,9 @@ class Outputs:
 
     Loads (RotorLoads.msg: blade and hub frame, signs in `solver.loads`), absorber
     (AbsorberState.msg; NaN without absorber), deflections (BladeDeflection.msg: arrays over
-    the beam nodes ``span_station_m``, root to tip), the Newton corrections of the step and
-    the inputs in force during it.
+    the beam nodes ``span_station_m``, root to tip; ``axial_m, lag_m, flap_m, torsion_rad``
+    are the rows of ``deflections`` (4, n_nodes)), the Newton corrections of the step and the
+    inputs in force during it.
     """
 
     time_s: float
@@ -229,6 +230,7 @@ class Outputs:
     lag_m: FloatArray = field(repr=False)
     flap_m: FloatArray = field(repr=False)
     torsion_rad: FloatArray = field(repr=False)
+    deflections: FloatArray = field(repr=False)
     newton_iterations: int
     inputs: InputsInForce
 
@@ -469,7 +471,7 @@ class RotorSimulation:
     def outputs(self, out: Outputs | None = None) -> Outputs:
         """The outputs of the current state (e.g. the initial one) with the inputs in force."""
         st = self._integrator.state
-        if not self._evaluate_loads(st.t, st.q):
+        if not self._evaluate_loads(st.t, st.q, out):
             raise StepFailedError(st.t, 0, math.nan, "the state is not finite")
         return self._fill(out, st.t, 0)
 
@@ -504,20 +506,20 @@ class RotorSimulation:
             raise StepFailedError(
                 error.t, error.iterations, error.residual_norm, "no Newton convergence"
             ) from error
-        if not self._evaluate_loads(st.t, st.q):
+        if not self._evaluate_loads(st.t, st.q, out):
             np.copyto(ig.scratch.vectors, self._backup)
             st.t = t0
             ig.invalidate_tangent()
             raise StepFailedError(st.t + ig.dt, ig.last_iterations, math.nan, "non-finite state")
         return self._fill(out, st.t, ig.last_iterations)
 
-    def _evaluate_loads(self, t: float, q: FloatArray) -> bool:
-        theta_p = self._system.pitch(t)[0]
-        return self._loads.evaluate(q, theta_p, self._values, self._deflections)
+    def _evaluate_loads(self, t: float, q: FloatArray, out: Outputs | None) -> bool:
+        """Loads into ``_values``, deflections into ``out.deflections`` (or ``_deflections``)."""
+        deflections = self._deflections if out is None else out.deflections
+        return self._loads.evaluate(q, self._system.pitch(t)[0], self._values, deflections)
 
     def _fill(self, out: Outputs | None, t: float, iterations: int) -> Outputs:
         v = self._values.tolist()
-        d = self._deflections
         inp = self._inputs
         st = self._integrator.state
         psi = self._system.azimuth(t) % (2.0 * math.pi)
@@ -528,12 +530,12 @@ class RotorSimulation:
         else:
             stroke = velocity = position = math.nan
         if out is None:
+            d = self._deflections.copy()
             return Outputs(
                 t, psi, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9],
                 stroke, velocity, position,
                 inp.absorber_stiffness_n_m, inp.absorber_damping_ratio,
-                self._loads.span_station_m, d[0].copy(), d[1].copy(), d[2].copy(), d[3].copy(),
-                iterations, inp,
+                self._loads.span_station_m, d[0], d[1], d[2], d[3], d, iterations, inp,
             )  # fmt: skip
         out.time_s, out.azimuth_rad = t, psi
         (
@@ -545,7 +547,6 @@ class RotorSimulation:
         out.stroke_m, out.velocity_m_s, out.chordwise_position_m = stroke, velocity, position
         out.spring_stiffness_n_m = inp.absorber_stiffness_n_m
         out.damping_ratio = inp.absorber_damping_ratio
-        out.axial_m[:], out.lag_m[:], out.flap_m[:], out.torsion_rad[:] = d
         out.newton_iterations = iterations
         out.inputs = inp
         return out
