@@ -26,20 +26,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from solver._jit import JIT
+from solver._loads_kernel import _packed_loads
 from solver.kinematics import T_fr, T_lf, T_pl
-from solver.structure.element import (
-    _element_elastic_force_trig,
-    _fill_gradient,
-    _local_vars,
-    _section_terms_trig,
-    section_energy_density,
-    shape_matrix,
-)
+from solver.structure.element import section_energy_density, shape_matrix
 from solver.system import BladeSystem
 
 # element-local DOF indices (docs/solver-conventions.md)
@@ -142,119 +134,36 @@ class CompiledLoads:
         self._nodal_idx = nodal
         self.span_station_m: NDArray[np.float64] = np.arange(n_el + 1, dtype=np.float64) * length
         self.span_station_m.flags.writeable = False
-        self._work = np.zeros(50)
-        # one float and one int array for the compiled call (dispatch costs per argument)
+        # one float and one int array for the compiled call (dispatch costs per argument):
+        # the section data, then the loads (10, `values`) and work space (50)
         floats = (
             self._S_g, self._wl_g, self._props0, self._trig0, self._tip_props_g,
             self._tip_trig_g, self._tip_S, self._tip_props, self._tip_trig,
-            np.array([self._precone]),
+            np.array([self._precone]), np.zeros(60),
         )  # fmt: skip
         self._mf = np.concatenate([np.asarray(a, dtype=np.float64).ravel() for a in floats])
         head = [S_g.shape[0], n_el + 1, int(self._tip_on_node)]
         ints = (head, self._root_idx, self._tip_idx, self._hinge_idx, nodal.ravel())
         self._mi = np.concatenate([np.asarray(a, dtype=np.int64).ravel() for a in ints])
+        self.values: NDArray[np.float64] = self._mf[-60:-50]
+        """The loads of the last evaluation (10,), `LOAD_NAMES` (N m, N)."""
 
     @property
     def n_nodes(self) -> int:
         """Beam nodes, root included."""
         return self.span_station_m.shape[0]
 
-    def evaluate(
-        self,
-        q: np.ndarray,
-        swashplate_pitch_rad: float,
-        values: np.ndarray,
-        deflections: np.ndarray,
-    ) -> bool:
-        """Write the loads at state ``q`` (n_dof,) into ``values`` (10,) (`LOAD_NAMES`: N m,
-        N) and u, v, w, phi at the nodes into ``deflections`` (4, n_nodes) (m, rad); the pitch
-        frame at the root is turned by the swashplate pitch ``theta_p`` (rad) in force at q's
-        time. Returns False if q or any output is not finite."""
-        return _packed_loads(
-            q, self._mf, self._mi, swashplate_pitch_rad, values, deflections, self._work
-        )
+    def packed(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(floats, ints)``: the arrays of the compiled kernel (`BladeSystem.attach_loads`
+        takes them); the loads land in :attr:`values`."""
+        return self._mf, self._mi
 
-
-@numba.njit(**JIT)
-def _packed_loads(q, mf, mi, theta_p, values, deflections, work):  # pragma: no cover - numba
-    """`_loads_kernel` on the packed arrays of `CompiledLoads` (layout of its constructor)."""
-    g, n_nodes, tip_on_node = mi[0], mi[1], mi[2] != 0
-    root_idx, tip_idx, hinge_idx = mi[3:18], mi[18:33], mi[33:36]
-    nodal_idx = mi[36 : 36 + 4 * n_nodes].reshape((4, n_nodes))
-    o = 0
-    S_g = mf[o : o + 150 * g].reshape((g, 10, 15))
-    o += 150 * g
-    wl_g = mf[o : o + g]
-    o += g
-    props0 = mf[o : o + 5 * g].reshape((g, 5))
-    o += 5 * g
-    trig0 = mf[o : o + 2 * g].reshape((g, 2))
-    o += 2 * g
-    tip_props_g = mf[o : o + 5 * g].reshape((g, 5))
-    o += 5 * g
-    tip_trig_g = mf[o : o + 2 * g].reshape((g, 2))
-    o += 2 * g
-    tip_S = mf[o : o + 150].reshape((10, 15))
-    tip_props = mf[o + 150 : o + 155]
-    tip_ct, tip_st, precone = mf[o + 155], mf[o + 156], mf[o + 157]
-    return _loads_kernel(
-        q, root_idx, S_g, wl_g, props0, trig0, tip_on_node, tip_idx, tip_props_g, tip_trig_g,
-        tip_S, tip_props, tip_ct, tip_st, hinge_idx, precone, theta_p, nodal_idx,
-        values, deflections, work,
-    )  # fmt: skip
-
-
-@numba.njit(**JIT)
-def _gather_element_dofs(q, idx, out):  # pragma: no cover - numba
-    for a in range(idx.shape[0]):
-        out[a] = q[idx[a]] if idx[a] >= 0 else 0.0
-
-
-@numba.njit(**JIT)
-def _loads_kernel(
-    q, root_idx, S_g, wl_g, props0, trig0, tip_on_node, tip_idx, tip_props_g, tip_trig_g,
-    tip_S, tip_props, tip_ct, tip_st, hinge_idx, precone, theta_p, nodal_idx,
-    values, deflections, work,
-):  # fmt: skip  # pragma: no cover - numba
-    """`CompiledLoads.evaluate`: the module docstring's loads, Eq. 5's frames for the hub."""
-    q_e, fe, z, g = work[:15], work[15:30], work[30:40], work[40:50]
-    _gather_element_dofs(q, root_idx, q_e)
-    _element_elastic_force_trig(q_e, S_g, wl_g, props0, trig0, fe, z, g)
-    m_tor, m_flap, m_lag = -fe[_PHI1], -fe[_WP1], -fe[_VP1]
-    beta = precone + (q[hinge_idx[0]] if hinge_idx[0] >= 0 else 0.0)
-    zeta = q[hinge_idx[1]] if hinge_idx[1] >= 0 else 0.0
-    theta = theta_p + (q[hinge_idx[2]] if hinge_idx[2] >= 0 else 0.0)
-    # M_hub = T_fr^T T_lf^T T_pl^T M_blade, M_blade = (m_tor, -m_flap, m_lag)
-    c, s = math.cos(theta), math.sin(theta)
-    x0, x1, x2 = m_tor, c * -m_flap - s * m_lag, s * -m_flap + c * m_lag
-    c, s = math.cos(zeta), math.sin(zeta)
-    x0, x1 = c * x0 + s * x1, -s * x0 + c * x1
-    c, s = math.cos(beta), math.sin(beta)
-    x0, x2 = c * x0 - s * x2, s * x0 + c * x2
-    values[0], values[1], values[2] = m_lag, m_flap, m_tor
-    values[3], values[4], values[5] = x2, -x1, x0
-    values[7], values[8], values[9] = -fe[_U1], -fe[_V1], -fe[_W1]
-    _gather_element_dofs(q, tip_idx, q_e)
-    if tip_on_node:
-        _element_elastic_force_trig(q_e, S_g, wl_g, tip_props_g, tip_trig_g, fe, z, g)
-        values[6] = fe[_VP2]
-    else:
-        _local_vars(tip_S, q_e, z)
-        e0, _, _, tau, n_ax, m_l, m_f, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p = _section_terms_trig(
-            z, tip_props, tip_ct, tip_st
-        )
-        _fill_gradient(z, tip_props, e0, tau, n_ax, m_l, m_f, kl_v, kl_w, kl_p, kf_v, kf_w, kf_p, g)
-        values[6] = g[4]  # dU'/dv''
-    finite = True
-    for i in range(q.shape[0]):
-        finite = finite and math.isfinite(q[i])
-    for i in range(values.shape[0]):
-        finite = finite and math.isfinite(values[i])
-    for row in range(4):
-        for node in range(nodal_idx.shape[1]):
-            i = nodal_idx[row, node]
-            deflections[row, node] = q[i] if i >= 0 else 0.0
-    return finite
+    def evaluate(self, q: np.ndarray, swashplate_pitch_rad: float, deflections: np.ndarray) -> bool:
+        """The loads at state ``q`` (n_dof,) into :attr:`values` (10,) (`LOAD_NAMES`: N m, N)
+        and u, v, w, phi at the nodes into ``deflections`` (4, n_nodes) (m, rad); the pitch
+        frame at the root is turned by the swashplate pitch ``theta_p`` (rad) in force at
+        q's time. Returns False if q or any output is not finite."""
+        return _packed_loads(q, self._mf, self._mi, swashplate_pitch_rad, deflections)
 
 
 def root_lag_moment(system: BladeSystem, q: np.ndarray) -> float:

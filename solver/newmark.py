@@ -620,7 +620,7 @@ class NewmarkIntegrator:
         compiled: bool = True,
     ):
         self.system = system
-        self.compiled = compiled
+        self._compiled = compiled
         self.params = params if params is not None else NewmarkParams()
         n = int(system.n_dof)
         if state.q.shape != (n,):
@@ -633,6 +633,7 @@ class NewmarkIntegrator:
         self._state_rows = (vectors[0], vectors[1], vectors[2])
         self.state = State(start.t, *self._state_rows)
         self.is_linear = bool(getattr(system, "is_linear", False))
+        self._update_fast_path()
         self._use_inverse = False  # set by each factorization (see _factorize)
         self._getri_lwork = max(1, int(_getri_lwork(n)[0]))
         self._lu_valid = False
@@ -678,6 +679,32 @@ class NewmarkIntegrator:
         self._params = value
         if old is not None and old.scheme() != value.scheme():
             self.dt = self._dt  # new coefficients (and a fresh factorization)
+        if hasattr(self, "is_linear"):
+            self._update_fast_path()
+
+    @property
+    def compiled(self) -> bool:
+        """Use the system's compiled ``newton_reuse`` iterations when it has them."""
+        return self._compiled
+
+    @compiled.setter
+    def compiled(self, value: bool) -> None:
+        self._compiled = bool(value)
+        self._update_fast_path()
+
+    @property
+    def next_step_compiled(self) -> bool:
+        """Whether the next step runs the system's compiled iterations from a kept tangent
+        (commits only through them: ``newton_reuse`` converged)."""
+        return self._tangent_valid and self._compiled_reuse
+
+    def _update_fast_path(self) -> None:
+        self._compiled_reuse = (
+            not self.is_linear
+            and self._params.newton == "reuse"
+            and self._compiled
+            and hasattr(self.system, "newton_reuse")
+        )
 
     def save(self) -> IntegratorSnapshot:
         """A copy of everything the next step depends on (see `IntegratorSnapshot`)."""
@@ -805,18 +832,13 @@ class NewmarkIntegrator:
             No convergence within ``params.max_iter`` corrections (state left at ``t_n``).
         """
         self._sync_state_rows()
-        st, s, p = self.state, self.scratch, self.params
+        st = self.state
+        if self._tangent_valid and self._compiled_reuse:
+            return self._step_compiled(st.t + self._dt)  # predictor, history in compiled code
+        s, p = self.scratch, self.params
         sysm = self.system
         dt, a0, a1 = self._dt, self._a0, self._a1
         t1 = st.t + dt
-        if (
-            not self.is_linear
-            and self._tangent_valid
-            and p.newton == "reuse"
-            and self.compiled
-            and hasattr(sysm, "newton_reuse")
-        ):
-            return self._step_compiled(t1)  # predictor and history reset in compiled code
         _start_step(s.vectors, dt, s.alpha)
         s.residual_history[:] = np.nan
 
@@ -837,7 +859,7 @@ class NewmarkIntegrator:
             self._commit(t1)
             return st
 
-        if p.newton == "reuse" and self.compiled and hasattr(sysm, "newton_reuse"):
+        if self._compiled_reuse:
             return self._step_compiled(t1)
         full = p.newton == "full"
         reuse = p.newton == "reuse"
@@ -915,7 +937,7 @@ class NewmarkIntegrator:
         The same iteration, tests and bookkeeping as the Python loop of :meth:`step`; only the
         (rare) fresh tangents are evaluated and factorized here in Python.
         """
-        st, s, p = self.state, self.scratch, self.params
+        st, s, p = self.state, self.scratch, self._params
         sysm = self.system
         a0, a1 = self._a0, self._a1
         fresh_start = not self._tangent_valid
@@ -939,7 +961,8 @@ class NewmarkIntegrator:
             )
             predict = False
             if status == STEP_CONVERGED:  # newton_reuse has already moved the state arrays
-                self._reuse_bookkeeping(fresh_start, k, since)
+                if fresh_start or since > p.reuse_max_iter:
+                    self._reuse_bookkeeping(fresh_start, k, since)
                 st.t = t1
                 self.n_steps += 1
                 self.last_iterations = k
@@ -967,7 +990,7 @@ class NewmarkIntegrator:
         """``"reuse"``: record a fresh start's corrections, or refresh a slow stale tangent."""
         if fresh_start:
             self._fresh_iterations = k
-        elif since > max(self.params.reuse_max_iter, self._fresh_iterations):
+        elif since > max(self._params.reuse_max_iter, self._fresh_iterations):
             self._tangent_valid = False  # slower than with a fresh tangent: refresh
 
     def _correct_once(self, res: float, a0: float, a1: float) -> tuple[float, float, int, int]:

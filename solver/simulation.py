@@ -338,8 +338,9 @@ class RotorSimulation:
             q_scale=q_scale,
         )
         self._loads = CompiledLoads(system)
-        self._values = np.zeros(10)
-        self._deflections = np.zeros((4, self._loads.n_nodes))
+        system.attach_loads(self._loads.packed())
+        self._values = self._loads.values
+        self._deflections = system.loads_deflections
         self._backup = self._integrator.scratch.vectors.copy()
         self._ia = system.dofs.absorber_index
         self._y0 = model.absorber.initial_offset_m if model.absorber is not None else 0.0
@@ -497,26 +498,32 @@ class RotorSimulation:
 
     # --- internals ---------------------------------------------------------------------------
     def _advance(self, out: Outputs | None) -> Outputs:
-        ig = self._integrator
-        np.copyto(self._backup, ig.scratch.vectors)
-        t0 = ig.state.t
+        ig, system = self._integrator, self._system
+        compiled = ig.next_step_compiled  # then a non-finite state is never committed
+        if not compiled:
+            np.copyto(self._backup, ig.scratch.vectors)
+        system.loads_deflections = self._deflections if out is None else out.deflections
         try:
             st = ig.step()
         except NewmarkConvergenceError as error:
             raise StepFailedError(
                 error.t, error.iterations, error.residual_norm, "no Newton convergence"
             ) from error
-        if not self._evaluate_loads(st.t, st.q, out):
+        # the compiled iterations evaluated the loads before committing; the Python ones not
+        if system.loads_time_s != st.t and not self._evaluate_loads(st.t, st.q, out):
+            if compiled:  # pragma: no cover - the compiled iterations evaluate the loads
+                raise AssertionError("a compiled step committed without its loads")
+            t1 = st.t
             np.copyto(ig.scratch.vectors, self._backup)
-            st.t = t0
+            st.t = t1 - ig.dt
             ig.invalidate_tangent()
-            raise StepFailedError(st.t + ig.dt, ig.last_iterations, math.nan, "non-finite state")
+            raise StepFailedError(t1, ig.last_iterations, math.nan, "non-finite state")
         return self._fill(out, st.t, ig.last_iterations)
 
     def _evaluate_loads(self, t: float, q: FloatArray, out: Outputs | None) -> bool:
         """Loads into ``_values``, deflections into ``out.deflections`` (or ``_deflections``)."""
         deflections = self._deflections if out is None else out.deflections
-        return self._loads.evaluate(q, self._system.pitch(t)[0], self._values, deflections)
+        return self._loads.evaluate(q, self._system.pitch(t)[0], deflections)
 
     def _fill(self, out: Outputs | None, t: float, iterations: int) -> Outputs:
         v = self._values.tolist()
@@ -545,10 +552,11 @@ class RotorSimulation:
             out.root_axial_force_n, out.root_lag_shear_n, out.root_flap_shear_n,
         ) = v  # fmt: skip
         out.stroke_m, out.velocity_m_s, out.chordwise_position_m = stroke, velocity, position
-        out.spring_stiffness_n_m = inp.absorber_stiffness_n_m
-        out.damping_ratio = inp.absorber_damping_ratio
         out.newton_iterations = iterations
-        out.inputs = inp
+        if out.inputs is not inp:
+            out.spring_stiffness_n_m = inp.absorber_stiffness_n_m
+            out.damping_ratio = inp.absorber_damping_ratio
+            out.inputs = inp
         return out
 
     def _dt_for(self, omega: float) -> float:

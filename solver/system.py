@@ -39,6 +39,7 @@ from solver._inertia_generated import (
     section_inertia_residual_kernel_hingeless,
 )
 from solver._jit import JIT
+from solver._loads_kernel import _packed_loads
 from solver.dofs import DofMap, build_dof_map
 from solver.inertia import point_mass_inertia_kernel
 from solver.newmark import (
@@ -478,10 +479,12 @@ def _add_point_masses(
 # The step inputs (may change between steps) travel in ``ctrl`` (indices _C_*).
 _N_PACKED = 21
 _MI_HEAD = 10
-_C_DT, _C_A0, _C_A1, _C_TOLR, _C_TOLI, _C_RATIO, _C_MAXIT, _C_PREDICT = range(8)
-_C_TH, _C_THD, _C_THDD, _C_OMEGA, _C_KA, _C_CA, _C_HASF = range(8, 15)
-_C_K, _C_PREV, _C_INC, _C_SINCE, _C_RES = range(15, 20)
-_C_TOLC, _C_INCP, _C_ETA = range(20, 23)  # stop_test="contraction" (tolerance < 0: off)
+_C_DT, _C_A0, _C_A1, _C_TOLR, _C_TOLI, _C_RATIO, _C_MAXIT, _C_TOLC = range(8)  # settings
+_C_TH, _C_THD, _C_THDD, _C_OMEGA, _C_KA, _C_CA, _C_HASF = range(8, 15)  # step inputs
+# per call (written as one slice): predictor flag, iterate, last residual and increment,
+# corrections with this factorization, the increment before (contraction test; tolerance
+# _C_TOLC < 0: off), the eta of the previous step, and the last residual (out)
+_C_PREDICT, _C_K, _C_PREV, _C_INC, _C_SINCE, _C_INCP, _C_ETA, _C_RES = range(15, 23)
 _N_CTRL = 23
 # Work buffer (float): element_work (10 x 27), loc, loc_d, loc_dd (19), z, zd, zdd, fz (10),
 # Mz, Cz, Kz (10 x 10), J (10 x 19), f_loc (19), M_loc, C_loc, K_loc (19 x 19), fe (15),
@@ -615,6 +618,7 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
 @numba.njit(**JIT)
 def _blade_newton(
     mf, mi, wb, li, ctrl, applied, vectors, S_inv, history, alpha,
+    loads_f, loads_i, loads_deflections,
 ):  # fmt: skip  # pragma: no cover - numba
     """Residual-only Newton iterations of a ``newton="reuse"`` Newmark step, compiled.
 
@@ -630,7 +634,10 @@ def _blade_newton(
     ``ctrl[_C_INCP]`` is the increment before ``inc`` and ``ctrl[_C_ETA]`` the eta of the
     previous step, replaced by that of the last correction on convergence (after the free
     correction that follows an acceptance on the residual, as in the Python path). On
-    convergence the iterate is also copied into the state rows (the step is committed).
+    convergence the iterate is also copied into the state rows (the step is committed),
+    after the loads of `solver._loads_kernel` have been evaluated at it when ``loads_i`` is
+    not empty (`BladeSystem.attach_loads`): non-finite loads make the step STEP_NON_FINITE
+    and leave the state as it was.
     """
     # rows of `solver.newmark.Scratch.vectors`: state at t_n (0-2), iterate (3-5), r, rhs,
     # weights (6-9), generalized-alpha a (10-11; ``alpha`` its coefficients)
@@ -687,6 +694,11 @@ def _blade_newton(
         inc = _scaled_inf_norm(rhs, q_scale)
         _correct_iterate(rhs, a0, a1, vectors, alpha)
         k += 1
+    if status == STEP_CONVERGED and loads_i.shape[0] > 0:
+        finite = _packed_loads(q, loads_f, loads_i, ctrl[_C_TH], loads_deflections)
+        if not finite:
+            status = STEP_NON_FINITE
+            res = math.nan
     if status == STEP_CONVERGED:  # commit: the state moves to the converged iterate
         _commit_iterate(vectors)
     ctrl[_C_K] = k
@@ -788,6 +800,9 @@ class BladeSystem:
         self.structural_damping = np.ascontiguousarray(structural_damping, dtype=np.float64)
         self._has_structural_damping = bool(np.any(self.structural_damping))
         self._pack()
+        self._loads_packed = (np.zeros(0), np.zeros(0, dtype=np.int64))
+        self.loads_deflections = np.zeros((0, 0))
+        self.loads_time_s = math.nan
 
     # --- set-up ------------------------------------------------------------------------------
     def _section_rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -1010,16 +1025,30 @@ class BladeSystem:
             tol_c = params.contraction_kappa * params.tol_displacement if contraction else -1.0
             c[_C_TOLC] = tol_c
             self._ctrl_params, self._ctrl_dt = params, dt
+        s = scratch
         c[_C_PREDICT] = 1.0 if predict else 0.0
         c[_C_K], c[_C_PREV], c[_C_INC], c[_C_SINCE] = k, prev, inc, since
-        s = scratch
         c[_C_INCP], c[_C_ETA] = s.contraction[0], s.contraction[1]
+        lf, li = self._loads_packed
         status = _blade_newton(
             self._mf, self._mi, self._wb, self._li, c, self._applied, s.vectors, s.S_inv,
-            s.residual_history, s.alpha,
+            s.residual_history, s.alpha, lf, li, self.loads_deflections,
         )  # fmt: skip
         s.contraction[0], s.contraction[1] = c[_C_INCP], c[_C_ETA]
+        if status == STEP_CONVERGED and li.shape[0] > 0:
+            self.loads_time_s = t1
         return status, int(c[_C_K]), c[_C_RES], c[_C_PREV], c[_C_INC], int(c[_C_SINCE])
+
+    def attach_loads(self, packed: tuple[np.ndarray, np.ndarray]) -> None:
+        """Evaluate the loads of a `solver.loads.CompiledLoads` (its ``packed()`` arrays; the
+        loads land in its ``values``) at every iterate the compiled Newton iterations accept,
+        before committing it, the deflections into :attr:`loads_deflections` (4, n_nodes);
+        :attr:`loads_time_s` is then the time (s) of the step (a step solved by the Python
+        iterations leaves it unchanged: evaluate the loads yourself). Non-finite loads fail
+        the step."""
+        self._loads_packed = packed
+        self.loads_deflections = np.zeros((4, int(packed[1][1])))
+        self.loads_time_s = math.nan
 
     def residual_scale(self, force_n: float) -> np.ndarray:
         """Residual weights ``r_scale`` (n_dof,) for a typical generalized force ``force_n`` (N).
