@@ -19,36 +19,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
+from solver.validation import (
+    ParameterError,
+    check_non_negative,
+    check_positive,
+    check_real,
+    require,
+)
+
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 
 HingeMode = Literal["locked", "free", "sprung"]
-
-
-class ParameterError(ValueError):
-    """A parameter is missing, of the wrong type or out of range; the message names it."""
-
-
-def _require(condition: bool, name: str, message: str) -> None:
-    if not condition:
-        raise ParameterError(f"{name}: {message}")
-
-
-def _finite(value: float, name: str) -> None:
-    _require(
-        isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value),
-        name,
-        f"must be a finite number, got {value!r}",
-    )
-
-
-def _positive(value: float, name: str) -> None:
-    _finite(value, name)
-    _require(value > 0, name, f"must be > 0, got {value!r}")
-
-
-def _non_negative(value: float, name: str) -> None:
-    _finite(value, name)
-    _require(value >= 0, name, f"must be >= 0, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -82,14 +63,14 @@ class BladeSegment:
     """Pretwist theta_t of the segment (rad), constant along it."""
 
     def __post_init__(self) -> None:
-        _non_negative(self.x_start_m, "x_start_m")
-        _positive(self.x_end_m - self.x_start_m, "x_end_m - x_start_m")
+        check_non_negative(self.x_start_m, "x_start_m")
+        check_positive(self.x_end_m - self.x_start_m, "x_end_m - x_start_m")
         for name in ("mass_kg_m", "ea_n", "ei_flap_nm2", "ei_lag_nm2", "gj_nm2"):
-            _positive(getattr(self, name), name)
+            check_positive(getattr(self, name), name)
         for name in ("i_flap_kg_m", "i_lag_kg_m", "ea_ka2_nm2"):
-            _non_negative(getattr(self, name), name)
-        _finite(self.cg_offset_m, "cg_offset_m")
-        _finite(self.pretwist_rad, "pretwist_rad")
+            check_non_negative(getattr(self, name), name)
+        check_real(self.cg_offset_m, "cg_offset_m")
+        check_real(self.pretwist_rad, "pretwist_rad")
 
 
 @dataclass(frozen=True)
@@ -103,15 +84,15 @@ class Hinge:
     """Rotational viscous damper (N m s/rad), used when ``mode`` is free or sprung."""
 
     def __post_init__(self) -> None:
-        _require(
+        require(
             self.mode in ("locked", "free", "sprung"),
             "mode",
             f"must be 'locked', 'free' or 'sprung', got {self.mode!r}",
         )
-        _non_negative(self.stiffness_nm_rad, "stiffness_nm_rad")
-        _non_negative(self.damping_nms_rad, "damping_nms_rad")
+        check_non_negative(self.stiffness_nm_rad, "stiffness_nm_rad")
+        check_non_negative(self.damping_nms_rad, "damping_nms_rad")
         if self.mode == "sprung":
-            _positive(self.stiffness_nm_rad, "stiffness_nm_rad")
+            check_positive(self.stiffness_nm_rad, "stiffness_nm_rad")
 
     @property
     def is_dof(self) -> bool:
@@ -137,8 +118,8 @@ class Hinges:
 
     def __post_init__(self) -> None:
         for name in ("d_of_m", "d_fl_m", "d_lp_m"):
-            _non_negative(getattr(self, name), name)
-        _finite(self.precone_rad, "precone_rad")
+            check_non_negative(getattr(self, name), name)
+        check_real(self.precone_rad, "precone_rad")
 
     @property
     def root_offset_m(self) -> float:
@@ -161,11 +142,11 @@ class Absorber:
     """Initial chordwise position y_a0 from the pitch axis, toward the leading edge (m)."""
 
     def __post_init__(self) -> None:
-        _positive(self.mass_kg, "mass_kg")
-        _positive(self.natural_frequency_hz, "natural_frequency_hz")
-        _non_negative(self.damping_ratio, "damping_ratio")
-        _non_negative(self.station_m, "station_m")
-        _finite(self.initial_offset_m, "initial_offset_m")
+        check_positive(self.mass_kg, "mass_kg")
+        check_positive(self.natural_frequency_hz, "natural_frequency_hz")
+        check_non_negative(self.damping_ratio, "damping_ratio")
+        check_non_negative(self.station_m, "station_m")
+        check_real(self.initial_offset_m, "initial_offset_m")
 
     @property
     def stiffness_n_m(self) -> float:
@@ -193,9 +174,9 @@ class PointMass:
     """Chordwise offset from the elastic axis, toward the leading edge (m)."""
 
     def __post_init__(self) -> None:
-        _positive(self.mass_kg, "mass_kg")
-        _non_negative(self.station_m, "station_m")
-        _finite(self.eta_m, "eta_m")
+        check_positive(self.mass_kg, "mass_kg")
+        check_non_negative(self.station_m, "station_m")
+        check_real(self.eta_m, "eta_m")
 
 
 @dataclass(frozen=True)
@@ -208,13 +189,13 @@ class StructuralDamping:
     """Damping ratio of each of those modes (-)."""
 
     def __post_init__(self) -> None:
-        _require(
+        require(
             isinstance(self.modes, tuple) and all(isinstance(m, str) for m in self.modes),
             "modes",
             "must be a list of mode labels such as '1L'",
         )
-        _non_negative(self.ratio, "ratio")
-        _require(self.ratio < 1.0, "ratio", f"must be < 1, got {self.ratio}")
+        check_non_negative(self.ratio, "ratio")
+        require(self.ratio < 1.0, "ratio", f"must be < 1, got {self.ratio}")
 
 
 @dataclass(frozen=True)
@@ -228,14 +209,14 @@ class Rotor:
     chord_m: float = 0.4
 
     def __post_init__(self) -> None:
-        _positive(self.radius_m, "radius_m")
-        _non_negative(self.rotor_speed_rad_s, "rotor_speed_rad_s")
-        _require(
+        check_positive(self.radius_m, "radius_m")
+        check_non_negative(self.rotor_speed_rad_s, "rotor_speed_rad_s")
+        require(
             isinstance(self.n_blades, int) and self.n_blades >= 1,
             "n_blades",
             f"must be an integer >= 1, got {self.n_blades!r}",
         )
-        _positive(self.chord_m, "chord_m")
+        check_positive(self.chord_m, "chord_m")
 
 
 @dataclass(frozen=True)
@@ -254,44 +235,44 @@ class BladeModel:
     description: str = ""
 
     def __post_init__(self) -> None:
-        _require(len(self.segments) > 0, "segments", "at least one blade segment is needed")
-        _require(
+        require(len(self.segments) > 0, "segments", "at least one blade segment is needed")
+        require(
             isinstance(self.n_elements, int) and 1 <= self.n_elements <= 200,
             "n_elements",
             f"must be an integer in [1, 200], got {self.n_elements!r}",
         )
-        _require(
+        require(
             abs(self.segments[0].x_start_m) < 1e-12,
             "segments[0].x_start_m",
             "the blade must start at the pitch hinge (0 m)",
         )
         for i in range(1, len(self.segments)):
-            _require(
+            require(
                 abs(self.segments[i].x_start_m - self.segments[i - 1].x_end_m) < 1e-9,
                 f"segments[{i}].x_start_m",
                 "segments must be contiguous and ordered by span",
             )
         reach = self.hinges.root_offset_m + self.length_m
-        _require(
+        require(
             abs(reach - self.rotor.radius_m) <= 1e-6 * self.rotor.radius_m,
             "rotor.radius_m",
             f"hinge offsets + blade length = {reach:.6g} m must equal the radius "
             f"{self.rotor.radius_m:.6g} m",
         )
         if self.absorber is not None:
-            _require(
+            require(
                 self.absorber.station_m <= self.length_m + 1e-12,
                 "absorber.station_m",
                 f"{self.absorber.station_m} m is beyond the blade tip at {self.length_m} m",
             )
-        _require(
+        require(
             isinstance(self.point_masses, tuple)
             and all(isinstance(p, PointMass) for p in self.point_masses),
             "point_masses",
             "must be a tuple of PointMass",
         )
         for i, pm in enumerate(self.point_masses):
-            _require(
+            require(
                 pm.station_m <= self.length_m + 1e-12,
                 f"point_masses[{i}].station_m",
                 f"{pm.station_m} m is beyond the blade tip at {self.length_m} m",
@@ -393,7 +374,7 @@ def _degrees_to_radians(table: dict[str, Any], where: str) -> dict[str, Any]:
     out = dict(table)
     for key in list(out):
         if key.endswith("_deg"):
-            _finite(out[key], f"{where}.{key}")
+            check_real(out[key], f"{where}.{key}")
             rad_key = key[: -len("_deg")] + "_rad"
             if rad_key in out:
                 raise ParameterError(f"{where}: give {key} or {rad_key}, not both")
@@ -422,7 +403,7 @@ def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> Bl
         if "rotor_speed_rad_s" in rotor_table:
             raise ParameterError("rotor: give rotor_speed_rpm or rotor_speed_rad_s, not both")
         rpm = rotor_table.pop("rotor_speed_rpm")
-        _finite(rpm, "rotor.rotor_speed_rpm")
+        check_real(rpm, "rotor.rotor_speed_rpm")
         rotor_table["rotor_speed_rad_s"] = rpm * 2.0 * math.pi / 60.0
     rotor = _build(Rotor, rotor_table, "rotor")
 

@@ -46,6 +46,7 @@ from solver.overrides import apply_changes
 from solver.params import BladeModel, load_preset
 from solver.settings import StepSettings, displacement_scale, effective_tangent_diagonals
 from solver.system import AppliedForce, BladeSystem, Controls
+from solver.validation import check_positive, check_real
 
 FloatArray = NDArray[np.float64]
 
@@ -120,14 +121,8 @@ class StepFailedError(RuntimeError):
 
 
 def _check_input(name: str, value: object) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise InputError(name, value, "must be a number")
-    v = float(value)
-    if not math.isfinite(v):
-        raise InputError(name, value, "must be finite")
     low, high = INPUT_LIMITS[name]
-    if not low <= v <= high:
-        raise InputError(name, value, f"must be in [{low:.6g}, {high:.6g}]")
+    check_real(value, name, minimum=low, maximum=high, error=InputError)
 
 
 @dataclass(frozen=True)
@@ -623,13 +618,11 @@ class RotorSimulation:
 
 
 def _check_step(azimuth_step_deg: float, time_step_s: float | None) -> None:
-    a = azimuth_step_deg
-    if isinstance(a, bool) or not isinstance(a, int | float) or not (0.0 < a <= 30.0):
-        raise ValueError(f"azimuth_step_deg must be in (0, 30] deg, got {a!r}")
-    if time_step_s is not None and not (
-        isinstance(time_step_s, int | float) and math.isfinite(time_step_s) and time_step_s > 0
-    ):
-        raise ValueError(f"time_step_s must be finite and > 0 s, got {time_step_s!r}")
+    check_real(
+        azimuth_step_deg, "azimuth_step_deg", minimum=0.0, maximum=30.0, exclusive_minimum=True
+    )
+    if time_step_s is not None:
+        check_positive(time_step_s, "time_step_s")
 
 
 def _initial_inputs(model: BladeModel) -> InputsInForce:
