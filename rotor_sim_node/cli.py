@@ -251,19 +251,30 @@ def calibrate_cli(
     as_json: JsonOpt = False,
 ) -> None:
     """Scale a stiffness so that a named mode lands on a target frequency."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn
+
     from solver.commands import calibrate_command
 
-    data = _run(
-        calibrate_command,
-        preset=preset,
-        mode=mode,
-        target_per_rev=target_per_rev,
-        target_hz=target_hz,
-        field=field,
-        rpm=rpm,
-        output=output,
-        changes=_changes(set_),
-    )
+    columns = (SpinnerColumn(), TextColumn("{task.description}"))
+    with Progress(*columns, transient=True, disable=as_json) as bar:
+        task = bar.add_task(f"calibrating {field} for {mode}", total=None)
+
+        def report(evaluations: int, scale: float, frequency_hz: float) -> None:
+            text = f"modal analysis {evaluations}: {field} x {scale:.6f} -> {frequency_hz:.5f} Hz"
+            bar.update(task, description=text)
+
+        data = _run(
+            calibrate_command,
+            preset=preset,
+            mode=mode,
+            target_per_rev=target_per_rev,
+            target_hz=target_hz,
+            field=field,
+            rpm=rpm,
+            output=output,
+            changes=_changes(set_),
+            progress=report,
+        )
 
     def render(d: dict[str, Any]) -> None:
         typer.echo(

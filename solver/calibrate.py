@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -252,6 +252,7 @@ def calibrate_stiffness(
     n_modes: int | None = 16,
     include_damping: bool = False,
     rtol: float = 1e-10,
+    progress: Callable[[int, float, float], None] | None = None,
 ) -> CalibrationResult:
     """Scale one stiffness so that the mode ``mode_label`` lands on a target frequency.
 
@@ -282,6 +283,8 @@ def calibrate_stiffness(
         Keep structural, absorber and hinge damping in the modal analysis.
     rtol : float
         Relative tolerance on the scale factor (the frequency is then met to about rtol / 2).
+    progress : callable, optional
+        ``progress(evaluations, scale, frequency_hz)`` after every modal analysis.
 
     Returns
     -------
@@ -300,11 +303,15 @@ def calibrate_stiffness(
     omega = model.rotor.rotor_speed_rad_s
     goal = _target_hz(target_hz, target_per_rev, omega, "calibrate_stiffness")
 
+    evaluations = [0]
+
     def frequency(log_s: float) -> float:
         trial = scaled_model(model, field, math.exp(log_s), chosen)
-        return mode_frequency_hz(
-            trial, mode_label, n_modes=n_modes, include_damping=include_damping
-        )
+        f = mode_frequency_hz(trial, mode_label, n_modes=n_modes, include_damping=include_damping)
+        evaluations[0] += 1
+        if progress is not None:
+            progress(evaluations[0], math.exp(log_s), f)
+        return f
 
     f_lo, f_hi = frequency(math.log(lo)), frequency(math.log(hi))
     if not (min(f_lo, f_hi) <= goal <= max(f_lo, f_hi)):

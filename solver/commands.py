@@ -269,6 +269,7 @@ def calibrate_command(
     rpm: float | None = None,
     output: Path | None = None,
     changes: Mapping[str, Any] | None = None,
+    progress: Callable[[int, float, float], None] | None = None,
 ) -> dict[str, Any]:
     """Scale ``field`` of every segment so that mode ``mode`` lands on the target."""
     from solver.calibrate import calibrate_stiffness
@@ -279,7 +280,12 @@ def calibrate_command(
     _check_number(target_hz, "--target-hz", positive=True)
     model = _with_rotor_speed(resolve_model(preset, changes), rpm)
     result = calibrate_stiffness(
-        model, mode_label=mode, target_hz=target_hz, target_per_rev=target_per_rev, field=field
+        model,
+        mode_label=mode,
+        target_hz=target_hz,
+        target_per_rev=target_per_rev,
+        field=field,
+        progress=progress,
     )
     if output is not None:
         write_preset(result.model, output)
