@@ -149,12 +149,35 @@ def shake_command(
     absorber_station: float | None = None,
     progress: Callable[[float], None] | None = None,
     changes: Mapping[str, Any] | None = None,
+    status: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Sec. III experiment on a preset, with an absorber given by the options or the preset.
 
     An absorber option overrides that field of the preset's absorber; a preset without an
     absorber needs at least ``absorber_mass`` and ``absorber_frequency`` to get one (damping
     ratio 0 and the tip station by default). Without any absorber only the baseline is run.
+
+    Every result returned is a steady state (`solver.shake`): the march settled, or the
+    periodic state was solved for by shooting when the march would not settle. Returns the
+    amplitudes, ``moment_ratio``, ``absorber_stroke_peak_to_peak`` and the scalars of
+    `solver.shake.ShakeResult`, among them for each run (``baseline_`` prefix for the blade
+    without absorber) ``method`` (``"march"`` or ``"shooting"``), ``steady`` (always true
+    here), ``harmonic_change`` (relative change of the harmonics over the last period, -)
+    and ``period_defect`` (shooting's scaled period defect, None for a march); and
+    ``notes``, a list of plain sentences on each run that did not simply settle by marching
+    (what the human output should show). ``progress(fraction)`` is called after every period
+    and shooting iteration (nondecreasing, 1.0 at the end), ``status(text)`` with the same
+    calls says which run and what it is doing.
+
+    Raises
+    ------
+    solver.shake.NotSteadyError
+        (a RuntimeError) when a run reaches no steady state, neither by marching nor by
+        shooting: its message names the run and what was tried; not a usage error.
+    solver.simulation.StepFailedError
+        (a RuntimeError) when a time step fails to converge.
+    solver.params.ParameterError
+        On a bad option (a usage error; the message names it).
     """
     from solver.shake import run_shake
 
@@ -170,17 +193,22 @@ def shake_command(
         force_frequency_hz=force_frequency,
         absorber=absorber,
         progress=progress,
+        status=status,
     )
     data = result.to_dict()
-    return {
-        key: data[key]
-        for key in (
-            "root_lag_moment_amplitude",
-            "baseline_root_lag_moment_amplitude",
-            "moment_ratio",
-            "absorber_stroke_peak_to_peak",
-        )
-    } | {k: v for k, v in data.items() if isinstance(v, str | int | float | bool | type(None))}
+    return (
+        {
+            key: data[key]
+            for key in (
+                "root_lag_moment_amplitude",
+                "baseline_root_lag_moment_amplitude",
+                "moment_ratio",
+                "absorber_stroke_peak_to_peak",
+            )
+        }
+        | {k: v for k, v in data.items() if isinstance(v, str | int | float | bool | type(None))}
+        | {"notes": data["notes"]}
+    )
 
 
 def _with_absorber_options(

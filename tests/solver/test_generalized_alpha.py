@@ -132,7 +132,8 @@ def test_undamped_absorber_stays_bounded() -> None:
         )
     )
     assert SHAKE_RHO_INF < 1.0
-    run = steady_response(model, 1000.0, 5.0, max_periods=400)  # 80 s, never steady
-    assert run.periods == 400 and not run.steady
+    # 80 s of march alone (never steady; shooting would find its periodic state instead)
+    run = steady_response(model, 1000.0, 5.0, max_periods=400, shooting=False)
+    assert run.periods == 400 and not run.steady and run.method == "march"
     assert run.stroke is not None
     assert np.all(np.isfinite(run.moment)) and np.max(np.abs(run.stroke)) < 0.5  # m

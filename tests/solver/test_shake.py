@@ -20,6 +20,13 @@ Fig. 9 sweep (10 kg): f_a 4.0 / 6.5    0.431 / 0.954               (Fig. 9)
 The paper's 33.6 cm is 2.5 % above the exact linear 32.78 cm (which is 2.4 % below the paper's
 number); these tests match the exact value, not the paper's.
 
+Without structural damping (``damping.ratio = 0``; the reference's ``table1_lag_beam(zeta=0)``)
+the bare blade's free vibration never decays and the march never settles; shooting
+(`solver.periodic`) gives the steady state: baseline 14 668 N m and ratio 0.381 (6 kg, 5 Hz,
+zeta_a 0.1) in the reference, matched within 1 % (measured +0.23 % and -0.65 %). Shooting
+where the march settles gives the march's numbers (within 1e-5, measured 7e-7); a case with
+no steady state within rtol raises `solver.shake.NotSteadyError`.
+
 The finite-element model differs from the reference by (a) rotary inertia, I_lag = 0.2 kg m in
 Table 1: the test model sets it to 0 (with it the FE baseline rises by 0.3 %, 14 741 against
 14 694 N m, measured); (b) the geometric and inertial nonlinear terms (second order in the
@@ -41,8 +48,19 @@ import math
 import numpy as np
 import pytest
 
+from solver.commands import shake_command
 from solver.params import Absorber, BladeModel, ParameterError, load_preset
-from solver.shake import ShakeResult, root_lag_moment, run_shake, steady_response
+from solver.shake import (
+    NotSteadyError,
+    ShakeResult,
+    periods_to_settle,
+    root_lag_moment,
+    run_shake,
+    shake_settings,
+    steady_response,
+    tip_force,
+)
+from solver.simulation import RotorSimulation
 from solver.system import BladeSystem
 from tests.reference.absorber_beam import (
     Absorber as RefAbsorber,
@@ -175,7 +193,8 @@ def test_absorber_cases(
 
 # ----------------------------------------------------------------------------- bookkeeping
 def test_not_steady_is_reported() -> None:
-    """Two periods cannot reach rtol 1e-6 from rest: steady False, periods == max_periods."""
+    """Two periods cannot reach rtol 1e-6 from rest: with shooting off and a steady state not
+    required, steady False, method "march", periods == max_periods, and a note says so."""
     res = run_shake(
         _lag_beam_model(),
         force_amplitude_n=F0,
@@ -184,19 +203,27 @@ def test_not_steady_is_reported() -> None:
         steps_per_period=16,
         max_periods=2,
         rtol=1e-6,
+        shooting=False,
+        require_steady=False,
     )
     assert not res.steady and not res.baseline_steady
+    assert res.method == res.baseline_method == "march"
+    assert res.harmonic_change > 1e-6 and res.period_defect is None
     assert res.periods == 2 and res.steps == 32
     assert res.absorber_stroke_peak_to_peak is None
     assert res.moment_ratio == 1.0
+    assert len(res.notes) == 1 and "had not settled after 2 periods" in res.notes[0]
     d = res.to_dict()
     assert d["absorber"] is None and len(d["time_s"]) == 16
-    assert d["steps_per_period"] == 16
+    assert d["steps_per_period"] == 16 and d["notes"] == list(res.notes)
 
 
 def test_progress_and_shapes() -> None:
-    """progress is monotone in [0, 1] and ends at 1; histories have N samples per period."""
+    """progress is monotone in [0, 1] and ends at 1; histories have N samples per period.
+    Three periods cannot settle, so both runs go through shooting: status names the run and
+    reports each shooting iteration."""
     seen: list[float] = []
+    said: list[str] = []
     model = _lag_beam_model()
     res = run_shake(
         model,
@@ -206,8 +233,13 @@ def test_progress_and_shapes() -> None:
         steps_per_period=16,
         max_periods=3,
         progress=seen.append,
+        status=said.append,
     )
     assert seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in itertools.pairwise(seen))
+    assert res.method == res.baseline_method == "shooting" and res.steady and res.baseline_steady
+    assert any(t.startswith("baseline (blade without absorber): shooting, Newton") for t in said)
+    assert any(t.startswith("absorber: shooting, Newton iteration 1") for t in said)
+    assert any(t.startswith("absorber: march, period 3 of at most 3") for t in said)
     assert res.time_s.shape == (16,) and res.absorber_stroke_m is not None
     assert res.absorber_stroke_m.shape == (16,)
     assert np.allclose(np.diff(res.time_s), 1.0 / (16 * F_HZ))
@@ -235,3 +267,118 @@ def test_invalid_inputs_name_the_field(kwargs: dict, field: str) -> None:
     args.update(kwargs)
     with pytest.raises(ParameterError, match=field.replace(".", r"\.")):
         run_shake(_lag_beam_model(), **args)  # type: ignore[arg-type]
+
+
+# ------------------------------------------------------------- steady states never faked
+def test_outputs_root_moment_is_the_loads_root_lag_moment() -> None:
+    """The march reads ``root_lag_moment_blade_nm`` from the simulation's outputs; it is
+    `solver.loads.root_lag_moment` (``-f_E[v'_1]``, the moment checked against ``F L``
+    above) of the state, to round-off (1e-9 relative), over 40 forced steps."""
+    model = _lag_beam_model().with_changes(absorber=Absorber(6.0, 5.0, 0.1, 6.0))
+    sim = RotorSimulation(
+        model,
+        time_step_s=1.0 / (64 * F_HZ),
+        settings=shake_settings(F0),
+        applied_force=tip_force(model, F0, F_HZ),
+    )
+    out = None
+    for _ in range(40):
+        out = sim.step(out=out)
+        expected = root_lag_moment(sim.system, sim.state.q)
+        assert out.root_lag_moment_blade_nm == pytest.approx(expected, rel=1e-9, abs=1e-9)
+    assert out is not None and abs(out.root_lag_moment_blade_nm) > 100.0
+
+
+def test_periods_to_settle() -> None:
+    """A change decaying by 0.9 per period needs log(rtol / c) / log(0.9) more periods, c
+    its envelope (the largest of the last 5, so 4 periods more than from the last change:
+    conservative); a flat or growing one never settles (inf); fewer than 15 periods cannot
+    tell (NaN)."""
+    decaying = [0.5 * 0.9**k for k in range(20)]
+    expected = math.log(1e-4 / decaying[-1]) / math.log(0.9) + 4.0
+    assert periods_to_settle(decaying, 1e-4) == pytest.approx(expected, rel=1e-9)
+    assert periods_to_settle([0.6, 1.1, 1.4] * 6, 1e-4) == math.inf
+    assert math.isnan(periods_to_settle(decaying[:14], 1e-4))
+    assert periods_to_settle([1e-5] * 20, 1e-4) == 0.0
+
+
+def test_undamped_blade_steady_state_by_shooting() -> None:
+    """Issue 7, item 6: without structural damping the bare blade's free vibration never
+    decays (the march alone gave a ratio of 0.49 after 400 periods and called it a result).
+    The march now sees after 16 periods that it will not settle and shoots for the periodic
+    state; the absorber run (its damper damps the blade) settles by marching.
+
+    Reference: the closed-form steady state of the undamped Euler-Bernoulli beam
+    (tests/reference/absorber_beam.py, ``table1_lag_beam(zeta=0)``), ratio 0.381. Tolerance
+    1 %: the same model differences as the damped case (module docstring), measured -0.65 %
+    on the ratio, +0.23 % baseline, -0.42 % moment, -0.32 % stroke. Through `shake_command`
+    (its keys are what the CLI shows)."""
+    beam = table1_lag_beam(zeta=0.0)
+    bare = absorber_response(beam, None, F0, F_HZ)
+    ref = absorber_response(beam, RefAbsorber(6.0, 5.0, 0.1, 6.0), F0, F_HZ)
+    data = shake_command(
+        _lag_beam_model(),
+        force_amplitude=F0,
+        force_frequency=F_HZ,
+        absorber_mass=6.0,
+        absorber_frequency=5.0,
+        absorber_damping=0.1,
+        changes={"damping.ratio": 0.0},
+    )
+    assert data["baseline_method"] == "shooting" and data["method"] == "march"
+    assert data["steady"] and data["baseline_steady"]
+    assert data["baseline_periods"] < 40  # decided early, not after 400 periods
+    assert data["baseline_period_defect"] <= 1e-8 and data["period_defect"] is None
+    assert data["baseline_harmonic_change"] < 1e-9  # a true periodic state of the march
+    assert data["harmonic_change"] <= 1e-4
+    ratio_ref = ref.root_moment_amp / bare.root_moment_amp
+    assert ratio_ref == pytest.approx(0.381, abs=5e-4)
+    assert _rel(data["moment_ratio"], ratio_ref) < 0.01
+    assert _rel(data["baseline_root_lag_moment_amplitude"], bare.root_moment_amp) < 0.01
+    assert _rel(data["root_lag_moment_amplitude"], ref.root_moment_amp) < 0.01
+    assert _rel(data["absorber_stroke_peak_to_peak"], ref.stroke_p2p) < 0.01
+    assert len(data["notes"]) == 1
+    assert data["notes"][0].startswith("baseline (blade without absorber): the march would not")
+    assert "found by shooting" in data["notes"][0]
+
+
+def test_shooting_agrees_with_a_settled_march() -> None:
+    """Where the march settles (1 % damping, 6 kg absorber; rtol 1e-6, 50 periods) shooting
+    from the state after 3 periods finds the same steady state: amplitude, phase and stroke
+    within 1e-5 (the march's own error at rtol 1e-6 is about 1e-6, measured 7e-7)."""
+    model = _lag_beam_model().with_changes(absorber=Absorber(6.0, 5.0, 0.1, 6.0))
+    march = steady_response(model, F0, F_HZ, rtol=1e-6)
+    shot = steady_response(model, F0, F_HZ, max_periods=3)
+    assert march.method == "march" and march.steady and march.shooting is None
+    assert shot.method == "shooting" and shot.steady and shot.periods == 3
+    assert shot.shooting is not None and shot.shooting.converged
+    assert _rel(shot.amplitude, march.amplitude) < 1e-5
+    assert abs(shot.phase - march.phase) < 1e-5
+    assert shot.stroke_p2p is not None and march.stroke_p2p is not None
+    assert _rel(shot.stroke_p2p, march.stroke_p2p) < 1e-5
+
+
+def test_no_steady_state_raises() -> None:
+    """When neither the march nor shooting gives a steady state, run_shake refuses with
+    NotSteadyError naming the run and what was tried. Here rtol 1e-15 is below what any
+    period can show (round-off): shooting converges but its check fails, the march goes on
+    to max_periods without settling."""
+    with pytest.raises(NotSteadyError) as caught:
+        run_shake(
+            _lag_beam_model(),
+            force_amplitude_n=F0,
+            force_frequency_hz=F_HZ,
+            absorber=Absorber(6.0, 5.0, 0.1, 6.0),
+            steps_per_period=16,
+            max_periods=20,
+            rtol=1e-15,
+        )
+    error = caught.value
+    assert isinstance(error, RuntimeError)
+    assert error.run == "baseline" and error.periods == 20 and error.rtol == 1e-15
+    assert error.shooting_message is not None and "more than 1e-15" in error.shooting_message
+    text = str(error)
+    assert text.startswith("the baseline (blade without absorber) run reached no steady state")
+    assert "20 forcing periods of time marching" in text
+    assert "shooting for the periodic state failed" in text
+    assert "No result is given" in text
