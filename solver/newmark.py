@@ -100,17 +100,14 @@ Fast paths
   failed step and after :meth:`NewmarkIntegrator.invalidate_tangent`.
   The accuracy is that of full Newton: it is set by the convergence tests, not by the
   tangent (a stale tangent changes the path, not the tolerance the solution meets). Defaults
-  for the blade, ``reuse_ratio = 0.1`` and ``reuse_max_iter = 2``: there a fresh tangent
-  converges in two corrections and a stale one in three after some steps; refreshing then (a
-  tangent evaluation and LU cost about twenty residual evaluations of the compiled blade
-  residual) was the fastest of
-  ``reuse_max_iter`` = 2, 3, 4 in ``solver/bench.py`` (about 2.2 corrections and 0.1-0.2
-  factorizations per step). With ``"reuse"`` (and on the linear path) each factorization
-  also forms the explicit inverse ``S^-1`` (LAPACK getri, ~3x the getrf flops, paid once per
-  factorization) and a correction is the product ``dq = -S^-1 r``: 1.5 us against 4.7 us for
-  the two triangular solves at n = 91 (`_neg_matvec` streams contiguous columns). The inverse
-  is less accurate than the triangular solves only at round-off, ``cond(S) eps`` relative to
-  dq, which changes the Newton path and not the converged tolerance.
+  for the blade: ``reuse_ratio = 0.1``, ``reuse_max_iter = 2`` (a fresh tangent converges in
+  two corrections, and a tangent evaluation with its LU costs about twenty residual
+  evaluations). With ``"reuse"`` (and on the linear path) each factorization also forms the
+  explicit inverse ``S^-1`` (LAPACK getri, paid once per factorization) and a correction is
+  the product ``dq = -S^-1 r``, a third of the time of two triangular solves at n = 91. The
+  inverse is less accurate than the triangular solves only at round-off, ``cond(S) eps``
+  relative to dq, which changes the Newton path and not the converged tolerance.
+  (Measurements: ``benchmarks/README.md``.)
 - compiled reuse iterations: for ``newton="reuse"`` a system may provide
   ``newton_reuse(t1, predict, k, prev, inc, since, a0, a1, dt, params, state, scratch) ->
   (status, k, res, prev, inc, since)`` (`solver.system.BladeSystem` does): the residual-only

@@ -466,25 +466,31 @@ def _add_point_masses(
 # The compiled step (`BladeSystem.newton_reuse`) takes the model as one float and one int
 # array (numba dispatch costs ~0.15 us per argument; ~50 separate arrays would cost ~8 us per
 # call). Layout, written by `BladeSystem._pack` and read by `_unpack_model`:
-#   mi[0:10]  n_el, n_gauss_elastic, n_gauss_inertia, n_point_masses, n_dof, absorber
-#             element, absorber DOF (or 0), absorber DOF (or -1, no absorber), has C_s,
-#             rank m of the factored C_s (0: packed dense)
-#   mi[9:9+_N_PACKED]  offsets in mf of the packed float arrays (order of `_unpack_model`)
-#   then hinge_index (3), element_dofs (n_el * 15), point-mass elements (n_pm)
-#   mf[0:9]   length, precone, d_of, d_fl, d_lp, ab_x, ab_y0, ab_m, ab_twist (SI); the
-#             packed C_s (last) is either its factors ``C_s = A^T B`` as A (m, n) then B
-#             (m, n), m = mi[9] (`_low_rank_factors`: the modal C_s has rank = number of
-#             damped modes, so C_s q_dot costs 2 m n instead of n^2 flops), or, for m = 0,
-#             the dense transpose C_s^T (unit-stride columns in `_blade_residual`)
-# The step inputs (may change between steps) travel in ``ctrl`` (indices _C_*).
-_N_PACKED = 21
-_MI_HEAD = 10
-_C_DT, _C_A0, _C_A1, _C_TOLR, _C_TOLI, _C_RATIO, _C_MAXIT, _C_TOLC = range(8)  # settings
-_C_TH, _C_THD, _C_THDD, _C_OMEGA, _C_KA, _C_CA, _C_HASF = range(8, 15)  # step inputs
-# per call (written as one slice): predictor flag, iterate, last residual and increment,
-# corrections with this factorization, the increment before (contraction test; tolerance
-# _C_TOLC < 0: off), the eta of the previous step, and the last residual (out)
-_C_PREDICT, _C_K, _C_PREV, _C_INC, _C_SINCE, _C_INCP, _C_ETA, _C_RES = range(15, 23)
+#   packed_ints[0:10]: n_el, n_gauss_elastic, n_gauss_inertia, n_point_masses, n_dof,
+#     absorber element, absorber DOF (or 0), absorber DOF (or -1: no absorber), has C_s,
+#     rank m of the factored C_s (0: packed dense);
+#   then the offsets in packed_floats of the _N_FLOAT_ARRAYS arrays (order of
+#   `_unpack_model`), hinge_index (3), element_dofs (n_el * 15), point-mass elements (n_pm);
+#   packed_floats[0:9]: length, precone, d_of, d_fl, d_lp, and the absorber's x, y0, m and
+#     twist (SI); then the arrays; the packed C_s (last) is either its factors C_s = A^T B as
+#     A (m, n) then B (m, n) (`_low_rank_factors`: the modal C_s has rank = number of damped
+#     modes, so C_s q_dot costs 2 m n instead of n^2 flops), or, for m = 0, the dense
+#     transpose C_s^T (unit-stride columns in `_blade_residual`).
+# The integrator's settings, the step inputs and the iteration counters travel in ``ctrl``
+# (indices _CTRL_*).
+_N_FLOAT_ARRAYS = 21
+_INT_HEADER = 10
+# settings, written once per NewmarkParams and dt
+_CTRL_DT, _CTRL_A0, _CTRL_A1 = 0, 1, 2
+_CTRL_TOL_RESIDUAL, _CTRL_TOL_INCREMENT, _CTRL_REUSE_RATIO, _CTRL_MAX_ITER = 3, 4, 5, 6
+_CTRL_TOL_CONTRACTION = 7  # < 0: the contraction stopping test is off
+# step inputs at t_{n+1}: swashplate pitch and its rates, Omega, k_a, c_a, applied force given
+_CTRL_PITCH, _CTRL_PITCH_RATE, _CTRL_PITCH_ACCEL, _CTRL_OMEGA = 8, 9, 10, 11
+_CTRL_ABSORBER_K, _CTRL_ABSORBER_C, _CTRL_HAS_APPLIED = 12, 13, 14
+# per call: predictor flag, iterate, last residual and increment, corrections with this
+# factorization, the increment before, the eta of the previous step, the last residual (out)
+_CTRL_PREDICT, _CTRL_ITERATE, _CTRL_PREV_RESIDUAL, _CTRL_INCREMENT = 15, 16, 17, 18
+_CTRL_SINCE_FACTORIZATION, _CTRL_PREV_INCREMENT, _CTRL_ETA, _CTRL_RESIDUAL = 19, 20, 21, 22
 _N_CTRL = 23
 # Work buffer (float): element_work (10 x 27), loc, loc_d, loc_dd (19), z, zd, zdd, fz (10),
 # Mz, Cz, Kz (10 x 10), J (10 x 19), f_loc (19), M_loc, C_loc, K_loc (19 x 19), fe (15),
@@ -494,35 +500,37 @@ _WORK_SIZE = sum(_WORK_SIZES) + 570
 
 
 @numba.njit(**JIT)
-def _unpack_model(mf, mi):  # pragma: no cover - numba
+def _unpack_model(packed_floats, packed_ints):  # pragma: no cover - numba
     """Views of the packed model arrays (see the layout above)."""
-    n_el, n_ge, n_gi, n_pm = mi[0], mi[1], mi[2], mi[3]
-    o = mi[_MI_HEAD : _MI_HEAD + _N_PACKED]
-    x_start = mf[o[0] : o[0] + n_el]
-    el_xi = mf[o[1] : o[1] + n_ge]
-    el_w = mf[o[2] : o[2] + n_ge]
-    el_S = mf[o[3] : o[3] + n_ge * 150].reshape((n_ge, 10, 15))
-    el_wl = mf[o[4] : o[4] + n_ge]
-    el_props = mf[o[5] : o[5] + n_el * n_ge * 5].reshape((n_el, n_ge, 5))
-    el_trig = mf[o[6] : o[6] + n_el * n_ge * 2].reshape((n_el, n_ge, 2))  # cos, sin pretwist
-    in_w = mf[o[7] : o[7] + n_gi]
-    in_x = mf[o[8] : o[8] + n_el * n_gi].reshape((n_el, n_gi))
-    in_J = mf[o[9] : o[9] + n_gi * 162].reshape((n_gi, 9, 18))
-    in_props = mf[o[10] : o[10] + n_el * n_gi * 6].reshape((n_el, n_gi, 6))
-    in_twist = mf[o[11] : o[11] + n_el * n_gi].reshape((n_el, n_gi))
-    ab_S = mf[o[12] : o[12] + 150].reshape((10, 15))
-    pm_S = mf[o[13] : o[13] + n_pm * 150].reshape((n_pm, 10, 15))
-    pm_x = mf[o[14] : o[14] + n_pm]
-    pm_eta = mf[o[15] : o[15] + n_pm]
-    pm_m = mf[o[16] : o[16] + n_pm]
-    pm_twist = mf[o[17] : o[17] + n_pm]
-    hinge_k = mf[o[18] : o[18] + 3]
-    hinge_c = mf[o[19] : o[19] + 3]
-    Cs = mf[o[20] :]  # C_s factors or dense C_s^T (see the layout above)
-    i0 = _MI_HEAD + _N_PACKED
-    hinge_idx = mi[i0 : i0 + 3]
-    emap = mi[i0 + 3 : i0 + 3 + n_el * 15].reshape((n_el, 15))
-    pm_elem = mi[i0 + 3 + n_el * 15 : i0 + 3 + n_el * 15 + n_pm]
+    n_el, n_ge, n_gi, n_pm = packed_ints[0], packed_ints[1], packed_ints[2], packed_ints[3]
+    o = packed_ints[_INT_HEADER : _INT_HEADER + _N_FLOAT_ARRAYS]
+    x_start = packed_floats[o[0] : o[0] + n_el]
+    el_xi = packed_floats[o[1] : o[1] + n_ge]
+    el_w = packed_floats[o[2] : o[2] + n_ge]
+    el_S = packed_floats[o[3] : o[3] + n_ge * 150].reshape((n_ge, 10, 15))
+    el_wl = packed_floats[o[4] : o[4] + n_ge]
+    el_props = packed_floats[o[5] : o[5] + n_el * n_ge * 5].reshape((n_el, n_ge, 5))
+    el_trig = packed_floats[o[6] : o[6] + n_el * n_ge * 2].reshape(
+        (n_el, n_ge, 2)
+    )  # cos, sin pretwist
+    in_w = packed_floats[o[7] : o[7] + n_gi]
+    in_x = packed_floats[o[8] : o[8] + n_el * n_gi].reshape((n_el, n_gi))
+    in_J = packed_floats[o[9] : o[9] + n_gi * 162].reshape((n_gi, 9, 18))
+    in_props = packed_floats[o[10] : o[10] + n_el * n_gi * 6].reshape((n_el, n_gi, 6))
+    in_twist = packed_floats[o[11] : o[11] + n_el * n_gi].reshape((n_el, n_gi))
+    ab_S = packed_floats[o[12] : o[12] + 150].reshape((10, 15))
+    pm_S = packed_floats[o[13] : o[13] + n_pm * 150].reshape((n_pm, 10, 15))
+    pm_x = packed_floats[o[14] : o[14] + n_pm]
+    pm_eta = packed_floats[o[15] : o[15] + n_pm]
+    pm_m = packed_floats[o[16] : o[16] + n_pm]
+    pm_twist = packed_floats[o[17] : o[17] + n_pm]
+    hinge_k = packed_floats[o[18] : o[18] + 3]
+    hinge_c = packed_floats[o[19] : o[19] + 3]
+    Cs = packed_floats[o[20] :]  # C_s factors or dense C_s^T (see the layout above)
+    i0 = _INT_HEADER + _N_FLOAT_ARRAYS
+    hinge_idx = packed_ints[i0 : i0 + 3]
+    emap = packed_ints[i0 + 3 : i0 + 3 + n_el * 15].reshape((n_el, 15))
+    pm_elem = packed_ints[i0 + 3 + n_el * 15 : i0 + 3 + n_el * 15 + n_pm]
     return (
         x_start, el_xi, el_w, el_S, el_wl, el_props, el_trig,
         in_w, in_x, in_J, in_props, in_twist, ab_S,
@@ -531,46 +539,71 @@ def _unpack_model(mf, mi):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
-def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no cover
+def _blade_residual(
+    packed_floats, packed_ints, work_buffer, index_buffer, ctrl, applied, q, qd, qdd, r
+):  # pragma: no cover
     """r (N, N m) of `BladeSystem.evaluate` without tangents, in one compiled call.
 
-    ``mf, mi`` the packed model, ``wb`` (float) and ``li`` (int, 19) work buffers, ``ctrl``
-    the step inputs (pitch, Omega, k_a, c_a, whether ``applied`` (n,) is subtracted).
+    ``packed_floats, packed_ints`` the packed model, ``work_buffer`` (float) and
+    ``index_buffer`` (int, 19) work buffers, ``ctrl`` the step inputs (pitch, Omega, k_a,
+    c_a, whether ``applied`` (n,) is subtracted).
     """
     (
         _x_start, _el_xi, _el_w, el_S, el_wl, el_props, el_trig,
         in_w, in_x, in_J, in_props, in_twist, ab_S,
         pm_S, pm_x, pm_eta, pm_m, pm_twist, hinge_k, hinge_c, Cs, hinge_idx, emap, pm_elem,
-    ) = _unpack_model(mf, mi)  # fmt: skip
+    ) = _unpack_model(packed_floats, packed_ints)  # fmt: skip
     o = 270  # element_work: used by the tangent path only
-    loc = wb[o : o + 19]
-    loc_d = wb[o + 19 : o + 38]
-    loc_dd = wb[o + 38 : o + 57]
+    loc = work_buffer[o : o + 19]
+    loc_d = work_buffer[o + 19 : o + 38]
+    loc_dd = work_buffer[o + 38 : o + 57]
     o += 57
-    z = wb[o : o + 10]
-    zd = wb[o + 10 : o + 20]
-    zdd = wb[o + 20 : o + 30]
-    fz = wb[o + 30 : o + 40]
+    z = work_buffer[o : o + 10]
+    zd = work_buffer[o + 10 : o + 20]
+    zdd = work_buffer[o + 20 : o + 30]
+    fz = work_buffer[o + 30 : o + 40]
     o += 40
-    Mz = wb[o : o + 100].reshape((10, 10))
-    Cz = wb[o + 100 : o + 200].reshape((10, 10))
-    Kz = wb[o + 200 : o + 300].reshape((10, 10))
+    Mz = work_buffer[o : o + 100].reshape((10, 10))
+    Cz = work_buffer[o + 100 : o + 200].reshape((10, 10))
+    Kz = work_buffer[o + 200 : o + 300].reshape((10, 10))
     o += 300
-    J = wb[o : o + 190].reshape((10, 19))
+    J = work_buffer[o : o + 190].reshape((10, 19))
     o += 190
-    f_loc = wb[o : o + 19]
+    f_loc = work_buffer[o : o + 19]
     o += 19
-    M_loc = wb[o : o + 361].reshape((19, 19))
-    C_loc = wb[o + 361 : o + 722].reshape((19, 19))
-    K_loc = wb[o + 722 : o + 1083].reshape((19, 19))
+    M_loc = work_buffer[o : o + 361].reshape((19, 19))
+    C_loc = work_buffer[o + 361 : o + 722].reshape((19, 19))
+    K_loc = work_buffer[o + 722 : o + 1083].reshape((19, 19))
     o += 1083
-    fe = wb[o : o + 15]
+    fe = work_buffer[o : o + 15]
     o += 15 + 225  # Ke: tangent path only
-    T = wb[o : o + 570].reshape((3, 10, 19))
-    length, precone, d_of, d_fl, d_lp = mf[0], mf[1], mf[2], mf[3], mf[4]
-    ab_x, ab_y0, ab_m, ab_twist = mf[5], mf[6], mf[7], mf[8]
-    ab_elem, ab_idx, ia, has_cs, cs_rank = mi[5], mi[6], mi[7], mi[8], mi[9]
-    th, th_d, th_dd, Omega = ctrl[_C_TH], ctrl[_C_THD], ctrl[_C_THDD], ctrl[_C_OMEGA]
+    T = work_buffer[o : o + 570].reshape((3, 10, 19))
+    length, precone, d_of, d_fl, d_lp = (
+        packed_floats[0],
+        packed_floats[1],
+        packed_floats[2],
+        packed_floats[3],
+        packed_floats[4],
+    )
+    ab_x, ab_y0, ab_m, ab_twist = (
+        packed_floats[5],
+        packed_floats[6],
+        packed_floats[7],
+        packed_floats[8],
+    )
+    ab_elem, ab_idx, ia, has_cs, cs_rank = (
+        packed_ints[5],
+        packed_ints[6],
+        packed_ints[7],
+        packed_ints[8],
+        packed_ints[9],
+    )
+    th, th_d, th_dd, Omega = (
+        ctrl[_CTRL_PITCH],
+        ctrl[_CTRL_PITCH_RATE],
+        ctrl[_CTRL_PITCH_ACCEL],
+        ctrl[_CTRL_OMEGA],
+    )
     for i in range(r.shape[0]):
         r[i] = 0.0
     _assemble_residual(
@@ -578,7 +611,7 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
         el_S, el_wl, el_props, el_trig, in_w, in_x, in_J, in_props, in_twist,
         d_of, d_fl, d_lp, Omega,
         ab_elem, ab_S, ab_x, ab_idx, ab_y0, ab_m, ab_twist,
-        r, loc, loc_d, loc_dd, z, zd, zdd, fz, J, f_loc, fe, li,
+        r, loc, loc_d, loc_dd, z, zd, zdd, fz, J, f_loc, fe, index_buffer,
     )  # fmt: skip
     if pm_elem.shape[0] > 0:
         _add_point_masses(
@@ -586,14 +619,15 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
             pm_elem, pm_S, pm_x, pm_eta, pm_m, pm_twist,
             d_of, d_fl, d_lp, Omega, 0.0,
             False, r, Mz, Mz, Mz,
-            loc, loc_d, loc_dd, z, zd, zdd, fz, Mz, Cz, Kz, J, f_loc, M_loc, C_loc, K_loc, li, T,
+            loc, loc_d, loc_dd, z, zd, zdd, fz, Mz, Cz, Kz, J, f_loc, M_loc, C_loc, K_loc,
+            index_buffer, T,
         )  # fmt: skip
     for h in range(3):
         i = hinge_idx[h]
         if i >= 0:
             r[i] += hinge_k[h] * q[i] + hinge_c[h] * qd[i]
     if ia >= 0:
-        r[ia] += ctrl[_C_KA] * q[ia] + ctrl[_C_CA] * qd[ia]
+        r[ia] += ctrl[_CTRL_ABSORBER_K] * q[ia] + ctrl[_CTRL_ABSORBER_C] * qd[ia]
     if has_cs and cs_rank > 0:  # r += A^T (B q_dot), C_s = A^T B with A, B (m, n)
         n = r.shape[0]
         A = Cs[: cs_rank * n].reshape((cs_rank, n))
@@ -606,53 +640,65 @@ def _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r):  # pragma: no
                 r[i] += A[j, i] * y
     elif has_cs:  # r += C_s q_dot; Cs holds C_s^T (C order), i.e. C_s in Fortran order
         n = r.shape[0]
-        acc = wb[_WORK_SIZE : _WORK_SIZE + n]
+        acc = work_buffer[_WORK_SIZE : _WORK_SIZE + n]
         _neg_matvec(Cs[: n * n].reshape((n, n)).T, qd, acc)  # acc = -C_s q_dot
         for i in range(n):
             r[i] -= acc[i]
-    if ctrl[_C_HASF] != 0.0:
+    if ctrl[_CTRL_HAS_APPLIED] != 0.0:
         for i in range(r.shape[0]):
             r[i] -= applied[i]
 
 
 @numba.njit(**JIT)
 def _blade_newton(
-    mf, mi, wb, li, ctrl, applied, vectors, S_inv, history, alpha,
-    loads_f, loads_i, loads_deflections,
+    packed_floats, packed_ints, work_buffer, index_buffer, ctrl, applied, vectors, S_inv,
+    history, alpha, loads_floats, loads_ints, loads_deflections,
 ):  # fmt: skip  # pragma: no cover - numba
     """Residual-only Newton iterations of a ``newton="reuse"`` Newmark step, compiled.
 
-    From iterate ``ctrl[_C_K]`` (the predictor, made here from ``q_n, qd_n, qdd_n`` when
-    ``ctrl[_C_PREDICT]``) with the inverse effective tangent ``S_inv``: evaluate r,
+    From iterate ``ctrl[_CTRL_ITERATE]`` (the predictor, made here from ``q_n, qd_n, qdd_n`` when
+    ``ctrl[_CTRL_PREDICT]``) with the inverse effective tangent ``S_inv``: evaluate r,
     test, correct, as `solver.newmark.NewmarkIntegrator.step`, until convergence
     (STEP_CONVERGED), ``max_iter`` corrections (STEP_MAX_ITER), a non-finite residual
     (STEP_NON_FINITE) or a correction that reduced the scaled residual by less than
     ``1 / reuse_ratio`` (STEP_NEED_TANGENT: the caller refactorizes at the iterate). The
     counters k, prev, inc, since and the last scaled residual go back in ``ctrl``. With
-    ``ctrl[_C_TOLC] >= 0`` (``stop_test="contraction"``) an iterate k > 0 is also accepted,
-    before its residual is evaluated, when ``contraction_eta * inc <= ctrl[_C_TOLC]``;
-    ``ctrl[_C_INCP]`` is the increment before ``inc`` and ``ctrl[_C_ETA]`` the eta of the
-    previous step, replaced by that of the last correction on convergence (after the free
-    correction that follows an acceptance on the residual, as in the Python path). On
-    convergence the iterate is also copied into the state rows (the step is committed),
-    after the loads of `solver._loads_kernel` have been evaluated at it when ``loads_i`` is
-    not empty (`BladeSystem.attach_loads`): non-finite loads make the step STEP_NON_FINITE
-    and leave the state as it was.
+    ``ctrl[_CTRL_TOL_CONTRACTION] >= 0`` (``stop_test="contraction"``) an iterate k > 0 is
+    also accepted, before its residual is evaluated, when ``contraction_eta * inc <=
+    ctrl[_CTRL_TOL_CONTRACTION]``; ``ctrl[_CTRL_PREV_INCREMENT]`` is the increment before
+    ``inc`` and ``ctrl[_CTRL_ETA]`` the eta of the previous step, replaced by that of the
+    last correction on convergence (after the free correction that follows an acceptance on
+    the residual, as in the Python path). On convergence the iterate is also copied into
+    the state rows (the step is committed), after the loads of `solver._loads_kernel` have
+    been evaluated at it when ``loads_ints`` is not empty (`BladeSystem.attach_loads`):
+    non-finite loads make the step STEP_NON_FINITE and leave the state as it was.
     """
     # rows of `solver.newmark.Scratch.vectors`: state at t_n (0-2), iterate (3-5), r, rhs,
     # weights (6-9), generalized-alpha a (10-11; ``alpha`` its coefficients)
     q, qd, qdd = vectors[3], vectors[4], vectors[5]
     r, rhs, r_scale, q_scale = vectors[6], vectors[7], vectors[8], vectors[9]
-    dt, a0, a1 = ctrl[_C_DT], ctrl[_C_A0], ctrl[_C_A1]
-    tol_r, tol_i, ratio = ctrl[_C_TOLR], ctrl[_C_TOLI], ctrl[_C_RATIO]
-    max_iter = int(ctrl[_C_MAXIT])
-    if ctrl[_C_PREDICT] != 0.0:
+    dt, a0, a1 = ctrl[_CTRL_DT], ctrl[_CTRL_A0], ctrl[_CTRL_A1]
+    tol_r, tol_i, ratio = (
+        ctrl[_CTRL_TOL_RESIDUAL],
+        ctrl[_CTRL_TOL_INCREMENT],
+        ctrl[_CTRL_REUSE_RATIO],
+    )
+    max_iter = int(ctrl[_CTRL_MAX_ITER])
+    if ctrl[_CTRL_PREDICT] != 0.0:
         _start_step(vectors, dt, alpha)
         for i in range(history.shape[0]):
             history[i] = np.nan
-    k = int(ctrl[_C_K])
-    prev, inc, since = ctrl[_C_PREV], ctrl[_C_INC], int(ctrl[_C_SINCE])
-    tol_c, inc_prev, eta_old = ctrl[_C_TOLC], ctrl[_C_INCP], ctrl[_C_ETA]
+    k = int(ctrl[_CTRL_ITERATE])
+    prev, inc, since = (
+        ctrl[_CTRL_PREV_RESIDUAL],
+        ctrl[_CTRL_INCREMENT],
+        int(ctrl[_CTRL_SINCE_FACTORIZATION]),
+    )
+    tol_c, inc_prev, eta_old = (
+        ctrl[_CTRL_TOL_CONTRACTION],
+        ctrl[_CTRL_PREV_INCREMENT],
+        ctrl[_CTRL_ETA],
+    )
     eta = np.inf
     res = prev  # the last evaluated residual (reported if the first test accepts)
     status = STEP_MAX_ITER
@@ -661,9 +707,11 @@ def _blade_newton(
             eta = contraction_eta(k, since, inc, inc_prev, eta_old)
             if eta * inc <= tol_c:  # accepted without evaluating r here
                 status = STEP_CONVERGED
-                ctrl[_C_ETA] = eta
+                ctrl[_CTRL_ETA] = eta
                 break
-        _blade_residual(mf, mi, wb, li, ctrl, applied, q, qd, qdd, r)
+        _blade_residual(
+            packed_floats, packed_ints, work_buffer, index_buffer, ctrl, applied, q, qd, qdd, r
+        )
         res = _scaled_inf_norm(r, r_scale)
         history[k] = res
         if not math.isfinite(res):
@@ -678,7 +726,7 @@ def _blade_newton(
                 inc = _scaled_inf_norm(rhs, q_scale)
                 _correct_iterate(rhs, a0, a1, vectors, alpha)
                 eta = contraction_eta(k + 1, since + 1, inc, inc_prev, eta_old)
-                ctrl[_C_ETA] = eta if math.isfinite(eta) else 1.0
+                ctrl[_CTRL_ETA] = eta if math.isfinite(eta) else 1.0
                 k += 1
             break
         if k == max_iter:
@@ -694,19 +742,19 @@ def _blade_newton(
         inc = _scaled_inf_norm(rhs, q_scale)
         _correct_iterate(rhs, a0, a1, vectors, alpha)
         k += 1
-    if status == STEP_CONVERGED and loads_i.shape[0] > 0:
-        finite = _packed_loads(q, loads_f, loads_i, ctrl[_C_TH], loads_deflections)
+    if status == STEP_CONVERGED and loads_ints.shape[0] > 0:
+        finite = _packed_loads(q, loads_floats, loads_ints, ctrl[_CTRL_PITCH], loads_deflections)
         if not finite:
             status = STEP_NON_FINITE
             res = math.nan
     if status == STEP_CONVERGED:  # commit: the state moves to the converged iterate
         _commit_iterate(vectors)
-    ctrl[_C_K] = k
-    ctrl[_C_INCP] = inc_prev
-    ctrl[_C_PREV] = prev
-    ctrl[_C_INC] = inc
-    ctrl[_C_SINCE] = since
-    ctrl[_C_RES] = res
+    ctrl[_CTRL_ITERATE] = k
+    ctrl[_CTRL_PREV_INCREMENT] = inc_prev
+    ctrl[_CTRL_PREV_RESIDUAL] = prev
+    ctrl[_CTRL_INCREMENT] = inc
+    ctrl[_CTRL_SINCE_FACTORIZATION] = since
+    ctrl[_CTRL_RESIDUAL] = res
     return status
 
 
@@ -939,14 +987,14 @@ class BladeSystem:
             self._ab_S, self._pm_S, self._pm_x, self._pm_eta, self._pm_m, self._pm_twist,
             self._hinge_k, self._hinge_c, cs_packed,
         ]  # fmt: skip
-        assert len(floats) == _N_PACKED
+        assert len(floats) == _N_FLOAT_ARRAYS
         head = [self.element_length_m, h.precone_rad, h.d_of_m, h.d_fl_m, h.d_lp_m]
         head += [self._ab_x, self._ab_y0, self._ab_m, self._ab_twist]
         offsets, pos = [], len(head)
         for a in floats:
             offsets.append(pos)
             pos += a.size
-        self._mf = np.concatenate(
+        self._packed_floats = np.concatenate(
             [np.asarray(head, dtype=np.float64)] + [a.ravel() for a in floats]
         )
         ints = [
@@ -954,8 +1002,8 @@ class BladeSystem:
             self.n_dof, self._ab_elem, self._ab_idx, self.dofs.absorber_index,
             int(self._has_structural_damping), cs_rank,
         ]  # fmt: skip
-        assert len(ints) == _MI_HEAD
-        self._mi = np.concatenate(
+        assert len(ints) == _INT_HEADER
+        self._packed_ints = np.concatenate(
             [
                 np.asarray(ints + offsets, dtype=np.int64),
                 np.asarray(self.dofs.hinge_index, dtype=np.int64),
@@ -964,8 +1012,8 @@ class BladeSystem:
             ]
         )
         self._packed_damping = self.structural_damping
-        self._wb = np.zeros(_WORK_SIZE + self.n_dof)  # + the C_s q_dot accumulator
-        self._li = np.zeros(19, dtype=np.int64)
+        self._work_buffer = np.zeros(_WORK_SIZE + self.n_dof)  # + the C_s q_dot accumulator
+        self._index_buffer = np.zeros(19, dtype=np.int64)
         self._ctrl = np.zeros(_N_CTRL)
         self._ctrl_params: NewmarkParams | None = None  # settings now in _ctrl (newton_reuse)
         self._ctrl_dt = math.nan
@@ -976,16 +1024,16 @@ class BladeSystem:
             self._has_structural_damping = bool(np.any(self.structural_damping))
             self._pack()
         c = self._ctrl
-        c[_C_TH], c[_C_THD], c[_C_THDD] = self.pitch(t)
-        c[_C_OMEGA] = self.rotor_speed_rad_s
-        c[_C_KA] = self.absorber_stiffness_n_m
-        c[_C_CA] = self.absorber_damping_ns_m
+        c[_CTRL_PITCH], c[_CTRL_PITCH_RATE], c[_CTRL_PITCH_ACCEL] = self.pitch(t)
+        c[_CTRL_OMEGA] = self.rotor_speed_rad_s
+        c[_CTRL_ABSORBER_K] = self.absorber_stiffness_n_m
+        c[_CTRL_ABSORBER_C] = self.absorber_damping_ns_m
         if self.applied_force is not None:
             self._applied[:] = 0.0
             self.applied_force(t, self._applied)
-            c[_C_HASF] = 1.0
+            c[_CTRL_HAS_APPLIED] = 1.0
         else:
-            c[_C_HASF] = 0.0
+            c[_CTRL_HAS_APPLIED] = 0.0
         return c
 
     def newton_reuse(
@@ -1018,26 +1066,52 @@ class BladeSystem:
         """
         c = self._step_inputs(t1)
         if params is not self._ctrl_params or dt != self._ctrl_dt:  # settings: set once
-            c[_C_DT], c[_C_A0], c[_C_A1] = dt, a0, a1
-            c[_C_TOLR], c[_C_TOLI] = params.tol_residual, params.tol_increment
-            c[_C_RATIO], c[_C_MAXIT] = params.reuse_ratio, params.max_iter
+            c[_CTRL_DT], c[_CTRL_A0], c[_CTRL_A1] = dt, a0, a1
+            c[_CTRL_TOL_RESIDUAL], c[_CTRL_TOL_INCREMENT] = (
+                params.tol_residual,
+                params.tol_increment,
+            )
+            c[_CTRL_REUSE_RATIO], c[_CTRL_MAX_ITER] = params.reuse_ratio, params.max_iter
             contraction = params.stop_test == "contraction"
             tol_c = params.contraction_kappa * params.tol_displacement if contraction else -1.0
-            c[_C_TOLC] = tol_c
+            c[_CTRL_TOL_CONTRACTION] = tol_c
             self._ctrl_params, self._ctrl_dt = params, dt
         s = scratch
-        c[_C_PREDICT] = 1.0 if predict else 0.0
-        c[_C_K], c[_C_PREV], c[_C_INC], c[_C_SINCE] = k, prev, inc, since
-        c[_C_INCP], c[_C_ETA] = s.contraction[0], s.contraction[1]
-        lf, li = self._loads_packed
+        c[_CTRL_PREDICT] = 1.0 if predict else 0.0
+        (
+            c[_CTRL_ITERATE],
+            c[_CTRL_PREV_RESIDUAL],
+            c[_CTRL_INCREMENT],
+            c[_CTRL_SINCE_FACTORIZATION],
+        ) = k, prev, inc, since
+        c[_CTRL_PREV_INCREMENT], c[_CTRL_ETA] = s.contraction[0], s.contraction[1]
+        loads_floats, loads_ints = self._loads_packed
         status = _blade_newton(
-            self._mf, self._mi, self._wb, self._li, c, self._applied, s.vectors, s.S_inv,
-            s.residual_history, s.alpha, lf, li, self.loads_deflections,
+            self._packed_floats, self._packed_ints, self._work_buffer, self._index_buffer, c,
+            self._applied, s.vectors, s.S_inv, s.residual_history, s.alpha,
+            loads_floats, loads_ints, self.loads_deflections,
         )  # fmt: skip
-        s.contraction[0], s.contraction[1] = c[_C_INCP], c[_C_ETA]
-        if status == STEP_CONVERGED and li.shape[0] > 0:
+        s.contraction[0], s.contraction[1] = c[_CTRL_PREV_INCREMENT], c[_CTRL_ETA]
+        if status == STEP_CONVERGED and loads_ints.shape[0] > 0:
             self.loads_time_s = t1
-        return status, int(c[_C_K]), c[_C_RES], c[_C_PREV], c[_C_INC], int(c[_C_SINCE])
+        return (
+            status,
+            int(c[_CTRL_ITERATE]),
+            c[_CTRL_RESIDUAL],
+            c[_CTRL_PREV_RESIDUAL],
+            c[_CTRL_INCREMENT],
+            int(c[_CTRL_SINCE_FACTORIZATION]),
+        )
+
+    @property
+    def structural_damping_rank(self) -> int:
+        """Rank m of the factored C_s in the compiled residual (0: dense or none)."""
+        return int(self._packed_ints[9])
+
+    @property
+    def has_structural_damping(self) -> bool:
+        """Whether C_s is nonzero."""
+        return bool(self._packed_ints[8])
 
     def attach_loads(self, packed: tuple[np.ndarray, np.ndarray]) -> None:
         """Evaluate the loads of a `solver.loads.CompiledLoads` (its ``packed()`` arrays; the
@@ -1119,7 +1193,16 @@ class BladeSystem:
         if not tangents:
             c = self._step_inputs(t)
             _blade_residual(
-                self._mf, self._mi, self._wb, self._li, c, self._applied, q, q_dot, q_ddot, r_out
+                self._packed_floats,
+                self._packed_ints,
+                self._work_buffer,
+                self._index_buffer,
+                c,
+                self._applied,
+                q,
+                q_dot,
+                q_ddot,
+                r_out,
             )
             return
         if tangents and (M_out is None or C_out is None or K_out is None):

@@ -270,7 +270,7 @@ def test_modal_structural_damping_packed_as_low_rank_factors() -> None:
     assert factors is not None
     A, B = factors
     assert A.shape == B.shape == (len(model.damping.modes), system.n_dof)
-    assert int(system._mi[9]) == len(model.damping.modes) == 2
+    assert system.structural_damping_rank == len(model.damping.modes) == 2
     assert float(np.max(np.abs(A.T @ B - dense))) <= 1e-13 * float(np.max(np.abs(dense)))
     _residual_paths_agree(system)
 
@@ -282,7 +282,7 @@ def test_full_rank_structural_damping_uses_dense_product() -> None:
     X = rng.standard_normal((n, n))
     system = BladeSystem(model, structural_damping=X @ X.T)  # full rank
     assert _low_rank_factors(system.structural_damping) is None
-    assert int(system._mi[9]) == 0 and int(system._mi[8]) == 1
+    assert system.structural_damping_rank == 0 and system.has_structural_damping
     _residual_paths_agree(system)
 
 
