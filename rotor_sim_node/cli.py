@@ -80,17 +80,20 @@ def versions() -> dict[str, str]:
 
 
 def _run(function: Callable[..., dict[str, Any]], **kwargs: Any) -> dict[str, Any]:
-    """Call a command function; user errors become usage errors (exit 2) with the message,
-    a time step that fails to converge an error message (exit 1)."""
+    """Call a command function; user errors become usage errors (exit 2) with the message;
+    a run that fails (a time step without convergence, a shake run with no steady state) an
+    error message (exit 1)."""
     from solver.newmark import NewmarkConvergenceError
     from solver.params import ParameterError
+    from solver.shake import NotSteadyError
+    from solver.simulation import StepFailedError
 
     try:
         return function(**kwargs)
     except (ParameterError, ValueError) as error:
         raise typer.BadParameter(str(error)) from None
-    except NewmarkConvergenceError as error:  # a failed run, not a usage error: exit 1
-        typer.echo(f"Error: {error}", err=True)
+    except (NewmarkConvergenceError, StepFailedError, NotSteadyError) as error:
+        typer.echo(f"Error: {error}", err=True)  # a failed run, not a usage error: exit 1
         raise typer.Exit(1) from None
 
 
@@ -201,6 +204,7 @@ def shake_cli(
             absorber_station=absorber_station,
             changes=_changes(set_),
             progress=lambda fraction: bar.update(task, completed=fraction),
+            status=lambda text: bar.update(task, description=text),
         )
 
     def render(d: dict[str, Any]) -> None:
@@ -211,6 +215,8 @@ def shake_cli(
         if d["absorber_stroke_peak_to_peak"] is not None:
             stroke_cm = 100 * d["absorber_stroke_peak_to_peak"]
             typer.echo(f"absorber stroke (p-p)       {stroke_cm:.2f} cm")
+        for note in d.get("notes", []):
+            typer.echo(f"note: {note}")
 
     _emit(data, as_json, render)
 

@@ -136,6 +136,7 @@ may skip computing it). Inputs must not be modified.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -412,6 +413,11 @@ class Scratch:
         )
 
 
+STATE_ROWS = (0, 1, 2, 10)
+"""Rows of `Scratch.vectors` holding the state at t_n: q, q_dot, q_ddot, the generalized-alpha
+acceleration a."""
+
+
 @dataclass(frozen=True)
 class IntegratorSnapshot:
     """Everything a `NewmarkIntegrator` step depends on, copied (`NewmarkIntegrator.save`).
@@ -432,6 +438,17 @@ class IntegratorSnapshot:
     contraction: FloatArray
     flags: tuple[bool, bool, bool]
     fresh_iterations: int
+
+    def state_vector(self) -> FloatArray:
+        """``z = (q, q_dot, q_ddot, a)`` (4 n,), a copy: what one step maps to the next (the
+        generalized-alpha acceleration ``a`` included)."""
+        return self.vectors[list(STATE_ROWS)].reshape(-1).copy()
+
+    def with_state_vector(self, z: FloatArray) -> IntegratorSnapshot:
+        """This snapshot with its state replaced by ``z`` (4 n,), see `state_vector`."""
+        vectors = self.vectors.copy()
+        vectors[list(STATE_ROWS)] = np.asarray(z, dtype=np.float64).reshape(4, -1)
+        return dataclasses.replace(self, vectors=vectors)
 
 
 #: Outcomes of a system's compiled ``newton_reuse`` iterations (see the module docstring).

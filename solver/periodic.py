@@ -18,10 +18,9 @@ tolerance), which is what a march that has settled converges to.
 ``RotorSimulation.set_state`` is not used for this: it restarts ``a`` at ``q_ddot``, so the
 fixed point of ``(q, q_dot, q_ddot) -> P`` would be the orbit of a march restarted every
 period, kicked by ``q_ddot - a`` each time (which the lightly damped modes accumulate), not an
-orbit of the march. The map is evaluated by restoring a `Snapshot` of the start whose state
-rows are replaced by ``z`` (the rows of `IntegratorSnapshot.vectors` documented in
-`solver.newmark.Scratch`: q, q_dot, q_ddot at rows 0-2, a at row 10), so every evaluation also
-starts from the same kept Newton matrices.
+orbit of the march. The map is evaluated by restoring a `Snapshot` of the start with its state
+replaced by ``z`` (`Snapshot.with_state_vector`), so every evaluation also starts from the
+same kept Newton matrices.
 
 Newton-Krylov
 -------------
@@ -66,7 +65,6 @@ then accurate to about 1e-11 of the motion, well below ``fd_step`` = 1e-6 and ``
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -85,16 +83,12 @@ FloatArray = NDArray[np.float64]
 __all__ = [
     "MAX_HALVINGS",
     "SHOOTING_TOL_RESIDUAL",
-    "STATE_ROWS",
     "PeriodicState",
     "ShootingIteration",
     "find_periodic_state",
     "shooting_settings",
 ]
 
-STATE_ROWS = (0, 1, 2, 10)
-"""Rows of `IntegratorSnapshot.vectors` holding q, q_dot, q_ddot and the generalized-alpha
-acceleration a at t_n (`solver.newmark.Scratch`)."""
 SHOOTING_TOL_RESIDUAL = 1e-10
 """Newton residual tolerance (-, on the weights of the settings' force scale) of the steps
 inside a shooting solve (module docstring)."""
@@ -205,16 +199,11 @@ class _PeriodMap:
 
     def state_of(self, snapshot: Snapshot) -> FloatArray:
         """z (4 n,) of a snapshot."""
-        return snapshot.integrator.vectors[list(STATE_ROWS)].reshape(-1).copy()
+        return snapshot.state_vector()
 
     def snapshot_of(self, z: FloatArray) -> Snapshot:
-        """The start snapshot with its state rows set to ``z``."""
-        base = self.base
-        vectors = base.integrator.vectors.copy()
-        vectors[list(STATE_ROWS)] = z.reshape(4, self.n)
-        return dataclasses.replace(
-            base, integrator=dataclasses.replace(base.integrator, vectors=vectors)
-        )
+        """The start snapshot with its state set to ``z``."""
+        return self.base.with_state_vector(z)
 
     def __call__(self, y: FloatArray, set_weights: bool = False) -> FloatArray:
         """``P(W y) / W``; with ``set_weights`` ``y`` is ``z`` and the weights are set from

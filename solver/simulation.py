@@ -263,6 +263,14 @@ class Snapshot:
         """Generalized coordinates (n_dof,), a copy."""
         return self.integrator.vectors[0].copy()
 
+    def state_vector(self) -> FloatArray:
+        """``(q, q_dot, q_ddot, a)`` (4 n_dof,), a copy (`IntegratorSnapshot.state_vector`)."""
+        return self.integrator.state_vector()
+
+    def with_state_vector(self, z: FloatArray) -> Snapshot:
+        """This snapshot with its state ``(q, q_dot, q_ddot, a)`` replaced by ``z``."""
+        return dataclasses.replace(self, integrator=self.integrator.with_state_vector(z))
+
 
 class RotorSimulation:
     """The blade-absorber rotor, stepped in azimuth (module docstring).

@@ -27,7 +27,6 @@ import pytest
 from solver.overrides import apply_changes
 from solver.params import load_preset
 from solver.periodic import (
-    STATE_ROWS,
     PeriodicState,
     ShootingIteration,
     find_periodic_state,
@@ -68,7 +67,7 @@ def solved(start: Snapshot) -> tuple[PeriodicState, list[ShootingIteration]]:
 
 
 def _rows(sim: RotorSimulation) -> np.ndarray:
-    return sim.snapshot().integrator.vectors[list(STATE_ROWS)]
+    return sim.snapshot().state_vector().reshape(4, -1)
 
 
 def _peaks(sim: RotorSimulation, snapshot: Snapshot) -> np.ndarray:
@@ -109,7 +108,7 @@ def test_the_fixed_point_is_an_orbit_of_the_march(
     q_dot, q_ddot with set_state (a = q_ddot) it misses by more than 1e-5 (measured 3e-4)."""
     result, _ = solved
     sim = _simulation(shooting=True)
-    z = result.snapshot.integrator.vectors[list(STATE_ROWS)]
+    z = result.snapshot.state_vector().reshape(4, -1)
     peak = _peaks(sim, result.snapshot)
     sim.restore(result.snapshot)
     for _ in range(3):
@@ -128,8 +127,8 @@ def test_start_from_a_state(solved: tuple[PeriodicState, list[ShootingIteration]
     sim = _simulation(shooting=True)
     again = find_periodic_state(sim, N, result.state)
     assert again.converged
-    z0 = result.snapshot.integrator.vectors[list(STATE_ROWS)]
-    z1 = again.snapshot.integrator.vectors[list(STATE_ROWS)]
+    z0 = result.snapshot.state_vector().reshape(4, -1)
+    z1 = again.snapshot.state_vector().reshape(4, -1)
     assert np.all(np.max(np.abs(z1 - z0), axis=1) / _peaks(sim, result.snapshot) < 1e-7)
 
 
