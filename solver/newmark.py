@@ -93,10 +93,12 @@ Fast paths
   residuals (``evaluate`` with ``None`` tangents). The tangent is re-evaluated at the current
   iterate and refactorized at once when a correction reduces the scaled residual norm by less
   than a factor ``1 / reuse_ratio`` (``r_k > reuse_ratio r_{k-1}``: slow convergence or
-  divergence), and at the predictor of the next step when a step needed more corrections
-  with one factorization than ``max(reuse_max_iter, n_fresh)``, ``n_fresh`` being the
-  corrections of the last step that began with a fresh tangent (a stale tangent may cost
-  what a fresh one costs, no more); also on the first step, after ``dt`` changes, after a
+  divergence), and at the predictor of the next step when the steps since the factorization
+  have needed more than ``reuse_budget`` corrections beyond ``max(reuse_max_iter,
+  n_fresh)`` each, ``n_fresh`` being the corrections of the last step that began with a
+  fresh tangent (a stale tangent may cost what a fresh one costs, plus a budget of extra
+  corrections about as expensive as a refresh; ``reuse_budget = 0``: refresh after the
+  first step slower than a fresh one); also on the first step, after ``dt`` changes, after a
   failed step and after :meth:`NewmarkIntegrator.invalidate_tangent`.
   The accuracy is that of full Newton: it is set by the convergence tests, not by the
   tangent (a stale tangent changes the path, not the tolerance the solution meets). Defaults
@@ -233,7 +235,12 @@ class NewmarkParams:
     reuse_max_iter : int
         ``"reuse"`` only: a step that needs more corrections than this (and than the last
         step begun with a fresh tangent) with one factorization makes the next step start
-        with a fresh tangent (>= 1).
+        with a fresh tangent (>= 1), once the extra corrections since the factorization
+        exceed ``reuse_budget``.
+    reuse_budget : int
+        ``"reuse"`` only: extra corrections (beyond ``reuse_max_iter`` and a fresh tangent's
+        count, summed over the steps since the factorization) tolerated before the tangent
+        is refreshed (>= 0).
     stop_test : str
         ``"residual"`` (default: the tests above, each after a residual evaluation) or
         ``"contraction"`` (``"reuse"`` only): also accept the iterate after correction k,
@@ -258,6 +265,7 @@ class NewmarkParams:
     newton: str = "full"
     reuse_ratio: float = 0.1
     reuse_max_iter: int = 2
+    reuse_budget: int = 0
     stop_test: str = "residual"
     tol_displacement: float = math.inf
     contraction_kappa: float = 0.1
@@ -309,6 +317,8 @@ class NewmarkParams:
             )
         if self.reuse_max_iter < 1:
             raise ValueError(f"reuse_max_iter must be >= 1, got {self.reuse_max_iter}")
+        if self.reuse_budget < 0:
+            raise ValueError(f"reuse_budget must be >= 0, got {self.reuse_budget}")
 
 
 @dataclass
@@ -438,6 +448,7 @@ class IntegratorSnapshot:
     contraction: FloatArray
     flags: tuple[bool, bool, bool]
     fresh_iterations: int
+    extra_corrections: int
 
     def state_vector(self) -> FloatArray:
         """``z = (q, q_dot, q_ddot, a)`` (4 n,), a copy: what one step maps to the next (the
@@ -653,6 +664,7 @@ class NewmarkIntegrator:
         self._lu_valid = False
         self._tangent_valid = False  # S holds a factorized (possibly stale) effective tangent
         self._fresh_iterations = 0  # corrections of the last step begun with a fresh tangent
+        self._extra_corrections = 0  # beyond the fresh count, since the factorization
         self.last_iterations = 0
         self.n_steps = 0
         self.n_iterations = 0
@@ -734,6 +746,7 @@ class NewmarkIntegrator:
             contraction=s.contraction.copy(),
             flags=(self._tangent_valid, self._lu_valid, self._use_inverse),
             fresh_iterations=self._fresh_iterations,
+            extra_corrections=self._extra_corrections,
         )
 
     def load(self, snapshot: IntegratorSnapshot) -> None:
@@ -753,6 +766,7 @@ class NewmarkIntegrator:
         s.contraction[...] = snapshot.contraction
         self._tangent_valid, self._lu_valid, self._use_inverse = snapshot.flags
         self._fresh_iterations = snapshot.fresh_iterations
+        self._extra_corrections = snapshot.extra_corrections
         self.state.t = snapshot.t
 
     def reset(self, state: State) -> None:
@@ -789,6 +803,7 @@ class NewmarkIntegrator:
     def _factorize(self) -> None:
         s = self.scratch
         self._tangent_valid = False
+        self._extra_corrections = 0
         _effective_tangent(s.M, s.C, s.K, self._a0, self._a1, s.S)
         lu, piv, info = _getrf(s.S, overwrite_a=1)
         if info != 0:
@@ -1004,8 +1019,12 @@ class NewmarkIntegrator:
         """``"reuse"``: record a fresh start's corrections, or refresh a slow stale tangent."""
         if fresh_start:
             self._fresh_iterations = k
-        elif since > max(self._params.reuse_max_iter, self._fresh_iterations):
-            self._tangent_valid = False  # slower than with a fresh tangent: refresh
+            return
+        extra = since - max(self._params.reuse_max_iter, self._fresh_iterations)
+        if extra > 0:
+            self._extra_corrections += extra
+            if self._extra_corrections > self._params.reuse_budget:
+                self._tangent_valid = False  # slower than with a fresh tangent: refresh
 
     def _correct_once(self, res: float, a0: float, a1: float) -> tuple[float, float, int, int]:
         """One correction with the current factors; returns (prev, inc, since, 1)."""

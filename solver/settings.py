@@ -8,7 +8,8 @@ bench) builds its Newmark parameters and norm weights here, from a :class:`StepS
   and that the moderate-deflection couplings pump up in a long, lightly damped run until
   Newton fails (`solver.newmark`).
 - Newton: the factorized tangent kept across steps (``newton="reuse"``), refreshed when a
-  correction contracts slowly.
+  correction contracts slowly, or when the extra corrections it has cost since it was
+  factorized add up to about what a refresh costs (`REUSE_BUDGET`).
 - Residual test: ``max_i |r_i| / r_scale_i <= tol_residual`` with ``r_scale =
   BladeSystem.residual_scale(F)`` (F on force DOFs, F l_e on moment DOFs), F the blade weight
   by default: every residual below 0.06 N for the Table 1 blade.
@@ -47,6 +48,11 @@ TOL_DISPLACEMENT = 1e-2
 """``tol_q`` of the contraction stopping test (-), q_scale of `blade_displacement_scale`."""
 CONTRACTION_KAPPA = 0.1
 """Safety factor kappa of the contraction stopping test (-)."""
+REUSE_BUDGET = 20
+"""Extra corrections a kept tangent may cost before it is refreshed (-): a refresh (tangent
+evaluation and LU with the inverse, ~0.25 ms at 91 DOF) costs about twenty residual
+evaluations, so refreshing earlier costs more than the corrections it saves (the Sec. III
+shake at 1e-6: 16 % less CPU time than refreshing after the first slow step)."""
 GRAVITY_M_S2 = 9.80665
 """Standard gravity (m/s^2), for the force scale ``W = m_blade g``."""
 
@@ -71,6 +77,9 @@ class StepSettings:
         `solver.newmark.NewmarkParams.newton`: ``"reuse"`` (default), ``"modified"``, ``"full"``.
     max_iter : int
         Newton corrections per step before the step fails.
+    reuse_budget : int
+        Extra corrections a kept tangent may cost before it is refreshed
+        (`NewmarkParams.reuse_budget`).
     """
 
     rho_inf: float = BLADE_RHO_INF
@@ -81,6 +90,7 @@ class StepSettings:
     contraction_kappa: float = CONTRACTION_KAPPA
     newton: str = "reuse"
     max_iter: int = 20
+    reuse_budget: int = REUSE_BUDGET
 
     def __post_init__(self) -> None:
         if self.force_scale_n is not None and not (
@@ -105,6 +115,7 @@ class StepSettings:
             tol_residual=self.tol_residual,
             max_iter=self.max_iter,
             newton=self.newton,
+            reuse_budget=self.reuse_budget,
             stop_test=self.stop_test,
             rho_inf=self.rho_inf,
             **extra,
