@@ -71,6 +71,7 @@ from solver.periodic import (
 )
 from solver.settings import BLADE_RHO_INF, StepSettings
 from solver.simulation import Outputs, RotorSimulation
+from solver.validation import check_integer, check_positive, check_real
 
 FloatArray = NDArray[np.float64]
 
@@ -332,21 +333,6 @@ class SteadyResponse:
     def period_defect(self) -> float | None:
         """The shooting solve's scaled period defect (-), None for a march."""
         return self.shooting.defect if self.method == "shooting" and self.shooting else None
-
-
-def _check_positive_finite(value: object, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ParameterError(f"{name}: must be a number, got {value!r}")
-    v = float(value)
-    if not (math.isfinite(v) and v > 0.0):
-        raise ParameterError(f"{name}: must be positive and finite, got {value!r}")
-    return v
-
-
-def _check_int(value: object, name: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ParameterError(f"{name}: must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 SHAKE_RHO_INF = BLADE_RHO_INF
@@ -695,11 +681,11 @@ def run_shake(
     """
     if not isinstance(model, BladeModel):
         raise ParameterError(f"model: must be a BladeModel, got {type(model).__name__}")
-    F0 = _check_positive_finite(force_amplitude_n, "force_amplitude_n")
-    f = _check_positive_finite(force_frequency_hz, "force_frequency_hz")
-    N = _check_int(steps_per_period, "steps_per_period", 8)
-    max_p = _check_int(max_periods, "max_periods", 2)
-    rt = _check_positive_finite(rtol, "rtol")
+    F0 = check_positive(force_amplitude_n, "force_amplitude_n")
+    f = check_positive(force_frequency_hz, "force_frequency_hz")
+    N = check_integer(steps_per_period, "steps_per_period", minimum=8)
+    max_p = check_integer(max_periods, "max_periods", minimum=2)
+    rt = check_real(rtol, "rtol", minimum=0.0, maximum=1.0, exclusive_minimum=True)
     if rt >= 1.0:
         raise ParameterError(f"rtol: must be < 1, got {rtol!r}")
     if absorber is MODEL_ABSORBER:
