@@ -81,11 +81,15 @@ def modes_command(
     """Labelled modes about the equilibrium at ``rpm`` (default: the preset's rotor speed).
 
     Returns ``{"preset", "rotor_speed_rpm", "n_elements", "modes": [{"label",
-    "frequency_hz", "per_rev", "damping_ratio", "growth_rate_1_s", "stable"}], "warnings":
-    [...]}``, ascending in frequency; ``per_rev`` is None at 0 rpm. A real root (divergence or
-    an overdamped mode) has ``damping_ratio`` -1 or 1 and ``frequency_hz = |lambda| / 2 pi``;
-    ``warnings`` names every unstable mode, and says so when the absorber is softer than the
-    centrifugal force on it (nonrotating frequency at or below the rotor speed).
+    "frequency_hz", "per_rev", "damping_ratio", "growth_rate_1_s",
+    "growth_rate_tolerance_1_s", "stable"}], "warnings": [...]}``, ascending in frequency;
+    ``per_rev`` is None at 0 rpm. A real root (divergence or an overdamped mode) has
+    ``damping_ratio`` -1 or 1 and ``frequency_hz = |lambda| / 2 pi``. A mode is unstable
+    (``stable`` false) when its growth rate exceeds ``growth_rate_tolerance_1_s``, the accuracy
+    of the computed eigenvalue (`solver.modes`): a smaller growth rate is round-off, and the
+    mode is reported with damping ratio 0. ``warnings`` names every unstable mode, and says so
+    when the absorber is softer than the centrifugal force on it (nonrotating frequency at or
+    below the rotor speed).
     """
     from solver.modes import compute_modes
 
@@ -111,6 +115,7 @@ def modes_command(
                 "per_rev": m.per_rev,
                 "damping_ratio": m.damping_ratio,
                 "growth_rate_1_s": m.growth_rate_1_s,
+                "growth_rate_tolerance_1_s": m.growth_rate_tolerance_1_s,
                 "stable": m.stable,
             }
             for m in modes
@@ -120,7 +125,11 @@ def modes_command(
 
 
 def _stability_warnings(model: BladeModel, modes: list) -> list[str]:
-    """Plain-language warnings for unstable modes and a centrifugally cancelled absorber."""
+    """Plain-language warnings for unstable modes and a centrifugally cancelled absorber.
+
+    A mode is unstable when its growth rate exceeds the accuracy of its eigenvalue
+    (`solver.modes.Mode.stable`), so round-off never gives a warning.
+    """
     out = [
         f"mode {m.label} is unstable: it grows at {m.growth_rate_1_s:.3g} 1/s"
         + (" (a real root: static divergence)" if m.damping_ratio <= -1.0 + 1e-9 else "")

@@ -147,3 +147,38 @@ def build_dof_map(model: BladeModel, with_absorber: bool = True) -> DofMap:
         kinds=tuple(kinds),
         stations_m=np.array(stations),
     )
+
+
+def energy_fractions(X: np.ndarray, MX: np.ndarray, groups: np.ndarray) -> list[dict[str, float]]:
+    """Kinetic-energy fraction of each motion group in each mode, the columns of ``X`` (n, k),
+    given ``MX = M @ X``.
+
+    The energy of DOF i is ``Re(conj(x_i) (M x)_i)``; the fractions of the groups present in
+    ``groups`` (the letters of `DofMap.groups`) sum to 1 (all 0 for a zero vector).
+    """
+    energy = np.real(np.conj(X) * MX)
+    total = np.sum(energy, axis=0)
+    scale = np.divide(1.0, total, out=np.zeros_like(total), where=total != 0.0)
+    sums = {g: np.sum(energy[groups == g], axis=0) * scale for g in ("F", "L", "T", "U", "A")}
+    present = [g for g in sums if np.any(groups == g)]
+    return [{g: float(sums[g][i]) for g in present} for i in range(X.shape[1])]
+
+
+def label_modes(fractions: list[dict[str, float]]) -> list[str]:
+    """Labels ``1F, 2F, 1L, ...`` for modes already in ascending frequency order.
+
+    Each mode takes the group holding most of its kinetic energy (`energy_fractions`) and is
+    counted within that group; the first absorber mode is plain ``A`` (then ``2A``...). The
+    label of a mode depends only on the modes below it, so the lowest modes can be labelled
+    without computing the others.
+    """
+    counts: dict[str, int] = {}
+    labels = []
+    for frac in fractions:
+        group = max(frac, key=lambda g: frac[g])
+        counts[group] = counts.get(group, 0) + 1
+        if group == "A":
+            labels.append("A" if counts[group] == 1 else f"{counts[group]}A")
+        else:
+            labels.append(f"{counts[group]}{group}")
+    return labels

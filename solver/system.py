@@ -40,6 +40,7 @@ from solver._inertia_generated import (
 )
 from solver._jit import JIT
 from solver._loads_kernel import _packed_loads
+from solver.damping import structural_damping_matrix
 from solver.dofs import DofMap, build_dof_map
 from solver.inertia import point_mass_inertia_kernel
 from solver.newmark import (
@@ -835,9 +836,7 @@ class BladeSystem:
         self._setup_point_masses()
         self._setup_scratch()
         if structural_damping is None:
-            from solver.modes import structural_damping_matrix
-
-            structural_damping = structural_damping_matrix(model, self.dofs)
+            structural_damping = structural_damping_matrix(model, self.dofs, BladeSystem)
         elif structural_damping.size == 0:  # explicitly none
             structural_damping = np.zeros((self.n_dof, self.n_dof))
         if structural_damping.shape != (self.n_dof, self.n_dof):

@@ -5,22 +5,37 @@ first-order companion matrix with plain numpy (not the code under test), give th
 ``zeta = -Re(lambda) / |lambda|`` of each mode. For the modal damping matrix the modal equations
 decouple exactly (M-orthogonality), so the requested modes must show zeta_i and the others 0,
 with unchanged |lambda| = omega_i. Undamped omegas from scipy.linalg.eigh(K, M) directly.
+
+The lowest modes by Lanczos (`lowest_normal_modes`) against the exact spectrum of
+constructed pairs (``K = M Phi diag(omega^2) Phi^T M``, Phi M-orthonormal) and the dense
+`normal_modes`, with repeated and zero frequencies; the Sturm count against numpy's eigvalsh;
+the blade's C_s (`structural_damping_matrix`) against the former dense build from every mode of
+the bare blade.
 """
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 import scipy.linalg
 
+from solver.bench import bench_model
 from solver.damping import (
+    _negative_pivots,
     dominant_dof_selector,
+    lowest_normal_modes,
     modal_damping_matrix,
     modal_damping_ratios,
     normal_modes,
     rayleigh_coefficients,
     rayleigh_damping_matrix,
+    structural_damping_matrix,
 )
+from solver.modes import bare_blade_modes
+from solver.params import ParameterError, load_preset
+from solver.system import BladeSystem
 
 
 def companion_eigs(M, C, K):
@@ -138,3 +153,80 @@ def test_validation():
     with pytest.raises(ValueError):
         rayleigh_coefficients(1.0, 1.0, 0.01, 0.01)
     assert np.all(modal_damping_matrix(M, K, [], []) == 0.0)
+
+
+# ------------------------------------------------------------------ lowest modes (Lanczos)
+def _rotated_pair(omega: np.ndarray, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """M SPD (random), K with the generalized eigenvalues omega^2 exactly: K = M Q w^2 Q^T M
+    for a random M-orthonormal Q."""
+    n = omega.size
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n))
+    M = A @ A.T / n + np.eye(n)
+    L = np.linalg.cholesky(M)
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    Phi = np.linalg.solve(L.T, Q)  # Phi^T M Phi = I
+    MPhi = M @ Phi
+    K = MPhi @ np.diag(omega**2) @ MPhi.T
+    return 0.5 * (M + M.T), 0.5 * (K + K.T)
+
+
+@pytest.mark.parametrize("count", [1, 5, 12])
+def test_lowest_normal_modes_are_the_first_of_normal_modes(count: int) -> None:
+    """Reference: the dense `normal_modes` (scipy eigh). Frequencies to 1e-9 relative, shapes
+    to 1e-7 (sign apart; the dense eigh is the less accurate one, ~1e-10 on these)."""
+    omega = np.geomspace(1.0, 1e4, 80)
+    M, K = _rotated_pair(omega, 7)
+    w, Phi = lowest_normal_modes(M, K, count)
+    w0, Phi0 = normal_modes(M, K)
+    assert np.allclose(w, omega[:count], rtol=1e-9)
+    assert np.allclose(w, w0[:count], rtol=1e-9)
+    assert np.allclose(Phi.T @ M @ Phi, np.eye(count), atol=1e-10)
+    overlap = np.abs(np.diag(Phi0[:, :count].T @ M @ Phi))
+    assert np.allclose(overlap, 1.0, atol=1e-7)
+
+
+def test_lowest_normal_modes_repeated_and_zero_frequencies() -> None:
+    """Pairs of equal frequencies (each found twice) and a rigid-body mode (K singular: the
+    pole is moved off zero)."""
+    pairs = np.repeat(np.arange(1.0, 31.0), 2)
+    M, K = _rotated_pair(pairs, 8)
+    w, _ = lowest_normal_modes(M, K, 7)
+    assert np.allclose(w, pairs[:7], rtol=1e-9)
+    rigid = np.concatenate([[0.0], np.arange(1.0, 60.0)])
+    M, K = _rotated_pair(rigid, 9)
+    w, Phi = lowest_normal_modes(M, K, 4)
+    assert abs(w[0]) < 1e-5
+    assert np.allclose(w[1:], rigid[1:4], rtol=1e-9)
+    assert np.allclose(Phi.T @ M @ Phi, np.eye(4), atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sturm_count_is_the_number_of_negative_eigenvalues(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((50, 50))
+    A = A + A.T
+    assert _negative_pivots(A) == int(np.sum(np.linalg.eigvalsh(A) < 0.0))
+
+
+def test_blade_structural_damping_as_the_dense_build() -> None:
+    """C_s of the bench blade against the former build (every mode of the bare blade by dense
+    eigh, `modal_damping_matrix`): equal to 1e-8 of its largest entry (the dense eigenvectors
+    carry ~1e-10)."""
+    model = bench_model(300.0)
+    system = BladeSystem(model)
+    _, _, labels, M, K = bare_blade_modes(model)
+    m = M.shape[0]
+    idx = [labels.index(w) for w in model.damping.modes]
+    dense = modal_damping_matrix(M, 0.5 * (K + K.T), idx, model.damping.ratio)
+    C = structural_damping_matrix(model, system.dofs, BladeSystem)
+    assert np.max(np.abs(C[:m, :m] - dense)) <= 1e-8 * np.max(np.abs(dense))
+    assert not np.any(C[m:]) and not np.any(C[:, m:])  # nothing on the absorber stroke
+    assert np.array_equal(C, system.structural_damping)
+
+
+def test_blade_structural_damping_names_a_missing_mode() -> None:
+    model = load_preset("uniform-blade")
+    model = model.with_changes(damping=dataclasses.replace(model.damping, modes=("1L", "25L")))
+    with pytest.raises(ParameterError, match=r"no mode labelled \['25L'\].*its modes are"):
+        BladeSystem(model)
