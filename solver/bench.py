@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from solver.modes import linearized_matrices, static_equilibrium
+from solver.modes import linearized_about_equilibrium
 from solver.newmark import State, consistent_initial_acceleration
 from solver.overrides import apply_changes
 from solver.params import Absorber, BladeModel, load_preset
@@ -99,8 +99,7 @@ def pluck_state(system: BladeSystem, tip_lag_m: float = PLUCK_TIP_LAG_M) -> Stat
     """Equilibrium plus the static tip-lag-force shape with ``tip_lag_m`` (m) at the tip, at
     rest, with the consistent acceleration (t = 0)."""
     n = system.n_dof
-    q_eq = static_equilibrium(system)
-    _, _, K = linearized_matrices(system, q_eq)
+    q_eq, _, _, K = linearized_about_equilibrium(system)
     tip = system.dofs.node_dof(system.model.n_elements, "v")
     load = np.zeros(n)
     load[tip] = 1.0

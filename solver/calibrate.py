@@ -204,8 +204,8 @@ def modes_for_calibration(
     """:func:`~solver.modes.compute_modes` at the model's own rotor speed.
 
     Without damping the structural-damping table is dropped before the system is built: the
-    result is the same (compute_modes zeroes that damping anyway) and the modal damping matrix,
-    an extra eigen-solve of the bare blade, is not formed.
+    result is the same (compute_modes builds the undamped model anyway) and the modal damping
+    matrix, an extra eigen-solve of the bare blade, is not formed.
     """
     if not include_damping:
         model = model.with_changes(damping=StructuralDamping())

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from solver.modes import linearized_matrices, static_equilibrium
+from solver.modes import linearized_about_equilibrium
 from solver.newmark import NewmarkParams
 
 if TYPE_CHECKING:
@@ -150,13 +150,9 @@ def blade_newton_tolerance(
     return replace(settings.newmark_params(), **params), r_scale
 
 
-def effective_tangent_diagonals(
-    system: BladeSystem, q_equilibrium: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Diagonals of M, C, K (n_dof,) of the system linearized at its static equilibrium
-    (solved for unless given)."""
-    q0 = static_equilibrium(system) if q_equilibrium is None else q_equilibrium
-    M, C, K = linearized_matrices(system, q0)
+def effective_tangent_diagonals(system: BladeSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Diagonals of M, C, K (n_dof,) of the system linearized at its static equilibrium."""
+    _, M, C, K = linearized_about_equilibrium(system)
     return np.diag(M).copy(), np.diag(C).copy(), np.diag(K).copy()
 
 

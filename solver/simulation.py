@@ -35,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solver.loads import CompiledLoads
-from solver.modes import static_equilibrium
+from solver.modes import linearized_about_equilibrium
 from solver.newmark import (
     IntegratorSnapshot,
     NewmarkConvergenceError,
@@ -44,7 +44,7 @@ from solver.newmark import (
 )
 from solver.overrides import apply_changes
 from solver.params import BladeModel, load_preset
-from solver.settings import StepSettings, displacement_scale, effective_tangent_diagonals
+from solver.settings import StepSettings, displacement_scale
 from solver.system import AppliedForce, BladeSystem, Controls
 from solver.validation import check_positive, check_real
 
@@ -322,7 +322,7 @@ class RotorSimulation:
         self._absorber_mass = model.absorber.mass_kg if model.absorber is not None else 0.0
         dt = self._dt_for(omega)
         system = self._system
-        q_equilibrium = static_equilibrium(system)
+        q_equilibrium, M, C, K = linearized_about_equilibrium(system)
         if initial_state is None:
             n = system.n_dof
             initial_state = State.from_arrays(0.0, q_equilibrium, np.zeros(n), np.zeros(n))
@@ -330,7 +330,7 @@ class RotorSimulation:
         self._diagonals = None
         q_scale = np.ones(system.n_dof)
         if self.settings.stop_test == "contraction":
-            self._diagonals = effective_tangent_diagonals(system, q_equilibrium)
+            self._diagonals = (np.diag(M).copy(), np.diag(C).copy(), np.diag(K).copy())
             q_scale = displacement_scale(self._r_scale, self._diagonals, dt)
         self._integrator = NewmarkIntegrator(
             system,

@@ -791,7 +791,7 @@ class BladeSystem:
         ``force(t, out)`` adding applied generalized forces (N, N m) into ``out`` (n_dof,).
     structural_damping : ndarray (n_dof, n_dof), optional
         ``C_s``; by default built from ``model.damping`` on the nonrotating blade without
-        absorber (see :func:`solver.modes.structural_damping_matrix`); an empty array means
+        absorber (see :func:`solver.damping.structural_damping_matrix`); an empty array means
         none.
     n_gauss_inertia : int
         Gauss points per element for the inertial forces (4 integrates the consistent mass
