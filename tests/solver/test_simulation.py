@@ -240,3 +240,28 @@ def test_set_state_continues_like_the_run_it_came_from(model) -> None:
     assert again == pytest.approx(first, rel=1e-3, abs=1e-3)
     with pytest.raises(ValueError, match="finite"):
         sim.set_state(State.from_arrays(0.0, saved.q * np.nan, saved.q_dot, saved.q_ddot))
+
+
+def test_stepping_into_a_buffer_allocates_no_arrays() -> None:
+    """200 steps into a caller's Outputs (no tangent refresh among them): Python keeps less
+    than 1 kB and never holds two n-vectors' worth more at once (a copy of the state, or
+    fresh output arrays, would; tracemalloc)."""
+    import tracemalloc
+
+    from solver.bench import bench_model, bench_simulation
+
+    sim = bench_simulation(bench_model(300.0))
+    out = sim.step()
+    for _ in range(30):
+        sim.step(out=out)
+    factorizations = sim.integrator.n_factorizations
+    tracemalloc.start()
+    base = tracemalloc.get_traced_memory()[0]
+    tracemalloc.reset_peak()
+    for _ in range(200):
+        sim.step(out=out)
+    current, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert sim.integrator.n_factorizations == factorizations
+    assert current - base < 1024
+    assert peak - base < 2 * 8 * sim.system.n_dof
