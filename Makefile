@@ -11,7 +11,7 @@ MSG_SOURCES := $(wildcard msg_defs/msg/*.msg) msg_defs/CMakeLists.txt msg_defs/p
 export ROS_LOG_DIR ?= $(CURDIR)/build/ros_log
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: setup run test lint typecheck pytest clean lock
+.PHONY: setup run test lint typecheck pytest clean lock tables
 
 setup: $(VENV)/.installed
 
@@ -59,3 +59,14 @@ lock:
 	  echo '# constraints by the Makefile. Regenerate after changing pyproject.toml: `make lock`.'; \
 	  build/lock-venv/bin/python -m pip freeze; } > $(CONSTRAINTS)
 	rm -rf build/lock-venv build/lock-build.txt build/lock-runtime.txt
+
+# The shipped airfoil tables (solver/aero/tables), regenerated from their pinned generators in
+# a throw-away venv (not needed to run or test rotor-sim: the tables are committed).
+TABLES_VENV := build/tables-venv
+tables:
+	test -x $(TABLES_VENV)/bin/python || $(PYTHON) -m venv $(TABLES_VENV)
+	$(TABLES_VENV)/bin/python -m pip install -q $$($(PYTHON) -c \
+	  "import ast, pathlib; t = pathlib.Path('solver/aero/make_naca0012_table.py').read_text(); \
+	  print(' '.join(next(ast.literal_eval(n.value) for n in ast.parse(t).body \
+	  if isinstance(n, ast.Assign) and n.targets[0].id == 'GENERATOR')))")
+	PYTHONPATH=$(CURDIR) $(TABLES_VENV)/bin/python solver/aero/make_naca0012_table.py
