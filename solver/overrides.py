@@ -35,6 +35,7 @@ def model_to_dict(model: BladeModel) -> dict[str, Any]:
     damping = data.pop("damping")
     out["damping"] = {"modes": list(damping["modes"]), "ratio": damping["ratio"]}
     out["mesh"] = {"n_elements": data.pop("n_elements")}
+    out["aerodynamics"] = {"airfoil": data.pop("airfoil")}
     for key, value in data.items():  # e.g. lists of point masses
         if value:
             out[key] = list(value) if isinstance(value, tuple) else value

@@ -233,6 +233,9 @@ class BladeModel:
     damping: StructuralDamping = field(default_factory=StructuralDamping)
     n_elements: int = 10
     description: str = ""
+    airfoil: str = "naca0012"
+    """The section's C81 table: a shipped name (`solver.aero.airfoil`) or a file path (TOML
+    ``[aerodynamics] airfoil``, relative to the preset file)."""
 
     def __post_init__(self) -> None:
         require(len(self.segments) > 0, "segments", "at least one blade segment is needed")
@@ -340,7 +343,7 @@ def load_preset(name_or_path: str | Path) -> BladeModel:
     except tomllib.TOMLDecodeError as error:
         raise ParameterError(f"{path}: not valid TOML: {error}") from None
     try:
-        return model_from_dict(data, default_name=path.stem)
+        return model_from_dict(data, default_name=path.stem, base_dir=path.parent)
     except ParameterError as error:
         raise ParameterError(f"{path.name}: {error}") from None
 
@@ -382,7 +385,9 @@ def _degrees_to_radians(table: dict[str, Any], where: str) -> dict[str, Any]:
     return out
 
 
-def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> BladeModel:
+def model_from_dict(
+    data: Mapping[str, Any], default_name: str = "custom", base_dir: Path | None = None
+) -> BladeModel:
     """Build a :class:`BladeModel` from the TOML layout of the presets (see presets/*.toml)."""
     known = {
         "name",
@@ -394,6 +399,7 @@ def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> Bl
         "point_masses",
         "damping",
         "mesh",
+        "aerodynamics",
     }
     unknown = sorted(set(data) - known)
     if unknown:
@@ -454,4 +460,29 @@ def model_from_dict(data: Mapping[str, Any], default_name: str = "custom") -> Bl
         point_masses=point_masses,
         damping=damping,
         n_elements=mesh.get("n_elements", 10),
+        airfoil=_airfoil_of(data.get("aerodynamics", {}), base_dir),
     )
+
+
+def _airfoil_of(table: Any, base_dir: Path | None) -> str:
+    """The ``[aerodynamics]`` table's airfoil: a shipped name, or a C81 path made absolute
+    (relative to the preset file's folder), checked to read as a C81 table."""
+    if not isinstance(table, Mapping):
+        raise ParameterError(f"aerodynamics: must be a table, got {table!r}")
+    unknown = sorted(set(table) - {"airfoil"})
+    if unknown:
+        raise ParameterError(f"aerodynamics: unknown field(s) {unknown}; known: ['airfoil']")
+    name = table.get("airfoil", "naca0012")
+    if not isinstance(name, str) or not name:
+        raise ParameterError(f"aerodynamics.airfoil: must be a table name or a path, got {name!r}")
+    from solver.aero.airfoil import airfoil_path, load_airfoil
+
+    candidate = Path(name)
+    if base_dir is not None and not candidate.is_absolute() and candidate.suffix.lower() == ".c81":
+        candidate = base_dir / candidate
+        name = str(candidate)
+    try:
+        load_airfoil(airfoil_path(name))
+    except ValueError as error:  # C81FormatError and the table checks
+        raise ParameterError(f"aerodynamics.airfoil: {error}") from None
+    return name

@@ -13,6 +13,7 @@ any C81 file.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -146,7 +147,17 @@ def airfoil_path(name_or_path: str | Path) -> Path:
 
 
 def load_airfoil(name_or_path: str | Path = "naca0012") -> Airfoil:
-    """The `Airfoil` of a shipped table name or a C81 file path (errors name the line)."""
+    """The `Airfoil` of a shipped table name or a C81 file path (errors name the line); a
+    file read before and unchanged since is not read again."""
     path = airfoil_path(name_or_path)
+    try:
+        stamp = path.stat().st_mtime_ns
+    except OSError:
+        stamp = -1  # read_c81 says why
+    return _load(str(path), stamp)
+
+
+@functools.lru_cache(maxsize=32)
+def _load(path: str, stamp: int) -> Airfoil:
     table = read_c81(path)
-    return Airfoil(table.name, table, source=str(path))
+    return Airfoil(table.name, table, source=path)

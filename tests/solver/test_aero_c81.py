@@ -53,7 +53,7 @@ def _hand_table() -> str:
     for scale in (1.0, 0.01, -0.1):
         text += mach
         for alpha in (-180.0, 0.0, 180.0):
-            row = [scale * (k + 1) * (1.0 + alpha / 360.0) for k in range(11)]
+            row = [scale * (k + 1) * (1.0 + abs(alpha) / 360.0) for k in range(11)]
             text += _row(alpha, row) + "\n"
     return text
 
@@ -66,7 +66,7 @@ def test_reading_a_hand_written_table() -> None:
         np.testing.assert_array_equal(t.mach, MACH_11)
         np.testing.assert_array_equal(t.alpha_deg, [-180.0, 0.0, 180.0])
         assert t.values[1, 10] == round(scale * 11, 4)
-        assert t.values[0, 0] == round(scale * 0.5, 4)
+        assert t.values[0, 0] == round(scale * 1.5, 4)
     touching = "-0.0123-0.0456"  # two 7-column fields, no blank between them
     assert float(touching[:7]) == -0.0123 and float(touching[7:]) == -0.0456
 
@@ -190,3 +190,31 @@ def test_naca0012_stall_flat_plate_and_symmetry(naca0012: Airfoil) -> None:
 def test_unknown_table_names_the_shipped_ones() -> None:
     with pytest.raises(ValueError, match="naca0012"):
         load_airfoil("naca9999")
+
+
+def test_a_preset_names_its_airfoil_table(tmp_path: Path) -> None:
+    """``[aerodynamics] airfoil``: the shipped table by default; a C81 path relative to the
+    preset file; a malformed table refused with its line; ``--set`` reaches it."""
+    from solver.overrides import apply_changes, model_to_dict, write_preset
+    from solver.params import ParameterError, load_preset
+
+    model = load_preset("uniform-blade")
+    assert model.airfoil == "naca0012"
+    (tmp_path / "tables").mkdir()
+    (tmp_path / "tables" / "mine.c81").write_text(_hand_table())
+    data = model_to_dict(model)
+    data["aerodynamics"] = {"airfoil": "tables/mine.c81"}
+    preset = tmp_path / "blade.toml"
+    import tomli_w
+
+    preset.write_text(tomli_w.dumps(data))
+    mine = load_preset(preset)
+    assert mine.airfoil == str(tmp_path / "tables" / "mine.c81")
+    assert load_airfoil(mine.airfoil).name == "HAND TABLE"
+    write_preset(mine, tmp_path / "again.toml")  # absolute now: reads back equal
+    assert load_preset(tmp_path / "again.toml") == mine
+    (tmp_path / "tables" / "bad.c81").write_text(_hand_table().replace(" 0.0300", " x.xxxx", 1))
+    with pytest.raises(ParameterError, match=r"aerodynamics.airfoil: .*bad.c81: line \d+"):
+        apply_changes(model, {"aerodynamics.airfoil": str(tmp_path / "tables" / "bad.c81")})
+    with pytest.raises(ParameterError, match="unknown airfoil table"):
+        apply_changes(model, {"aerodynamics.airfoil": "naca9999"})
