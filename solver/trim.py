@@ -1,0 +1,182 @@
+"""Wind-tunnel trim (paper Sec. II-F, Eq. 16-19): controls to thrust and tip-path-plane targets.
+
+The controls ``x = (theta_0, theta_1c, theta_1s)`` (rad) are updated after every revolution,
+
+    x_n = x_{n-1} + J^-1 (y - y_{n-1}),                                         (Eq. 16)
+
+towards the targets ``y = (C_T, beta_1c, beta_1s)`` (-, rad, rad) from the values ``y_{n-1}``
+measured over the last revolution, with the approximate Jacobian of Eq. 17 in closed form
+("the precision of the Jacobian matrix only influences the number of iterations"):
+
+- thrust (Eq. 18-19): ``dC_T/dtheta_0 = (sigma a / 6)(1 + 3 mu^2 / 2)``, ``dC_T/dtheta_1c = 0``,
+  ``dC_T/dtheta_1s = sigma a mu / 4``;
+- tip-path plane, from the flapping of a blade with flap frequency ``nu_beta`` (per rev) and
+  Lock number ``gamma`` (Johnson, Helicopter Theory, Sec. 5.22; the articulated rotor's
+  ``beta_1c = -theta_1s``, ``beta_1s = theta_1c`` at nu_beta = 1, turned by the lag of the
+  flap response behind the pitch input, ``tan(phase) = 8 (nu_beta^2 - 1) / gamma``, and
+  scaled by its magnitude): ``[dbeta_1c, dbeta_1s] = g R(phase) [[0, -1], [1, 0]] [dtheta_1c,
+  dtheta_1s]`` with ``g = 1 / sqrt(1 + tan(phase)^2)``, and the collective's effect on the
+  tilts (coning times mu) neglected.
+
+`trim` runs the loop on any ``measure(x) -> y`` (one revolution of the rotor at controls x,
+the simulation's business) and reports convergence (``|C_T - target| <= 1e-5`` and both tilts
+within 0.01 deg) or its history when it does not converge; it never raises for a target out
+of reach.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from solver.validation import check_integer, check_positive, check_real
+
+FloatArray = NDArray[np.float64]
+
+THRUST_TOLERANCE = 1e-5
+"""Converged when the thrust coefficient is within this of its target (-)."""
+TILT_TOLERANCE_RAD = math.radians(0.01)
+"""... and both tip-path-plane tilts within 0.01 deg of theirs."""
+MAX_CONTROL_STEP_RAD = math.radians(2.0)
+"""Largest change of any control in one update (rad): the Jacobian is approximate."""
+
+
+@dataclass(frozen=True)
+class TrimTargets:
+    """``C_T`` (-) and the tip-path-plane tilts ``beta_1c``, ``beta_1s`` (rad)."""
+
+    thrust_coefficient: float
+    beta_1c_rad: float = 0.0
+    beta_1s_rad: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_real(self.thrust_coefficient, "thrust_coefficient", minimum=0.0, maximum=0.05)
+        for name in ("beta_1c_rad", "beta_1s_rad"):
+            check_real(getattr(self, name), name, minimum=-0.2, maximum=0.2)
+
+    def vector(self) -> FloatArray:
+        return np.array([self.thrust_coefficient, self.beta_1c_rad, self.beta_1s_rad])
+
+
+def approximate_jacobian(
+    advance_ratio: float,
+    solidity: float,
+    lift_slope: float = 2.0 * math.pi,
+    flap_frequency_per_rev: float = 1.0,
+    lock_number: float = 8.0,
+) -> FloatArray:
+    """J = d(C_T, beta_1c, beta_1s) / d(theta_0, theta_1c, theta_1s) (3, 3) (module
+    docstring): ``mu`` (-), ``sigma`` (-), ``a`` (1/rad), ``nu_beta`` (per rev), ``gamma``."""
+    mu = check_real(advance_ratio, "advance_ratio", minimum=0.0, maximum=1.0)
+    sigma = check_positive(solidity, "solidity")
+    a = check_positive(lift_slope, "lift_slope")
+    nu = check_positive(flap_frequency_per_rev, "flap_frequency_per_rev")
+    gamma = check_positive(lock_number, "lock_number")
+    J = np.zeros((3, 3))
+    J[0] = (sigma * a / 6.0 * (1.0 + 1.5 * mu * mu), 0.0, sigma * a * mu / 4.0)
+    phase = math.atan(8.0 * (nu * nu - 1.0) / gamma)
+    gain = math.cos(phase)
+    c, s = math.cos(phase), math.sin(phase)
+    articulated = np.array([[0.0, -1.0], [1.0, 0.0]])  # (beta_1c, beta_1s) per (theta_1c, _1s)
+    turn = np.array([[c, -s], [s, c]])
+    J[1:, 1:] = gain * turn @ articulated
+    return J
+
+
+@dataclass(frozen=True)
+class TrimStep:
+    """One revolution of the trim: the controls flown (rad) and what was measured there."""
+
+    controls_rad: tuple[float, float, float]
+    measured: tuple[float, float, float]
+    """C_T (-), beta_1c, beta_1s (rad)."""
+    thrust_error: float
+    tilt_error_rad: float
+
+
+@dataclass(frozen=True)
+class TrimResult:
+    """The controls reached, whether they meet the targets, and every step on the way."""
+
+    converged: bool
+    controls_rad: tuple[float, float, float]
+    measured: tuple[float, float, float]
+    revolutions: int
+    history: tuple[TrimStep, ...] = field(repr=False)
+    message: str = ""
+
+
+def trim(
+    measure: Callable[[FloatArray], FloatArray],
+    targets: TrimTargets,
+    jacobian: FloatArray,
+    initial_controls_rad: FloatArray,
+    *,
+    max_revolutions: int = 60,
+    progress: Callable[[TrimStep], None] | None = None,
+) -> TrimResult:
+    """Eq. 16 on ``measure`` (one revolution at controls x (rad) -> y) from the initial
+    controls, until the targets are met (`THRUST_TOLERANCE`, `TILT_TOLERANCE_RAD`) or
+    ``max_revolutions`` have been flown; each update is limited to `MAX_CONTROL_STEP_RAD`
+    per control. ``progress(step)`` after every revolution."""
+    check_integer(max_revolutions, "max_revolutions", minimum=1)
+    J = np.asarray(jacobian, dtype=np.float64)
+    if J.shape != (3, 3) or not np.all(np.isfinite(J)):
+        raise ValueError(f"jacobian must be a finite (3, 3) matrix, got shape {J.shape}")
+    J_inv = np.linalg.inv(J)
+    x = np.array(initial_controls_rad, dtype=np.float64).reshape(3)
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"initial controls must be finite, got {x}")
+    y_target = targets.vector()
+    history: list[TrimStep] = []
+    y = np.full(3, math.nan)
+    dx = np.zeros(3)
+    for revolution in range(1, max_revolutions + 1):
+        y = np.asarray(measure(x.copy()), dtype=np.float64).reshape(3)
+        error = y_target - y
+        step = TrimStep(
+            tuple(float(v) for v in x),  # type: ignore[arg-type]
+            tuple(float(v) for v in y),  # type: ignore[arg-type]
+            float(abs(error[0])),
+            float(np.max(np.abs(error[1:]))),
+        )
+        history.append(step)
+        if progress is not None:
+            progress(step)
+        if not np.all(np.isfinite(y)):
+            return _result(False, x, y, history, "the measured response is not finite")
+        if step.thrust_error <= THRUST_TOLERANCE and step.tilt_error_rad <= TILT_TOLERANCE_RAD:
+            return _result(True, x, y, history, f"trimmed in {revolution} revolutions")
+        dx = J_inv @ error
+        largest = float(np.max(np.abs(dx)))
+        if largest > MAX_CONTROL_STEP_RAD:
+            dx *= MAX_CONTROL_STEP_RAD / largest
+        x = x + dx
+    last = history[-1]
+    return _result(
+        False,
+        x - dx,
+        y,
+        history,
+        f"not trimmed after {max_revolutions} revolutions: C_T off by {last.thrust_error:.2e} "
+        f"(tolerance {THRUST_TOLERANCE:.0e}), tilts off by {math.degrees(last.tilt_error_rad):.3f}"
+        f" deg (tolerance {math.degrees(TILT_TOLERANCE_RAD):.2f} deg); the target may be out of "
+        "reach of the rotor",
+    )
+
+
+def _result(
+    converged: bool, x: FloatArray, y: FloatArray, history: list[TrimStep], message: str
+) -> TrimResult:
+    return TrimResult(
+        converged=converged,
+        controls_rad=(float(x[0]), float(x[1]), float(x[2])),
+        measured=(float(y[0]), float(y[1]), float(y[2])),
+        revolutions=len(history),
+        history=tuple(history),
+        message=message,
+    )

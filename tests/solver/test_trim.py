@@ -1,0 +1,113 @@
+"""Wind-tunnel trim (`solver.trim`, Eq. 16-19) on plants whose answer is known.
+
+1. The approximate Jacobian: the thrust row is Eq. 19 written out; the flapping block is the
+   articulated rotor's (beta_1c = -theta_1s, beta_1s = theta_1c) at nu_beta = 1 and turns by
+   atan(8 (nu^2 - 1) / gamma) for a stiffer blade (1e-15).
+2. Eq. 16 with the exact Jacobian on a linear plant meets the targets after one update (two
+   revolutions) from a start within one step limit of the solution.
+3. With the approximate Jacobian on a plant that differs from it (gains 30 % off, the flap
+   response turned 20 deg further, a quadratic term in the collective), the trim converges to
+   the tolerances (C_T within 1e-5, tilts within 0.01 deg) and the controls it reports give
+   those measurements.
+4. A thrust out of reach (a plant that saturates at C_T = 0.01, asked for 0.02) ends with
+   converged false, every revolution in the history and a plain message; a measurement that
+   turns non-finite stops the trim with a message; neither raises.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from solver.trim import (
+    THRUST_TOLERANCE,
+    TILT_TOLERANCE_RAD,
+    TrimStep,
+    TrimTargets,
+    approximate_jacobian,
+    trim,
+)
+
+SIGMA, A, MU = 0.0849, 5.73, 0.15
+TARGETS = TrimTargets(0.006, math.radians(0.5), math.radians(-0.3))
+
+
+def test_jacobian_closed_forms() -> None:
+    J = approximate_jacobian(MU, SIGMA, A)
+    np.testing.assert_allclose(
+        J[0], [SIGMA * A / 6 * (1 + 1.5 * MU**2), 0.0, SIGMA * A * MU / 4], rtol=1e-15
+    )
+    np.testing.assert_allclose(J[1:, 1:], [[0.0, -1.0], [1.0, 0.0]], atol=1e-15)
+    np.testing.assert_array_equal(J[1:, 0], [0.0, 0.0])
+    stiff = approximate_jacobian(MU, SIGMA, A, flap_frequency_per_rev=1.13, lock_number=6.0)
+    phase = math.atan(8 * (1.13**2 - 1) / 6.0)
+    turned = (
+        math.cos(phase)
+        * np.array([[math.cos(phase), -math.sin(phase)], [math.sin(phase), math.cos(phase)]])
+        @ np.array([[0.0, -1.0], [1.0, 0.0]])
+    )
+    np.testing.assert_allclose(stiff[1:, 1:], turned, atol=1e-15)
+
+
+def _linear_plant(J: np.ndarray, offset: np.ndarray):
+    return lambda x: J @ x + offset
+
+
+def test_exact_jacobian_meets_the_targets_in_one_update() -> None:
+    J = approximate_jacobian(MU, SIGMA, A)
+    offset = np.array([-0.001, 0.002, 0.001])
+    solution = np.linalg.solve(J, TARGETS.vector() - offset)
+    start = solution + np.radians([1.5, -1.0, 1.0])  # within one limited step (2 deg)
+    result = trim(_linear_plant(J, offset), TARGETS, J, start)
+    assert result.converged and result.revolutions == 2
+    np.testing.assert_allclose(result.measured, TARGETS.vector(), atol=1e-12)
+
+
+def test_approximate_jacobian_converges_on_a_different_plant() -> None:
+    J = approximate_jacobian(MU, SIGMA, A)
+    turn = math.radians(20.0)
+    true = J.copy()
+    true[0] *= 1.3
+    true[1:, 1:] = (
+        0.7
+        * np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+        @ J[1:, 1:]
+    )
+    offset = np.array([-0.002, 0.003, -0.001])
+
+    def plant(x: np.ndarray) -> np.ndarray:
+        return true @ x + offset + np.array([0.05 * x[0] ** 2, 0.0, 0.0])
+
+    steps: list[TrimStep] = []
+    result = trim(plant, TARGETS, J, np.radians([6.0, 0.0, 0.0]), progress=steps.append)
+    assert result.converged, result.message
+    y = plant(np.array(result.controls_rad))
+    assert abs(y[0] - TARGETS.thrust_coefficient) <= THRUST_TOLERANCE
+    assert np.max(np.abs(y[1:] - TARGETS.vector()[1:])) <= TILT_TOLERANCE_RAD
+    assert len(steps) == result.revolutions == len(result.history)
+
+
+def test_out_of_reach_and_non_finite_end_with_a_message() -> None:
+    J = approximate_jacobian(MU, SIGMA, A)
+
+    def saturating(x: np.ndarray) -> np.ndarray:
+        return np.array([0.01 * math.tanh(x[0] / 0.1), -x[2], x[1]])
+
+    result = trim(saturating, TrimTargets(0.02), J, np.zeros(3), max_revolutions=25)
+    assert not result.converged and result.revolutions == 25 == len(result.history)
+    assert "out of reach" in result.message and "C_T off by" in result.message
+
+    def blows_up(x: np.ndarray) -> np.ndarray:
+        return np.array([math.nan, 0.0, 0.0])
+
+    result = trim(blows_up, TARGETS, J, np.zeros(3))
+    assert not result.converged and "not finite" in result.message
+
+
+def test_bad_targets_are_refused() -> None:
+    with pytest.raises(ValueError, match="thrust_coefficient"):
+        TrimTargets(math.nan)
+    with pytest.raises(ValueError, match="beta_1c_rad"):
+        TrimTargets(0.006, beta_1c_rad=1.0)
