@@ -110,17 +110,19 @@ Fast paths
   inverse is less accurate than the triangular solves only at round-off, ``cond(S) eps``
   relative to dq, which changes the Newton path and not the converged tolerance.
   (Measurements: ``benchmarks/README.md``.)
-- compiled reuse iterations: for ``newton="reuse"`` a system may provide
-  ``newton_reuse(t1, predict, k, prev, inc, since, a0, a1, dt, params, state, scratch) ->
-  (status, k, res, prev, inc, since)`` (`solver.system.BladeSystem` does): the residual-only
-  iterations (predictor, residual, tests, correction with the stored inverse
-  ``scratch.S_inv``) in one compiled call, returning ``STEP_CONVERGED``, ``STEP_MAX_ITER``,
-  ``STEP_NON_FINITE`` or ``STEP_NEED_TANGENT`` (ratio test failed: the integrator evaluates
-  the tangent at the iterate, refactorizes and calls again). On ``STEP_CONVERGED`` it has
-  also copied the converged iterate into ``state.q, state.q_dot, state.q_ddot`` (the
-  integrator then only advances ``state.t``); otherwise the state is untouched. Same tests,
-  decisions and errors as the Python loop; ``NewmarkIntegrator(..., compiled=False)``
-  forces the latter.
+- compiled reuse iterations: for ``newton="reuse"`` a system may provide compiled residual
+  iterations (`solver.system.BladeSystem` does): an attribute ``compiled_newton``, the
+  iterations of `_newton_reuse` compiled for its residual by :func:`compiled_newton`, and
+  ``compiled_arguments(t1) -> (floats, ints, out_floats, out_ints, out)``, its packed arrays
+  with the inputs at ``t1`` written into them. One call runs the residual-only iterations
+  (predictor, residual, tests, correction with the stored inverse ``scratch.S_inv``) and
+  returns ``STEP_CONVERGED``, ``STEP_MAX_ITER``, ``STEP_NON_FINITE`` or ``STEP_NEED_TANGENT``
+  (ratio test failed: the integrator evaluates the tangent at the iterate, refactorizes and
+  calls again). On ``STEP_CONVERGED`` the system's ``accept`` has evaluated its outputs at
+  the converged iterate and the iterate has been copied into ``state.q, state.q_dot,
+  state.q_ddot`` (the integrator then only advances ``state.t``); otherwise the state is
+  untouched. Same tests, decisions and errors as the Python loop;
+  ``NewmarkIntegrator(..., compiled=False)`` forces the latter.
 - ``system.is_linear`` true: ``M, C, K`` are constant and ``r`` is affine, so ``S`` is
   factorized once (at construction or when ``dt`` changes) and each step is one residual
   evaluation at the predictor plus one product with the inverse; no convergence test.
@@ -140,9 +142,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numba
 import numpy as np
@@ -347,6 +350,20 @@ class State:
         return cls(float(t), *arrs)
 
 
+# The control array of the compiled iterations (`Scratch.control`, float64): the settings,
+# written when dt or the parameters change; the counters of a call (in and out); then the
+# arrays the Python iterations share with it, as views: `Scratch.contraction` (the scaled
+# increment before the last one, the eta of the previous step), `Scratch.alpha` (the
+# generalized-alpha coefficients) and `Scratch.residual_history` (max_iter + 1).
+_CONTROL_DT, _CONTROL_A0, _CONTROL_A1 = 0, 1, 2
+_CONTROL_TOL_RESIDUAL, _CONTROL_TOL_INCREMENT, _CONTROL_REUSE_RATIO = 3, 4, 5
+_CONTROL_MAX_ITER = 6
+_CONTROL_TOL_CONTRACTION = 7  # < 0: the contraction stopping test is off
+_CONTROL_PREDICT, _CONTROL_ITERATE, _CONTROL_PREV_RESIDUAL, _CONTROL_INCREMENT = 8, 9, 10, 11
+_CONTROL_SINCE_FACTORIZATION, _CONTROL_RESIDUAL = 12, 13
+_CONTROL_CONTRACTION, _CONTROL_ALPHA, _CONTROL_HISTORY = 14, 16, 20
+
+
 @dataclass
 class Scratch:
     """Work arrays, allocated once (n = number of DOF). Values at ``t_{n+1}`` unless stated.
@@ -373,6 +390,9 @@ class Scratch:
                              (rows 10-11), so that a compiled step takes one argument for all.
     alpha : (4,)             ``[on, alpha_m, alpha_f, 1 / (beta dt^2)]`` of generalized-alpha
                              (``on`` = 0: plain Newmark; set by the integrator).
+    control : (20 + max_iter + 1,)  the control array of the compiled iterations (settings,
+                             counters; layout at `_newton_reuse`), of which ``contraction``,
+                             ``alpha`` and ``residual_history`` are views.
     """
 
     q: FloatArray
@@ -392,6 +412,7 @@ class Scratch:
     contraction: FloatArray = field(default_factory=lambda: np.array([0.0, 1.0]))
     vectors: FloatArray = field(default_factory=lambda: np.zeros((12, 0)))
     alpha: FloatArray = field(default_factory=lambda: np.zeros(4))
+    control: FloatArray = field(default_factory=lambda: np.zeros(_CONTROL_HISTORY))
 
     @classmethod
     def allocate(cls, n: int, max_iter: int, r_scale, q_scale) -> Scratch:
@@ -405,6 +426,11 @@ class Scratch:
         vectors = np.zeros((12, n))
         vectors[8] = weights(r_scale, "r_scale")
         vectors[9] = weights(q_scale, "q_scale")
+        control = np.zeros(_CONTROL_HISTORY + max_iter + 1)
+        contraction = control[_CONTROL_CONTRACTION : _CONTROL_CONTRACTION + 2]
+        contraction[:] = (0.0, 1.0)
+        history = control[_CONTROL_HISTORY:]
+        history[:] = np.nan
         return cls(
             q=vectors[3],
             q_dot=vectors[4],
@@ -418,8 +444,11 @@ class Scratch:
             rhs=vectors[7],
             r_scale=vectors[8],
             q_scale=vectors[9],
-            residual_history=np.full(max_iter + 1, np.nan),
+            residual_history=history,
+            contraction=contraction,
             vectors=vectors,
+            alpha=control[_CONTROL_ALPHA : _CONTROL_ALPHA + 4],
+            control=control,
         )
 
 
@@ -462,7 +491,7 @@ class IntegratorSnapshot:
         return dataclasses.replace(self, vectors=vectors)
 
 
-#: Outcomes of a system's compiled ``newton_reuse`` iterations (see the module docstring).
+#: Outcomes of a system's compiled reuse iterations (`compiled_newton`, module docstring).
 STEP_CONVERGED, STEP_NEED_TANGENT, STEP_MAX_ITER, STEP_NON_FINITE = 0, 1, 2, 3
 
 
@@ -594,6 +623,158 @@ def contraction_eta(k, since, inc, inc_prev, eta_old):  # pragma: no cover - jit
 
 
 # --------------------------------------------------------------------------------------------
+# Compiled reuse iterations, generic over the system's residual
+# --------------------------------------------------------------------------------------------
+
+
+def system_residual(floats, ints, q, q_dot, q_ddot, r):  # pragma: no cover - bound per system
+    """The system's compiled residual r(q, q_dot, q_ddot) (n,) into ``r``, from its packed
+    arrays (inputs at t_{n+1} included): a stand-in that `compiled_newton` binds."""
+    raise NotImplementedError("bound by compiled_newton")
+
+
+def system_accept(floats, ints, q, out_floats, out_ints, out):  # pragma: no cover - bound
+    """The system's outputs at the converged iterate ``q`` (before it is committed), e.g.
+    loads into ``out_floats``, ``out``; returns False if they are not finite (the step then
+    fails): a stand-in that `compiled_newton` binds."""
+    raise NotImplementedError("bound by compiled_newton")
+
+
+def _newton_reuse(
+    floats, ints, out_floats, out_ints, out, control, vectors, S_inv
+):  # pragma: no cover - compiled per system by compiled_newton
+    """Residual-only Newton iterations of a ``newton="reuse"`` step (module docstring).
+
+    From iterate ``control[_CONTROL_ITERATE]`` (the predictor, made here from the state rows
+    with the counters reset, when ``control[_CONTROL_PREDICT]``) with the inverse effective
+    tangent ``S_inv``: evaluate r (`system_residual`), test, correct, as
+    `NewmarkIntegrator.step`, until convergence (STEP_CONVERGED), ``max_iter`` corrections
+    (STEP_MAX_ITER), a non-finite residual (STEP_NON_FINITE) or a correction that reduced the
+    scaled residual by less than ``1 / reuse_ratio`` (STEP_NEED_TANGENT: the caller
+    refactorizes at the iterate). The counters k, prev, inc, since and the last scaled
+    residual go back into ``control``. With ``control[_CONTROL_TOL_CONTRACTION] >= 0``
+    (``stop_test="contraction"``) an iterate k > 0 is also accepted, before its residual is
+    evaluated, when ``contraction_eta * inc <= control[_CONTROL_TOL_CONTRACTION]``; the eta
+    of the previous step is replaced by that of the last correction on convergence (after
+    the free correction that follows an acceptance on the residual, as in the Python path).
+    On convergence `system_accept` evaluates the system's outputs at the iterate, then the
+    iterate is copied into the state rows (the step is committed); outputs that are not
+    finite make the step STEP_NON_FINITE and leave the state as it was.
+    """
+    # rows of `Scratch.vectors`: state at t_n (0-2), iterate (3-5), r, rhs, weights (6-9),
+    # generalized-alpha a (10-11)
+    q, qd, qdd = vectors[3], vectors[4], vectors[5]
+    r, rhs, r_scale, q_scale = vectors[6], vectors[7], vectors[8], vectors[9]
+    c = control
+    dt, a0, a1 = c[_CONTROL_DT], c[_CONTROL_A0], c[_CONTROL_A1]
+    tol_r, tol_i = c[_CONTROL_TOL_RESIDUAL], c[_CONTROL_TOL_INCREMENT]
+    ratio, max_iter = c[_CONTROL_REUSE_RATIO], int(c[_CONTROL_MAX_ITER])
+    tol_c = c[_CONTROL_TOL_CONTRACTION]
+    contraction = c[_CONTROL_CONTRACTION : _CONTROL_CONTRACTION + 2]
+    alpha = c[_CONTROL_ALPHA : _CONTROL_ALPHA + 4]
+    history = c[_CONTROL_HISTORY:]
+    if c[_CONTROL_PREDICT] != 0.0:
+        _start_step(vectors, dt, alpha)
+        for i in range(history.shape[0]):
+            history[i] = np.nan
+        k, prev, inc, since = 0, math.nan, 0.0, 0
+    else:
+        k, prev = int(c[_CONTROL_ITERATE]), c[_CONTROL_PREV_RESIDUAL]
+        inc, since = c[_CONTROL_INCREMENT], int(c[_CONTROL_SINCE_FACTORIZATION])
+    inc_prev, eta_old = contraction[0], contraction[1]
+    eta = np.inf
+    res = prev  # the last evaluated residual (reported if the first test accepts)
+    status = STEP_MAX_ITER
+    while True:
+        if tol_c >= 0.0 and k > 0:
+            eta = contraction_eta(k, since, inc, inc_prev, eta_old)
+            if eta * inc <= tol_c:  # accepted without evaluating r here
+                status = STEP_CONVERGED
+                contraction[1] = eta
+                break
+        system_residual(floats, ints, q, qd, qdd, r)
+        res = _scaled_inf_norm(r, r_scale)
+        history[k] = res
+        if not math.isfinite(res):
+            status = STEP_NON_FINITE
+            break
+        inc_ok = inc <= tol_i if k > 0 else math.isfinite(tol_r)
+        if res <= tol_r and inc_ok:
+            status = STEP_CONVERGED
+            if tol_c >= 0.0 and k > 0:  # one free correction, as the Python path
+                _neg_matvec(S_inv, r, rhs)
+                inc_prev = inc
+                inc = _scaled_inf_norm(rhs, q_scale)
+                _correct_iterate(rhs, a0, a1, vectors, alpha)
+                eta = contraction_eta(k + 1, since + 1, inc, inc_prev, eta_old)
+                contraction[1] = eta if math.isfinite(eta) else 1.0
+                k += 1
+            break
+        if k == max_iter:
+            status = STEP_MAX_ITER
+            break
+        if k > 0 and res > ratio * prev:
+            status = STEP_NEED_TANGENT
+            break
+        _neg_matvec(S_inv, r, rhs)
+        since += 1
+        prev = res
+        inc_prev = inc
+        inc = _scaled_inf_norm(rhs, q_scale)
+        _correct_iterate(rhs, a0, a1, vectors, alpha)
+        k += 1
+    if status == STEP_CONVERGED and not system_accept(floats, ints, q, out_floats, out_ints, out):
+        status = STEP_NON_FINITE
+        res = math.nan
+    if status == STEP_CONVERGED:  # commit: the state moves to the converged iterate
+        _commit_iterate(vectors)
+    c[_CONTROL_ITERATE] = k
+    contraction[0] = inc_prev
+    c[_CONTROL_PREV_RESIDUAL] = prev
+    c[_CONTROL_INCREMENT] = inc
+    c[_CONTROL_SINCE_FACTORIZATION] = since
+    c[_CONTROL_RESIDUAL] = res
+    return status
+
+
+_COMPILED_NEWTON: dict[str, tuple[object, object, object]] = {}
+
+
+def compiled_newton(name: str, residual, accept):
+    """`_newton_reuse` compiled for one system: ``residual`` and ``accept`` (numba functions
+    with the signatures of `system_residual`, `system_accept`) in place of the stand-ins.
+
+    The template's code object is copied into a function whose globals name the system's
+    kernels, and that function is compiled with `solver._jit.JIT` under the name
+    ``_newton_reuse__<name>``: so it is cached across processes like any kernel of this
+    module (its signature holds arrays only), each system under its own name, and the
+    residual is called directly (not through a function pointer). What was measured against
+    numba's first-class functions and ``overload``: ``benchmarks/README.md``. ``name`` must
+    be an identifier, bound to the same functions in every process (the cache is keyed on
+    it and this module's source, not on the residual's: clear ``__pycache__`` when a
+    residual kernel in another file changes, as for any numba caller).
+    """
+    if not name.isidentifier():
+        raise ValueError(f"name must be an identifier, got {name!r}")
+    known = _COMPILED_NEWTON.get(name)
+    if known is not None:
+        if known[0] is not residual or known[1] is not accept:
+            raise ValueError(f"compiled_newton({name!r}) is already bound to other functions")
+        return known[2]
+    namespace = dict(_newton_reuse.__globals__)
+    namespace["system_residual"] = residual
+    namespace["system_accept"] = accept
+    code = _newton_reuse.__code__
+    function = types.FunctionType(code, namespace, f"_newton_reuse__{name}")
+    function.__qualname__ = function.__name__
+    function.__module__ = __name__
+    function.__doc__ = _newton_reuse.__doc__
+    dispatcher = numba.njit(**JIT)(function)
+    _COMPILED_NEWTON[name] = (residual, accept, dispatcher)
+    return dispatcher
+
+
+# --------------------------------------------------------------------------------------------
 # Integrator
 # --------------------------------------------------------------------------------------------
 
@@ -620,7 +801,7 @@ class NewmarkIntegrator:
     q_scale : float or array_like (n,), optional
         Increment weights, units of q (m, rad, -). Default 1.
     compiled : bool, optional
-        Use the system's compiled ``newton_reuse`` iterations for ``newton="reuse"`` when it
+        Use the system's compiled iterations (``compiled_newton``) for ``newton="reuse"`` when it
         has them (default); False forces the Python iteration (the reference path).
 
     Attributes
@@ -630,6 +811,9 @@ class NewmarkIntegrator:
     scratch : Scratch
     last_iterations : int
         Newton corrections of the last step (1 on the linear path).
+    last_step_compiled : bool
+        Whether the system's compiled iterations accepted the last step (its ``accept``,
+        e.g. the loads, then ran at the converged iterate).
     n_steps, n_iterations, n_factorizations : int
         Counters since construction.
     """
@@ -666,6 +850,7 @@ class NewmarkIntegrator:
         self._fresh_iterations = 0  # corrections of the last step begun with a fresh tangent
         self._extra_corrections = 0  # beyond the fresh count, since the factorization
         self.last_iterations = 0
+        self.last_step_compiled = False
         self.n_steps = 0
         self.n_iterations = 0
         self.n_factorizations = 0
@@ -690,6 +875,7 @@ class NewmarkIntegrator:
         self._a1 = g / (b * value)  # d q_dot / d q_{n+1}, 1/s
         on = 1.0 if self.params.rho_inf < 1.0 else 0.0
         self.scratch.alpha[:] = (on, am, af, 1.0 / (b * value * value))
+        self._write_control_settings()
         self._lu_valid = False
         self._tangent_valid = False
 
@@ -707,10 +893,21 @@ class NewmarkIntegrator:
             self.dt = self._dt  # new coefficients (and a fresh factorization)
         if hasattr(self, "is_linear"):
             self._update_fast_path()
+            self._write_control_settings()
+
+    def _write_control_settings(self) -> None:
+        """The settings of the compiled iterations into `Scratch.control` (module docstring)."""
+        p, c = self._params, self.scratch.control
+        c[_CONTROL_DT], c[_CONTROL_A0], c[_CONTROL_A1] = self._dt, self._a0, self._a1
+        c[_CONTROL_TOL_RESIDUAL], c[_CONTROL_TOL_INCREMENT] = p.tol_residual, p.tol_increment
+        c[_CONTROL_REUSE_RATIO], c[_CONTROL_MAX_ITER] = p.reuse_ratio, p.max_iter
+        contraction = p.stop_test == "contraction"
+        tol_c = p.contraction_kappa * p.tol_displacement if contraction else -1.0
+        c[_CONTROL_TOL_CONTRACTION] = tol_c
 
     @property
     def compiled(self) -> bool:
-        """Use the system's compiled ``newton_reuse`` iterations when it has them."""
+        """Use the system's compiled iterations (``compiled_newton``) when it has them."""
         return self._compiled
 
     @compiled.setter
@@ -721,15 +918,16 @@ class NewmarkIntegrator:
     @property
     def next_step_compiled(self) -> bool:
         """Whether the next step runs the system's compiled iterations from a kept tangent
-        (commits only through them: ``newton_reuse`` converged)."""
+        (commits only through them: they converged)."""
         return self._tangent_valid and self._compiled_reuse
 
     def _update_fast_path(self) -> None:
+        self._compiled_newton: Any = getattr(self.system, "compiled_newton", None)
         self._compiled_reuse = (
             not self.is_linear
             and self._params.newton == "reuse"
             and self._compiled
-            and hasattr(self.system, "newton_reuse")
+            and self._compiled_newton is not None
         )
 
     def save(self) -> IntegratorSnapshot:
@@ -862,6 +1060,7 @@ class NewmarkIntegrator:
         """
         self._sync_state_rows()
         st = self.state
+        self.last_step_compiled = False
         if self._tangent_valid and self._compiled_reuse:
             return self._step_compiled(st.t + self._dt)  # predictor, history in compiled code
         s, p = self.scratch, self.params
@@ -961,20 +1160,17 @@ class NewmarkIntegrator:
         )
 
     def _step_compiled(self, t1: float) -> State:
-        """``newton="reuse"`` step through ``system.newton_reuse`` (see the module docstring).
+        """``newton="reuse"`` step through the system's ``compiled_newton`` (see the module
+        docstring).
 
         The same iteration, tests and bookkeeping as the Python loop of :meth:`step`; only the
         (rare) fresh tangents are evaluated and factorized here in Python.
         """
         st, s, p = self.state, self.scratch, self._params
-        sysm = self.system
-        a0, a1 = self._a0, self._a1
+        sysm, c = self.system, s.control
         fresh_start = not self._tangent_valid
-        k, since, prev, inc = 0, 0, math.nan, 0.0
-        predict = True
         if fresh_start:  # predictor made by step(); fresh tangent at it
             sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
-            predict = False
             res = _scaled_inf_norm(s.r, s.r_scale)
             s.residual_history[0] = res
             if not math.isfinite(res):
@@ -983,20 +1179,25 @@ class NewmarkIntegrator:
                 self._fresh_iterations = 0
                 return self._accept(t1, 0)
             self._factorize()
-            prev, inc, since, k = self._correct_once(res, a0, a1)
+            self._correct_once(res, 0)
+        else:
+            c[_CONTROL_PREDICT] = 1.0  # the compiled call predicts and resets the counters
+        floats, ints, out_floats, out_ints, out = sysm.compiled_arguments(t1)  # type: ignore[attr-defined]
+        newton = self._compiled_newton
         while True:
-            status, k, res, prev, inc, since = sysm.newton_reuse(  # type: ignore[attr-defined]
-                t1, predict, k, prev, inc, since, a0, a1, self._dt, p, st, s
-            )
-            predict = False
-            if status == STEP_CONVERGED:  # newton_reuse has already moved the state arrays
+            status = newton(floats, ints, out_floats, out_ints, out, c, s.vectors, s.S_inv)
+            k = int(c[_CONTROL_ITERATE])
+            if status == STEP_CONVERGED:  # the compiled call has committed the iterate
+                since = int(c[_CONTROL_SINCE_FACTORIZATION])
                 if fresh_start or since > p.reuse_max_iter:
                     self._reuse_bookkeeping(fresh_start, k, since)
                 st.t = t1
                 self.n_steps += 1
                 self.last_iterations = k
                 self.n_iterations += k
+                self.last_step_compiled = True
                 return st
+            res = c[_CONTROL_RESIDUAL]
             if status == STEP_NON_FINITE:
                 self._tangent_valid = False
                 raise NewmarkConvergenceError(t1, k, res, "non-finite residual")
@@ -1006,14 +1207,13 @@ class NewmarkIntegrator:
                     t1,
                     p.max_iter,
                     res,
-                    f"tol_residual {p.tol_residual:.1e}, last scaled increment {inc:.3e}, "
-                    f"tol_increment {p.tol_increment:.1e}",
+                    f"tol_residual {p.tol_residual:.1e}, last scaled increment "
+                    f"{c[_CONTROL_INCREMENT]:.3e}, tol_increment {p.tol_increment:.1e}",
                 )
             # STEP_NEED_TANGENT: convergence slowed; fresh tangent at this iterate
             sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
             self._factorize()
-            prev, inc, since, k1 = self._correct_once(res, a0, a1)
-            k += k1
+            self._correct_once(res, k)
 
     def _reuse_bookkeeping(self, fresh_start: bool, k: int, since: int) -> None:
         """``"reuse"``: record a fresh start's corrections, or refresh a slow stale tangent."""
@@ -1026,13 +1226,18 @@ class NewmarkIntegrator:
             if self._extra_corrections > self._params.reuse_budget:
                 self._tangent_valid = False  # slower than with a fresh tangent: refresh
 
-    def _correct_once(self, res: float, a0: float, a1: float) -> tuple[float, float, int, int]:
-        """One correction with the current factors; returns (prev, inc, since, 1)."""
+    def _correct_once(self, res: float, k: int) -> None:
+        """One correction of iterate ``k`` with the current factors (its scaled residual
+        ``res``); the counters of the compiled call that continues from it into
+        `Scratch.control`."""
         s = self.scratch
         dq = self._solve_correction()
         inc = _scaled_inf_norm(dq, s.q_scale)
-        _correct_iterate(dq, a0, a1, s.vectors, s.alpha)
-        return res, inc, 1, 1
+        _correct_iterate(dq, self._a0, self._a1, s.vectors, s.alpha)
+        c = s.control
+        c[_CONTROL_PREDICT], c[_CONTROL_ITERATE] = 0.0, k + 1
+        c[_CONTROL_PREV_RESIDUAL], c[_CONTROL_INCREMENT] = res, inc
+        c[_CONTROL_SINCE_FACTORIZATION] = 1
 
     def _accept(self, t1: float, k: int) -> State:
         self.last_iterations = k

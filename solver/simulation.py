@@ -513,7 +513,7 @@ class RotorSimulation:
                 error.t, error.iterations, error.residual_norm, "no Newton convergence"
             ) from error
         # the compiled iterations evaluated the loads before committing; the Python ones not
-        if system.loads_time_s != st.t and not self._evaluate_loads(st.t, st.q, out):
+        if not ig.last_step_compiled and not self._evaluate_loads(st.t, st.q, out):
             if compiled:  # pragma: no cover - the compiled iterations evaluate the loads
                 raise AssertionError("a compiled step committed without its loads")
             t1 = st.t

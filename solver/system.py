@@ -43,21 +43,7 @@ from solver._loads_kernel import _packed_loads
 from solver.damping import structural_damping_matrix
 from solver.dofs import DofMap, build_dof_map
 from solver.inertia import point_mass_inertia_kernel
-from solver.newmark import (
-    STEP_CONVERGED,
-    STEP_MAX_ITER,
-    STEP_NEED_TANGENT,
-    STEP_NON_FINITE,
-    NewmarkParams,
-    Scratch,
-    State,
-    _commit_iterate,
-    _correct_iterate,
-    _neg_matvec,
-    _scaled_inf_norm,
-    _start_step,
-    contraction_eta,
-)
+from solver.newmark import _neg_matvec, compiled_newton
 from solver.params import BladeModel
 from solver.structure.element import (
     N_DOF,
@@ -464,7 +450,7 @@ def _add_point_masses(
 
 
 # ------------------------------------------------------------------ packed residual and step
-# The compiled step (`BladeSystem.newton_reuse`) takes the model as one float and one int
+# The compiled residual takes the model as one float and one int
 # array (numba dispatch costs ~0.15 us per argument; ~50 separate arrays would cost ~8 us per
 # call). Layout, written by `BladeSystem._pack` and read by `_unpack_model`:
 #   packed_ints[0:10]: n_el, n_gauss_elastic, n_gauss_inertia, n_point_masses, n_dof,
@@ -477,22 +463,17 @@ def _add_point_masses(
 #     A (m, n) then B (m, n) (`_low_rank_factors`: the modal C_s has rank = number of damped
 #     modes, so C_s q_dot costs 2 m n instead of n^2 flops), or, for m = 0, the dense
 #     transpose C_s^T (unit-stride columns in `_blade_residual`).
-# The integrator's settings, the step inputs and the iteration counters travel in ``ctrl``
-# (indices _CTRL_*).
+# The inputs at t_{n+1} travel in a step block (indices _STEP_*): swashplate pitch and its
+# rates, Omega, k_a, c_a, whether ``applied`` is subtracted. The compiled residual of the
+# Newton iterations (`_blade_compiled_residual`) takes one float and one int array: the step
+# block, the applied force (n), the work buffer (_WORK_SIZE + n) and packed_floats; the index
+# buffer (19) and packed_ints.
 _N_FLOAT_ARRAYS = 21
 _INT_HEADER = 10
-# settings, written once per NewmarkParams and dt
-_CTRL_DT, _CTRL_A0, _CTRL_A1 = 0, 1, 2
-_CTRL_TOL_RESIDUAL, _CTRL_TOL_INCREMENT, _CTRL_REUSE_RATIO, _CTRL_MAX_ITER = 3, 4, 5, 6
-_CTRL_TOL_CONTRACTION = 7  # < 0: the contraction stopping test is off
-# step inputs at t_{n+1}: swashplate pitch and its rates, Omega, k_a, c_a, applied force given
-_CTRL_PITCH, _CTRL_PITCH_RATE, _CTRL_PITCH_ACCEL, _CTRL_OMEGA = 8, 9, 10, 11
-_CTRL_ABSORBER_K, _CTRL_ABSORBER_C, _CTRL_HAS_APPLIED = 12, 13, 14
-# per call: predictor flag, iterate, last residual and increment, corrections with this
-# factorization, the increment before, the eta of the previous step, the last residual (out)
-_CTRL_PREDICT, _CTRL_ITERATE, _CTRL_PREV_RESIDUAL, _CTRL_INCREMENT = 15, 16, 17, 18
-_CTRL_SINCE_FACTORIZATION, _CTRL_PREV_INCREMENT, _CTRL_ETA, _CTRL_RESIDUAL = 19, 20, 21, 22
-_N_CTRL = 23
+_STEP_PITCH, _STEP_PITCH_RATE, _STEP_PITCH_ACCEL, _STEP_OMEGA = 0, 1, 2, 3
+_STEP_ABSORBER_K, _STEP_ABSORBER_C, _STEP_HAS_APPLIED = 4, 5, 6
+_N_STEP = 7
+_N_INDEX = 19
 # Work buffer (float): element_work (10 x 27), loc, loc_d, loc_dd (19), z, zd, zdd, fz (10),
 # Mz, Cz, Kz (10 x 10), J (10 x 19), f_loc (19), M_loc, C_loc, K_loc (19 x 19), fe (15),
 # Ke (15 x 15), T (3 x 10 x 19); then n_dof for the C_s q_dot accumulator.
@@ -541,12 +522,12 @@ def _unpack_model(packed_floats, packed_ints):  # pragma: no cover - numba
 
 @numba.njit(**JIT)
 def _blade_residual(
-    packed_floats, packed_ints, work_buffer, index_buffer, ctrl, applied, q, qd, qdd, r
+    packed_floats, packed_ints, work_buffer, index_buffer, step, applied, q, qd, qdd, r
 ):  # pragma: no cover
     """r (N, N m) of `BladeSystem.evaluate` without tangents, in one compiled call.
 
     ``packed_floats, packed_ints`` the packed model, ``work_buffer`` (float) and
-    ``index_buffer`` (int, 19) work buffers, ``ctrl`` the step inputs (pitch, Omega, k_a,
+    ``index_buffer`` (int, 19) work buffers, ``step`` the step inputs (pitch, Omega, k_a,
     c_a, whether ``applied`` (n,) is subtracted).
     """
     (
@@ -600,10 +581,10 @@ def _blade_residual(
         packed_ints[9],
     )
     th, th_d, th_dd, Omega = (
-        ctrl[_CTRL_PITCH],
-        ctrl[_CTRL_PITCH_RATE],
-        ctrl[_CTRL_PITCH_ACCEL],
-        ctrl[_CTRL_OMEGA],
+        step[_STEP_PITCH],
+        step[_STEP_PITCH_RATE],
+        step[_STEP_PITCH_ACCEL],
+        step[_STEP_OMEGA],
     )
     for i in range(r.shape[0]):
         r[i] = 0.0
@@ -628,7 +609,7 @@ def _blade_residual(
         if i >= 0:
             r[i] += hinge_k[h] * q[i] + hinge_c[h] * qd[i]
     if ia >= 0:
-        r[ia] += ctrl[_CTRL_ABSORBER_K] * q[ia] + ctrl[_CTRL_ABSORBER_C] * qd[ia]
+        r[ia] += step[_STEP_ABSORBER_K] * q[ia] + step[_STEP_ABSORBER_C] * qd[ia]
     if has_cs and cs_rank > 0:  # r += A^T (B q_dot), C_s = A^T B with A, B (m, n)
         n = r.shape[0]
         A = Cs[: cs_rank * n].reshape((cs_rank, n))
@@ -645,118 +626,34 @@ def _blade_residual(
         _neg_matvec(Cs[: n * n].reshape((n, n)).T, qd, acc)  # acc = -C_s q_dot
         for i in range(n):
             r[i] -= acc[i]
-    if ctrl[_CTRL_HAS_APPLIED] != 0.0:
+    if step[_STEP_HAS_APPLIED] != 0.0:
         for i in range(r.shape[0]):
             r[i] -= applied[i]
 
 
 @numba.njit(**JIT)
-def _blade_newton(
-    packed_floats, packed_ints, work_buffer, index_buffer, ctrl, applied, vectors, S_inv,
-    history, alpha, loads_floats, loads_ints, loads_deflections,
-):  # fmt: skip  # pragma: no cover - numba
-    """Residual-only Newton iterations of a ``newton="reuse"`` Newmark step, compiled.
+def _blade_compiled_residual(floats, ints, q, qd, qdd, r):  # pragma: no cover - numba
+    """`_blade_residual` from the two arrays of `BladeSystem.compiled_arguments` (layout
+    above `_unpack_model`): the residual of the compiled Newton iterations."""
+    n = r.shape[0]
+    o = _N_STEP + n
+    _blade_residual(
+        floats[o + _WORK_SIZE + n :], ints[_N_INDEX:], floats[o : o + _WORK_SIZE + n],
+        ints[:_N_INDEX], floats[:_N_STEP], floats[_N_STEP:o], q, qd, qdd, r,
+    )  # fmt: skip
 
-    From iterate ``ctrl[_CTRL_ITERATE]`` (the predictor, made here from ``q_n, qd_n, qdd_n`` when
-    ``ctrl[_CTRL_PREDICT]``) with the inverse effective tangent ``S_inv``: evaluate r,
-    test, correct, as `solver.newmark.NewmarkIntegrator.step`, until convergence
-    (STEP_CONVERGED), ``max_iter`` corrections (STEP_MAX_ITER), a non-finite residual
-    (STEP_NON_FINITE) or a correction that reduced the scaled residual by less than
-    ``1 / reuse_ratio`` (STEP_NEED_TANGENT: the caller refactorizes at the iterate). The
-    counters k, prev, inc, since and the last scaled residual go back in ``ctrl``. With
-    ``ctrl[_CTRL_TOL_CONTRACTION] >= 0`` (``stop_test="contraction"``) an iterate k > 0 is
-    also accepted, before its residual is evaluated, when ``contraction_eta * inc <=
-    ctrl[_CTRL_TOL_CONTRACTION]``; ``ctrl[_CTRL_PREV_INCREMENT]`` is the increment before
-    ``inc`` and ``ctrl[_CTRL_ETA]`` the eta of the previous step, replaced by that of the
-    last correction on convergence (after the free correction that follows an acceptance on
-    the residual, as in the Python path). On convergence the iterate is also copied into
-    the state rows (the step is committed), after the loads of `solver._loads_kernel` have
-    been evaluated at it when ``loads_ints`` is not empty (`BladeSystem.attach_loads`):
-    non-finite loads make the step STEP_NON_FINITE and leave the state as it was.
-    """
-    # rows of `solver.newmark.Scratch.vectors`: state at t_n (0-2), iterate (3-5), r, rhs,
-    # weights (6-9), generalized-alpha a (10-11; ``alpha`` its coefficients)
-    q, qd, qdd = vectors[3], vectors[4], vectors[5]
-    r, rhs, r_scale, q_scale = vectors[6], vectors[7], vectors[8], vectors[9]
-    dt, a0, a1 = ctrl[_CTRL_DT], ctrl[_CTRL_A0], ctrl[_CTRL_A1]
-    tol_r, tol_i, ratio = (
-        ctrl[_CTRL_TOL_RESIDUAL],
-        ctrl[_CTRL_TOL_INCREMENT],
-        ctrl[_CTRL_REUSE_RATIO],
-    )
-    max_iter = int(ctrl[_CTRL_MAX_ITER])
-    if ctrl[_CTRL_PREDICT] != 0.0:
-        _start_step(vectors, dt, alpha)
-        for i in range(history.shape[0]):
-            history[i] = np.nan
-    k = int(ctrl[_CTRL_ITERATE])
-    prev, inc, since = (
-        ctrl[_CTRL_PREV_RESIDUAL],
-        ctrl[_CTRL_INCREMENT],
-        int(ctrl[_CTRL_SINCE_FACTORIZATION]),
-    )
-    tol_c, inc_prev, eta_old = (
-        ctrl[_CTRL_TOL_CONTRACTION],
-        ctrl[_CTRL_PREV_INCREMENT],
-        ctrl[_CTRL_ETA],
-    )
-    eta = np.inf
-    res = prev  # the last evaluated residual (reported if the first test accepts)
-    status = STEP_MAX_ITER
-    while True:
-        if tol_c >= 0.0 and k > 0:
-            eta = contraction_eta(k, since, inc, inc_prev, eta_old)
-            if eta * inc <= tol_c:  # accepted without evaluating r here
-                status = STEP_CONVERGED
-                ctrl[_CTRL_ETA] = eta
-                break
-        _blade_residual(
-            packed_floats, packed_ints, work_buffer, index_buffer, ctrl, applied, q, qd, qdd, r
-        )
-        res = _scaled_inf_norm(r, r_scale)
-        history[k] = res
-        if not math.isfinite(res):
-            status = STEP_NON_FINITE
-            break
-        inc_ok = inc <= tol_i if k > 0 else math.isfinite(tol_r)
-        if res <= tol_r and inc_ok:
-            status = STEP_CONVERGED
-            if tol_c >= 0.0 and k > 0:  # one free correction, as the Python path
-                _neg_matvec(S_inv, r, rhs)
-                inc_prev = inc
-                inc = _scaled_inf_norm(rhs, q_scale)
-                _correct_iterate(rhs, a0, a1, vectors, alpha)
-                eta = contraction_eta(k + 1, since + 1, inc, inc_prev, eta_old)
-                ctrl[_CTRL_ETA] = eta if math.isfinite(eta) else 1.0
-                k += 1
-            break
-        if k == max_iter:
-            status = STEP_MAX_ITER
-            break
-        if k > 0 and res > ratio * prev:
-            status = STEP_NEED_TANGENT
-            break
-        _neg_matvec(S_inv, r, rhs)
-        since += 1
-        prev = res
-        inc_prev = inc
-        inc = _scaled_inf_norm(rhs, q_scale)
-        _correct_iterate(rhs, a0, a1, vectors, alpha)
-        k += 1
-    if status == STEP_CONVERGED and loads_ints.shape[0] > 0:
-        finite = _packed_loads(q, loads_floats, loads_ints, ctrl[_CTRL_PITCH], loads_deflections)
-        if not finite:
-            status = STEP_NON_FINITE
-            res = math.nan
-    if status == STEP_CONVERGED:  # commit: the state moves to the converged iterate
-        _commit_iterate(vectors)
-    ctrl[_CTRL_ITERATE] = k
-    ctrl[_CTRL_PREV_INCREMENT] = inc_prev
-    ctrl[_CTRL_PREV_RESIDUAL] = prev
-    ctrl[_CTRL_INCREMENT] = inc
-    ctrl[_CTRL_SINCE_FACTORIZATION] = since
-    ctrl[_CTRL_RESIDUAL] = res
-    return status
+
+@numba.njit(**JIT)
+def _blade_accept(floats, ints, q, loads_floats, loads_ints, deflections):  # pragma: no cover
+    """The loads of `solver._loads_kernel` at the converged iterate q when attached
+    (`BladeSystem.attach_loads`; ``loads_ints`` empty: none); False if not finite."""
+    if loads_ints.shape[0] == 0:
+        return True
+    return _packed_loads(q, loads_floats, loads_ints, floats[_STEP_PITCH], deflections)
+
+
+_BLADE_NEWTON = compiled_newton("blade", _blade_compiled_residual, _blade_accept)
+"""The compiled reuse-Newton iterations of the blade (`solver.newmark.compiled_newton`)."""
 
 
 def _low_rank_factors(C: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -849,7 +746,7 @@ class BladeSystem:
         self._pack()
         self._loads_packed = (np.zeros(0), np.zeros(0, dtype=np.int64))
         self.loads_deflections = np.zeros((0, 0))
-        self.loads_time_s = math.nan
+        self.compiled_newton = _BLADE_NEWTON
 
     # --- set-up ------------------------------------------------------------------------------
     def _section_rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -967,7 +864,6 @@ class BladeSystem:
         self._Ke = np.zeros((N_DOF, N_DOF))
         self._loc_idx = np.zeros(19, dtype=np.int64)
         self._T = np.zeros((3, 10, 19))  # Xz J products of `_accumulate`
-        self._applied = np.zeros(n)
         self._damping_force = np.zeros(n)
         self._dummy = np.zeros((1, 1))
         self._tangent_scratch: np.ndarray | None = None
@@ -1011,96 +907,47 @@ class BladeSystem:
             ]
         )
         self._packed_damping = self.structural_damping
-        self._work_buffer = np.zeros(_WORK_SIZE + self.n_dof)  # + the C_s q_dot accumulator
-        self._index_buffer = np.zeros(19, dtype=np.int64)
-        self._ctrl = np.zeros(_N_CTRL)
-        self._ctrl_params: NewmarkParams | None = None  # settings now in _ctrl (newton_reuse)
-        self._ctrl_dt = math.nan
+        # the two arrays of the compiled residual (layout above `_unpack_model`)
+        n = self.n_dof
+        o = _N_STEP + n
+        all_floats = np.zeros(o + _WORK_SIZE + n + self._packed_floats.size)
+        all_floats[o + _WORK_SIZE + n :] = self._packed_floats
+        all_ints = np.concatenate([np.zeros(_N_INDEX, dtype=np.int64), self._packed_ints])
+        self._floats, self._ints = all_floats, all_ints
+        self._step = all_floats[:_N_STEP]
+        self._applied = all_floats[_N_STEP:o]
+        self._work_buffer = all_floats[o : o + _WORK_SIZE + n]  # + the C_s q_dot accumulator
+        self._packed_floats = all_floats[o + _WORK_SIZE + n :]
+        self._index_buffer = all_ints[:_N_INDEX]
+        self._packed_ints = all_ints[_N_INDEX:]
 
-    def _step_inputs(self, t: float) -> np.ndarray:
-        """``ctrl`` with the inputs at time t (s): pitch, Omega, k_a, c_a, applied force."""
+    def _step_inputs(self, t: float) -> None:
+        """The step block with the inputs at time t (s): pitch, Omega, k_a, c_a, applied
+        force."""
         if self._packed_damping is not self.structural_damping:
             self._has_structural_damping = bool(np.any(self.structural_damping))
             self._pack()
-        c = self._ctrl
-        c[_CTRL_PITCH], c[_CTRL_PITCH_RATE], c[_CTRL_PITCH_ACCEL] = self.pitch(t)
-        c[_CTRL_OMEGA] = self.rotor_speed_rad_s
-        c[_CTRL_ABSORBER_K] = self.absorber_stiffness_n_m
-        c[_CTRL_ABSORBER_C] = self.absorber_damping_ns_m
+        c = self._step
+        c[_STEP_PITCH], c[_STEP_PITCH_RATE], c[_STEP_PITCH_ACCEL] = self.pitch(t)
+        c[_STEP_OMEGA] = self.rotor_speed_rad_s
+        c[_STEP_ABSORBER_K] = self.absorber_stiffness_n_m
+        c[_STEP_ABSORBER_C] = self.absorber_damping_ns_m
         if self.applied_force is not None:
-            self._applied[:] = 0.0
+            self._applied.fill(0.0)
             self.applied_force(t, self._applied)
-            c[_CTRL_HAS_APPLIED] = 1.0
+            c[_STEP_HAS_APPLIED] = 1.0
         else:
-            c[_CTRL_HAS_APPLIED] = 0.0
-        return c
+            c[_STEP_HAS_APPLIED] = 0.0
 
-    def newton_reuse(
-        self,
-        t1: float,
-        predict: bool,
-        k: int,
-        prev: float,
-        inc: float,
-        since: int,
-        a0: float,
-        a1: float,
-        dt: float,
-        params: NewmarkParams,
-        state: State,
-        scratch: Scratch,
-    ) -> tuple[int, int, float, float, float, int]:
-        """Compiled residual-only Newton iterations of a ``newton="reuse"`` Newmark step.
-
-        The optional fast path of `solver.newmark.NewmarkIntegrator` (see its module
-        docstring): from iterate ``k`` (made from ``state`` by the predictor when
-        ``predict``) with the inverse tangent ``scratch.S_inv``, iterate with
-        residuals only until convergence, ``params.max_iter``, a non-finite residual or a
-        slow correction. ``prev, inc`` are the last scaled residual and increment, ``since``
-        the corrections with this factorization; ``a0, a1`` (1/s^2, 1/s) and ``dt`` (s) the
-        Newmark coefficients; ``state``'s arrays must be the rows 0-2 of ``scratch.vectors``
-        (the integrator keeps them so). Returns ``(status, k, res, prev, inc, since)``,
-        status one of `solver.newmark.STEP_CONVERGED` .. `STEP_NON_FINITE`, ``res`` the last
-        scaled norm.
-        """
-        c = self._step_inputs(t1)
-        if params is not self._ctrl_params or dt != self._ctrl_dt:  # settings: set once
-            c[_CTRL_DT], c[_CTRL_A0], c[_CTRL_A1] = dt, a0, a1
-            c[_CTRL_TOL_RESIDUAL], c[_CTRL_TOL_INCREMENT] = (
-                params.tol_residual,
-                params.tol_increment,
-            )
-            c[_CTRL_REUSE_RATIO], c[_CTRL_MAX_ITER] = params.reuse_ratio, params.max_iter
-            contraction = params.stop_test == "contraction"
-            tol_c = params.contraction_kappa * params.tol_displacement if contraction else -1.0
-            c[_CTRL_TOL_CONTRACTION] = tol_c
-            self._ctrl_params, self._ctrl_dt = params, dt
-        s = scratch
-        c[_CTRL_PREDICT] = 1.0 if predict else 0.0
-        (
-            c[_CTRL_ITERATE],
-            c[_CTRL_PREV_RESIDUAL],
-            c[_CTRL_INCREMENT],
-            c[_CTRL_SINCE_FACTORIZATION],
-        ) = k, prev, inc, since
-        c[_CTRL_PREV_INCREMENT], c[_CTRL_ETA] = s.contraction[0], s.contraction[1]
+    def compiled_arguments(
+        self, t1: float
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The arrays of :attr:`compiled_newton` with the inputs at ``t1`` (s): the packed
+        model with the step inputs, the packed loads and the deflections they fill
+        (`solver.newmark`'s protocol of compiled iterations)."""
+        self._step_inputs(t1)
         loads_floats, loads_ints = self._loads_packed
-        status = _blade_newton(
-            self._packed_floats, self._packed_ints, self._work_buffer, self._index_buffer, c,
-            self._applied, s.vectors, s.S_inv, s.residual_history, s.alpha,
-            loads_floats, loads_ints, self.loads_deflections,
-        )  # fmt: skip
-        s.contraction[0], s.contraction[1] = c[_CTRL_PREV_INCREMENT], c[_CTRL_ETA]
-        if status == STEP_CONVERGED and loads_ints.shape[0] > 0:
-            self.loads_time_s = t1
-        return (
-            status,
-            int(c[_CTRL_ITERATE]),
-            c[_CTRL_RESIDUAL],
-            c[_CTRL_PREV_RESIDUAL],
-            c[_CTRL_INCREMENT],
-            int(c[_CTRL_SINCE_FACTORIZATION]),
-        )
+        return self._floats, self._ints, loads_floats, loads_ints, self.loads_deflections
 
     @property
     def structural_damping_rank(self) -> int:
@@ -1115,13 +962,12 @@ class BladeSystem:
     def attach_loads(self, packed: tuple[np.ndarray, np.ndarray]) -> None:
         """Evaluate the loads of a `solver.loads.CompiledLoads` (its ``packed()`` arrays; the
         loads land in its ``values``) at every iterate the compiled Newton iterations accept,
-        before committing it, the deflections into :attr:`loads_deflections` (4, n_nodes);
-        :attr:`loads_time_s` is then the time (s) of the step (a step solved by the Python
-        iterations leaves it unchanged: evaluate the loads yourself). Non-finite loads fail
+        before committing it, the deflections into :attr:`loads_deflections` (4, n_nodes)
+        (a step they accepted has ``NewmarkIntegrator.last_step_compiled``; after a step
+        solved by the Python iterations evaluate the loads yourself). Non-finite loads fail
         the step."""
         self._loads_packed = packed
         self.loads_deflections = np.zeros((4, int(packed[1][1])))
-        self.loads_time_s = math.nan
 
     def residual_scale(self, force_n: float) -> np.ndarray:
         """Residual weights ``r_scale`` (n_dof,) for a typical generalized force ``force_n`` (N).
@@ -1190,19 +1036,8 @@ class BladeSystem:
         """
         tangents = M_out is not None or C_out is not None or K_out is not None
         if not tangents:
-            c = self._step_inputs(t)
-            _blade_residual(
-                self._packed_floats,
-                self._packed_ints,
-                self._work_buffer,
-                self._index_buffer,
-                c,
-                self._applied,
-                q,
-                q_dot,
-                q_ddot,
-                r_out,
-            )
+            self._step_inputs(t)
+            _blade_compiled_residual(self._floats, self._ints, q, q_dot, q_ddot, r_out)
             return
         if tangents and (M_out is None or C_out is None or K_out is None):
             if self._tangent_scratch is None:

@@ -1,6 +1,6 @@
 """The compiled ``newton="reuse"`` step of the blade and the bench Newton tolerance.
 
-1. ``BladeSystem.newton_reuse`` (compiled residual-only iterations, `solver.system`) against
+1. The compiled residual-only iterations (`solver.newmark.compiled_newton` for the blade) against
    the Python iteration of `NewmarkIntegrator.step` (``compiled=False``; the reference path).
    Both evaluate the same residual kernel and take the same decisions, so they must report the
    same iterations and factorizations and agree to round-off (both correct with the same
@@ -68,7 +68,7 @@ from solver.settings import (
     blade_contraction_tolerance,
     blade_newton_tolerance,
 )
-from solver.system import BladeSystem, _blade_newton, _low_rank_factors
+from solver.system import _BLADE_NEWTON, BladeSystem, _low_rank_factors
 from tests.solver.test_fast_paths import _rich_system
 
 DT = 60.0 / BENCH_RPM / 360.0  # s
@@ -428,14 +428,14 @@ def test_compiled_step_takes_rebound_state_arrays() -> None:
 
 def test_compiled_step_allocates_nothing() -> None:
     """100 compiled steps of the bench blade (no factorization among them): the numba runtime
-    allocates only the adapters of `_blade_newton`'s array arguments (one per array argument
+    allocates only the adapters of `_BLADE_NEWTON`'s array arguments (one per array argument
     per call, made by the dispatcher; a kernel's own ``np.empty`` would add to it), and the
     Python side less than one n-vector (8 n bytes, tracemalloc)."""
     system = BladeSystem(bench_model(300.0))
     ig = _contraction_pair(system, pluck_state(system))[0]
     for _ in range(20):
         ig.step()
-    n_array_args = sum(isinstance(t, numba.types.Array) for t in _blade_newton.signatures[0])
+    n_array_args = sum(isinstance(t, numba.types.Array) for t in _BLADE_NEWTON.signatures[0])
     factorizations = ig.n_factorizations
     _nrt_python.memsys_enable_stats()
     try:
