@@ -141,10 +141,13 @@ may skip computing it). Inputs must not be modified.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import inspect
 import math
 import types
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Protocol
 
 import numba
@@ -740,19 +743,32 @@ def _newton_reuse(
 _COMPILED_NEWTON: dict[str, tuple[object, object, object]] = {}
 
 
+def _fingerprint(*functions: Any) -> str:
+    """A short hash of the functions' qualified names and source files."""
+    digest = hashlib.sha1(usedforsecurity=False)
+    for fn in functions:
+        py = getattr(fn, "py_func", fn)
+        digest.update(f"{py.__module__}.{py.__qualname__}".encode())
+        source = inspect.getsourcefile(py)
+        if source is not None:
+            digest.update(Path(source).read_bytes())
+    return digest.hexdigest()[:12]
+
+
 def compiled_newton(name: str, residual, accept):
     """`_newton_reuse` compiled for one system: ``residual`` and ``accept`` (numba functions
     with the signatures of `system_residual`, `system_accept`) in place of the stand-ins.
 
     The template's code object is copied into a function whose globals name the system's
-    kernels, and that function is compiled with `solver._jit.JIT` under the name
-    ``_newton_reuse__<name>``: so it is cached across processes like any kernel of this
-    module (its signature holds arrays only), each system under its own name, and the
+    kernels, and that function is compiled with `solver._jit.JIT` under a name of its own,
+    ``_newton_reuse__<name>_<fingerprint>``: so it is cached across processes like any
+    kernel of this module (its signature holds arrays only), each system apart, and the
     residual is called directly (not through a function pointer). What was measured against
-    numba's first-class functions and ``overload``: ``benchmarks/README.md``. ``name`` must
-    be an identifier, bound to the same functions in every process (the cache is keyed on
-    it and this module's source, not on the residual's: clear ``__pycache__`` when a
-    residual kernel in another file changes, as for any numba caller).
+    numba's first-class functions and ``overload``: ``benchmarks/README.md``. numba keys a
+    cached function on its own source file; the fingerprint (of the two functions' names and
+    source files) makes a new cache entry when they change. A change in a kernel they call
+    from another file is not seen (as for any numba caller): clear ``__pycache__`` then.
+    ``name`` must be an identifier, bound once per process.
     """
     if not name.isidentifier():
         raise ValueError(f"name must be an identifier, got {name!r}")
@@ -765,7 +781,9 @@ def compiled_newton(name: str, residual, accept):
     namespace["system_residual"] = residual
     namespace["system_accept"] = accept
     code = _newton_reuse.__code__
-    function = types.FunctionType(code, namespace, f"_newton_reuse__{name}")
+    function = types.FunctionType(
+        code, namespace, f"_newton_reuse__{name}_{_fingerprint(residual, accept)}"
+    )
     function.__qualname__ = function.__name__
     function.__module__ = __name__
     function.__doc__ = _newton_reuse.__doc__

@@ -15,27 +15,40 @@ generated assembly follow it). A term module ``solver/terms/<name>.py`` provides
   `solver.terms._packing.floats_1d` (and ``_2d``, ``_3d``, ``ints_1d``, ``ints_2d``), ``step``
   the inputs every term may read (time, azimuth, pitch and its rates, rotor speed: the
   ``STEP_*`` indices of `solver.terms._packing`);
-- ``residual_tangent(f, i, step, q, q_dot, q_ddot, r, M, C, K)``: the same r, and its
-  tangents ``M = dr/dq_ddot``, ``C = dr/dq_dot``, ``K = dr/dq`` added into M, C, K.
+- its tangent kernel, one of two kinds:
 
-Signs and units: ``docs/solver-conventions.md`` (r in N on force DOFs, N m on moment DOFs).
-Inputs of a term that change between steps (the absorber's k_a and c_a, the applied force)
-are slots of its own that `solver.system.BladeSystem` writes (``BladeSystem.term_array``).
+  - ``residual_tangent(f, i, step, q, q_dot, q_ddot, r, M, C, K)``: the same r, and its
+    tangents ``M = dr/dq_ddot``, ``C = dr/dq_dot``, ``K = dr/dq`` added into M, C, K;
+  - or, for an *element term* (``ELEMENT_TERM = True``: a force on the beam elements, like
+    elastic, inertia, the absorber on its element), ``element_residual_tangent(f, i, step,
+    e, q, q_dot, q_ddot, local, local_dofs, f_loc, X_loc)``: its force and tangents on
+    element e's local vectors (`solver.terms._elements`), which the assembly's element loop
+    sums over the element terms before it adds them into r, M, C, K.
+
+Signs and units: ``docs/solver-conventions.md`` (r in N on force DOFs, N m on moment
+DOFs). Inputs of a term that change between steps (the absorber's k_a and c_a, the applied
+force) are slots of its own that `solver.system.BladeSystem` writes
+(``BladeSystem.term_array``).
 ``tests/solver/test_terms.py`` checks every term's tangent against finite differences of its
 own residual, and the residual kernel against the residual of the tangent kernel.
 
 Adding a term: write its module, add its name to `TERMS`, run
 ``python -m solver.terms._codegen`` (it rewrites ``_assembly_generated.py``, the straight-line
-sum the compiled Newton iterations call; a test checks it is current). Clear the numba cache
-(``__pycache__``) after changing a kernel in one module that a kernel of another calls: numba
-keys each cached function on its own file only.
+sum the compiled Newton iterations call; a test checks it is current). Aerodynamics, say, is a
+term with its own slots for its inputs (air density, advance ratio, the inflow of the step:
+written between steps like the absorber's tuning) that reads the section kinematics of the
+iterate from q, q_dot; inflow states that are DOFs of their own make it a global term.
+
+Clear the numba cache (``find solver -name '*.nb[ic]' -delete``) after changing a kernel
+that a kernel in another file calls (a term's kernel, and the generated sum that calls it):
+numba keys each cached function on its own source file only.
 """
 
 TERMS = (
-    "inertia",
     "elastic",
-    "point_masses",
+    "inertia",
     "absorber",
+    "point_masses",
     "hinges",
     "structural_damping",
     "applied",

@@ -8,7 +8,10 @@ A point mass m_a at span station x_a with chordwise position ``eta = y_a0 + y_a`
 absorber force ``f_a`` of ``docs/solver-conventions.md``). Units: N, N m. ``k_a`` (N/m) and
 ``c_a`` (N s/m) are inputs (the slot INPUTS, written by `solver.system.BladeSystem` when they
 are retuned between steps). Reads the step block: pitch and its rates, rotor speed. Inactive
-without absorber.
+without absorber. An element term (`solver.terms._elements`): its residual kernel gathers
+its element's DOFs and y_a itself; its tangent kernel, on the element that holds x_a, puts
+y_a into entry 18 of the element loop's local vectors and adds its force and tangents on
+all 19.
 """
 
 from __future__ import annotations
@@ -36,8 +39,7 @@ from solver.terms._section import (
     J_COL0,
     J_NCOL,
     accumulate,
-    gather_element,
-    scatter,
+    gather,
     z_from_local,
     z_jacobian,
 )
@@ -56,9 +58,10 @@ F_Z = 8  # work (10,)
 X_Z = 9  # work (3, 10, 10)
 J = 10  # work (10, 19): dz_a/d[hinges, q_e, y_a]
 F_LOCAL = 11  # work (19,)
-X_LOCAL = 12  # work (3, 19, 19)
-T = 13  # work (3, 10, 19)
-LOCAL_DOFS = 14  # int work (19,)
+T = 12  # work (3, 10, 19)
+LOCAL_DOFS = 13  # int work (19,)
+
+ELEMENT_TERM = True
 
 
 def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
@@ -85,54 +88,45 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
         X_Z: np.zeros((3, 10, 10)),
         J: np.zeros((10, 19)),
         F_LOCAL: np.zeros(19),
-        X_LOCAL: np.zeros((3, 19, 19)),
         T: np.zeros((3, 10, 19)),
         LOCAL_DOFS: np.zeros(19, dtype=np.int64),
     }
 
 
 @numba.njit(**JIT)
-def _local(f, i, step, q, qd, qdd, tangents):  # pragma: no cover - numba
-    """The absorber element's local vectors [hinges, q_e, y_a] (19) into LOCAL and
-    z_a = [hinges, beam at x_a, y_a] (10), its rates and accelerations into Z (Eq. 14)."""
-    geometry = floats_1d(f, i, GEOMETRY)
-    element = ints_1d(i, ELEMENT)
-    local, zs, Ja = floats_2d(f, i, LOCAL), floats_2d(f, i, Z), floats_2d(f, i, J)
-    loc, loc_d, loc_dd = local[0], local[1], local[2]
-    X_loc, loc_idx = floats_3d(f, i, X_LOCAL), ints_1d(i, LOCAL_DOFS)
-    hinge_idx = ints_1d(i, HINGE_DOFS)
-    for h in range(3):
-        loc_idx[h] = hinge_idx[h]
-    gather_element(
-        element[0], q, qd, qdd, ints_2d(i, ELEMENT_DOFS), geometry[4], step[STEP_PITCH],
-        step[STEP_PITCH_RATE], step[STEP_PITCH_ACCEL], tangents,
-        loc, loc_d, loc_dd, loc_idx, floats_1d(f, i, F_LOCAL), X_loc[0], X_loc[1], X_loc[2],
-    )  # fmt: skip
-    ia = element[1]
-    loc_idx[18] = ia
-    loc[18] = q[ia]
-    loc_d[18] = qd[ia]
-    loc_dd[18] = qdd[ia]
-    z_jacobian(floats_2d(f, i, SHAPE), Ja[:9, :18])
-    Ja[:, 18] = 0.0
-    Ja[9, :] = 0.0
-    Ja[9, 18] = 1.0
-    z_from_local(Ja, loc, 10, zs[0])
-    z_from_local(Ja, loc_d, 10, zs[1])
-    z_from_local(Ja, loc_dd, 10, zs[2])
+def _local(f, i, step, q, qd, qdd):  # pragma: no cover - numba
+    """The absorber element's local vectors [hinges, q_e, y_a] (19) into LOCAL (the hinge
+    angles with the precone and the pitch added), its force F_LOCAL zeroed, and z_a (Z)."""
+    local, loc_idx = floats_2d(f, i, LOCAL), ints_1d(i, LOCAL_DOFS)
+    hinge_idx, emap = ints_1d(i, HINGE_DOFS), ints_2d(i, ELEMENT_DOFS)
+    e = ints_1d(i, ELEMENT)[0]
+    for a in range(3):
+        loc_idx[a] = hinge_idx[a]
+    for a in range(N_DOF):
+        loc_idx[3 + a] = emap[e, a]
+    gather(q, loc_idx[:18], local[0])
+    gather(qd, loc_idx[:18], local[1])
+    gather(qdd, loc_idx[:18], local[2])
+    local[0, 0] += floats_1d(f, i, GEOMETRY)[4]
+    local[0, 2] += step[STEP_PITCH]
+    local[1, 2] += step[STEP_PITCH_RATE]
+    local[2, 2] += step[STEP_PITCH_ACCEL]
+    f_loc = floats_1d(f, i, F_LOCAL)
+    for a in range(19):
+        f_loc[a] = 0.0
+    _absorber_variables(f, i, q, qd, qdd, local, loc_idx)
 
 
 @numba.njit(**JIT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r += the absorber mass's inertial force and ``k_a y_a + c_a y_a_dot`` (N, N m)."""
-    _local(f, i, step, q, qd, qdd, False)
+    _local(f, i, step, q, qd, qdd)
     geometry, zs, fz = floats_1d(f, i, GEOMETRY), floats_2d(f, i, Z), floats_1d(f, i, F_Z)
     absorber_inertia_residual_kernel(
         zs[0], zs[1], zs[2], geometry[0], geometry[5], geometry[6], geometry[7], geometry[3],
         geometry[1], geometry[2], step[STEP_OMEGA], step[STEP_OMEGA_RATE], fz,
     )  # fmt: skip
     Ja, f_loc, loc_idx = floats_2d(f, i, J), floats_1d(f, i, F_LOCAL), ints_1d(i, LOCAL_DOFS)
-    f_loc[18] = 0.0
     for k in range(10):
         fk = fz[k]
         if fk != 0.0:
@@ -147,10 +141,33 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
-def residual_tangent(f, i, step, q, qd, qdd, r, M, C, K):  # pragma: no cover - numba
-    """r += the absorber's force; M, C, K += its tangents (``K[y_a, y_a] += k_a``, ``C[y_a,
-    y_a] += c_a`` for the spring and damper)."""
-    _local(f, i, step, q, qd, qdd, True)
+def _absorber_variables(f, i, q, qd, qdd, local, local_dofs):  # pragma: no cover - numba
+    """y_a into entry 18 of the local vectors, and z_a = [hinges, beam at x_a, y_a] (10),
+    its rate and acceleration into Z (Eq. 14)."""
+    ia = ints_1d(i, ELEMENT)[1]
+    zs, Ja = floats_2d(f, i, Z), floats_2d(f, i, J)
+    local_dofs[18] = ia
+    local[0, 18] = q[ia]
+    local[1, 18] = qd[ia]
+    local[2, 18] = qdd[ia]
+    z_jacobian(floats_2d(f, i, SHAPE), Ja[:9, :18])
+    Ja[:, 18] = 0.0
+    Ja[9, :] = 0.0
+    Ja[9, 18] = 1.0
+    z_from_local(Ja, local[0], 10, zs[0])
+    z_from_local(Ja, local[1], 10, zs[1])
+    z_from_local(Ja, local[2], 10, zs[2])
+
+
+@numba.njit(**JIT)
+def element_residual_tangent(
+    f, i, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
+):  # pragma: no cover - numba
+    """On the absorber's element: f_loc += its force; X_loc += its tangents (``K[y_a, y_a] +=
+    k_a``, ``C[y_a, y_a] += c_a`` for the spring and damper)."""
+    if e != ints_1d(i, ELEMENT)[0]:
+        return
+    _absorber_variables(f, i, q, qd, qdd, local, local_dofs)
     geometry, zs = floats_1d(f, i, GEOMETRY), floats_2d(f, i, Z)
     fz, X_z = floats_1d(f, i, F_Z), floats_3d(f, i, X_Z)
     absorber_inertia_kernel(
@@ -158,22 +175,11 @@ def residual_tangent(f, i, step, q, qd, qdd, r, M, C, K):  # pragma: no cover - 
         geometry[1], geometry[2], step[STEP_OMEGA], step[STEP_OMEGA_RATE],
         fz, X_z[0], X_z[1], X_z[2],
     )  # fmt: skip
-    f_loc, X_loc = floats_1d(f, i, F_LOCAL), floats_3d(f, i, X_LOCAL)
-    loc_idx = ints_1d(i, LOCAL_DOFS)
-    M_loc, C_loc, K_loc = X_loc[0], X_loc[1], X_loc[2]
-    f_loc[18] = 0.0
-    M_loc[18, :] = 0.0
-    M_loc[:, 18] = 0.0
-    C_loc[18, :] = 0.0
-    C_loc[:, 18] = 0.0
-    K_loc[18, :] = 0.0
-    K_loc[:, 18] = 0.0
     accumulate(
         floats_2d(f, i, J), 10, 1.0, fz, X_z[0], X_z[1], X_z[2], True,
-        f_loc, M_loc, C_loc, K_loc, floats_3d(f, i, T),
+        f_loc, X_loc[0], X_loc[1], X_loc[2], floats_3d(f, i, T),
     )  # fmt: skip
-    scatter(loc_idx, f_loc, M_loc, C_loc, K_loc, True, r, M, C, K)
-    inputs, ia = floats_1d(f, i, INPUTS), loc_idx[18]
-    r[ia] += inputs[0] * q[ia] + inputs[1] * qd[ia]
-    K[ia, ia] += inputs[0]
-    C[ia, ia] += inputs[1]
+    inputs = floats_1d(f, i, INPUTS)
+    f_loc[18] += inputs[0] * local[0, 18] + inputs[1] * local[1, 18]
+    X_loc[2, 18, 18] += inputs[0]
+    X_loc[1, 18, 18] += inputs[1]

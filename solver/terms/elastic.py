@@ -1,14 +1,12 @@
-"""Elastic force term f_E = dU/dq of the beam elements (paper Eq. 1-4).
+"""Elastic force term f_E = dU/dq of the beam elements (paper Eq. 1-4), an element term.
 
 Each 15-DOF element's strain energy, integrated with Gauss points
 (`solver.structure.element`): the residual kernel takes the force-only element
 (`_element_elastic_force_trig`, the pretwist trigonometry packed), the tangent kernel the
 element with its tangent stiffness ``K_E = d f_E / d q_e`` (`_element_elastic`). No mass, no
-damping: M and C get nothing. Units: N, N m; K in N/m, N m/rad, N/rad.
-
-The elastic forces have a loop over the elements of their own, apart from the inertial forces'
-(`solver.terms.inertia`): each gathers the element's DOFs itself (measured: the second gather
-costs about 0.1 us per residual, 1 % of it; see ``benchmarks/README.md``).
+damping: M and C get nothing. Units: N, N m; K in N/m, N m/rad, N/rad. An element term
+(`solver.terms._elements`): its residual kernel loops over the elements itself, its tangent
+kernel adds into the element loop's local vectors of one element, entries 3-17.
 """
 
 from __future__ import annotations
@@ -45,6 +43,8 @@ F_E = 10  # work (15,): its force
 K_E = 11  # work (15, 15): its tangent stiffness
 WORK = 12  # work (10, 27): `element_work` of the tangent kernel
 SCRATCH = 13  # work (2, 10): local variables and section gradient of the force kernel
+
+ELEMENT_TERM = True
 
 
 def pack(setup: TermSetup) -> dict[int, np.ndarray]:
@@ -96,25 +96,17 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
-def residual_tangent(f, i, step, q, qd, qdd, r, M, C, K):  # pragma: no cover - numba
-    """r += f_E and K += K_E of every element."""
+def element_residual_tangent(
+    f, i, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
+):  # pragma: no cover - numba
+    """f_loc[3:18] += f_E and the K block of X_loc += K_E of element e."""
     length = floats_1d(f, i, LENGTH)[0]
     xi, w = floats_1d(f, i, GAUSS_XI), floats_1d(f, i, GAUSS_W)
     props, twist = floats_3d(f, i, PROPS), floats_2d(f, i, TWIST)
-    emap = ints_2d(i, ELEMENT_DOFS)
-    q_e, f_e, K_e = floats_1d(f, i, Q_E), floats_1d(f, i, F_E), floats_2d(f, i, K_E)
-    work = floats_2d(f, i, WORK)
-    for e in range(emap.shape[0]):
-        for a in range(N_DOF):
-            ga = emap[e, a]
-            q_e[a] = q[ga] if ga >= 0 else 0.0
-        _element_elastic(q_e, length, xi, w, props[e], twist[e], f_e, K_e, work)
-        for a in range(N_DOF):
-            ga = emap[e, a]
-            if ga < 0:
-                continue
-            r[ga] += f_e[a]
-            for b in range(N_DOF):
-                gb = emap[e, b]
-                if gb >= 0:
-                    K[ga, gb] += K_e[a, b]
+    f_e, K_e, work = floats_1d(f, i, F_E), floats_2d(f, i, K_E), floats_2d(f, i, WORK)
+    q_e = local[0, 3 : 3 + N_DOF]
+    _element_elastic(q_e, length, xi, w, props[e], twist[e], f_e, K_e, work)
+    for a in range(N_DOF):
+        f_loc[3 + a] += f_e[a]
+        for b in range(N_DOF):
+            X_loc[2, 3 + a, 3 + b] += K_e[a, b]

@@ -10,7 +10,10 @@ ones with ``M = dr/dq_ddot`` (Eq. 8), ``C = dr/dq_dot`` (Eq. 9, Coriolis) and ``
 kernels (the same f, M, C, K, half to a third of the operations). Units: N, N m.
 
 Reads the step block: pitch and its rates, rotor speed (`solver.terms._packing`). The point
-masses and the absorber's mass are terms of their own (`point_masses`, `absorber`).
+masses and the absorber's mass are terms of their own (`point_masses`, `absorber`). An element
+term (`solver.terms._elements`): its residual kernel loops over the elements itself, its
+tangent kernel adds into the element loop's local vectors of one element, the hinges
+(entries 0-2) and the element's DOFs (3-17).
 """
 
 from __future__ import annotations
@@ -44,9 +47,7 @@ from solver.terms._section import (
     J_COL0,
     J_NCOL,
     accumulate,
-    gather_element,
     hinge_trig,
-    scatter,
     z_from_local,
     z_jacobian,
 )
@@ -68,6 +69,8 @@ F_LOCAL = 12  # work (19,)
 X_LOCAL = 13  # work (3, 19, 19)
 T = 14  # work (3, 10, 19): `accumulate`'s scratch
 LOCAL_DOFS = 15  # int work (19,): the element's global indices
+
+ELEMENT_TERM = True
 
 
 def pack(setup: TermSetup) -> dict[int, np.ndarray]:
@@ -193,59 +196,47 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
-def residual_tangent(f, i, step, q, qd, qdd, r, M, C, K):  # pragma: no cover - numba
-    """r += f_I and M, C, K += its tangents (Eq. 8-10) of the blade mass.
+def element_residual_tangent(
+    f, i, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
+):  # pragma: no cover - numba
+    """f_loc += f_I and X_loc += its tangents (Eq. 8-10) of element e's blade mass.
 
     With all three hinges locked the sections take `section_inertia_kernel_hingeless` (the
     same f, M, C, K on the beam variables, a third of the operations; the hinge rows are
     skipped in `accumulate`).
     """
     geometry = floats_1d(f, i, GEOMETRY)
-    length, precone, d_of, d_fl, d_lp = (
-        geometry[0], geometry[1], geometry[2], geometry[3], geometry[4]
-    )  # fmt: skip
+    length, d_of, d_fl, d_lp = geometry[0], geometry[2], geometry[3], geometry[4]
     in_w, in_x = floats_1d(f, i, GAUSS_W), floats_2d(f, i, STATION)
     in_J, in_props = floats_3d(f, i, JACOBIAN), floats_3d(f, i, PROPS)
-    in_twist = floats_2d(f, i, TWIST)
-    hinge_idx, emap = ints_1d(i, HINGE_DOFS), ints_2d(i, ELEMENT_DOFS)
-    local, zs, X_z = floats_2d(f, i, LOCAL), floats_2d(f, i, Z), floats_3d(f, i, X_Z)
+    in_twist, zs, X_z = floats_2d(f, i, TWIST), floats_2d(f, i, Z), floats_3d(f, i, X_Z)
+    fz, Tw = floats_1d(f, i, F_Z), floats_3d(f, i, T)
     loc, loc_d, loc_dd = local[0], local[1], local[2]
     z, zd, zdd = zs[0], zs[1], zs[2]
     Mz, Cz, Kz = X_z[0], X_z[1], X_z[2]
-    fz, f_loc, loc_idx = floats_1d(f, i, F_Z), floats_1d(f, i, F_LOCAL), ints_1d(i, LOCAL_DOFS)
-    X_loc, Tw = floats_3d(f, i, X_LOCAL), floats_3d(f, i, T)
     M_loc, C_loc, K_loc = X_loc[0], X_loc[1], X_loc[2]
-    th_p, th_p_d, th_p_dd = step[STEP_PITCH], step[STEP_PITCH_RATE], step[STEP_PITCH_ACCEL]
     Omega, Omega_dot = step[STEP_OMEGA], step[STEP_OMEGA_RATE]
+    hinge_idx = ints_1d(i, HINGE_DOFS)
     hingeless = hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0
     i0 = 3 if hingeless else 0
-    for h in range(3):
-        loc_idx[h] = hinge_idx[h]
-    for e in range(emap.shape[0]):
-        gather_element(
-            e, q, qd, qdd, emap, precone, th_p, th_p_d, th_p_dd, True,
-            loc, loc_d, loc_dd, loc_idx, f_loc, M_loc, C_loc, K_loc,
-        )  # fmt: skip
-        for g in range(in_w.shape[0]):
-            Jg = in_J[g]  # z_jacobian of the Gauss point, precomputed
-            z_from_local(Jg, loc, 9, z)
-            z_from_local(Jg, loc_d, 9, zd)
-            z_from_local(Jg, loc_dd, 9, zdd)
-            p = in_props[e, g]
-            if hingeless:
-                section_inertia_kernel_hingeless(
-                    z[:9], zd[:9], zdd[:9], hinge_trig(loc), in_x[e, g], d_of, d_fl, d_lp,
-                    in_twist[e, g], p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot,
-                    fz[:9], Mz[:9, :9], Cz[:9, :9], Kz[:9, :9],
-                )  # fmt: skip
-            else:
-                section_inertia_kernel(
-                    z[:9], zd[:9], zdd[:9], in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
-                    p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot,
-                    fz[:9], Mz[:9, :9], Cz[:9, :9], Kz[:9, :9],
-                )  # fmt: skip
-            accumulate(
-                Jg, 9, in_w[g] * length, fz, Mz, Cz, Kz, True,
-                f_loc, M_loc, C_loc, K_loc, Tw, i0,
+    for g in range(in_w.shape[0]):
+        Jg = in_J[g]  # z_jacobian of the Gauss point, precomputed
+        z_from_local(Jg, loc, 9, z)
+        z_from_local(Jg, loc_d, 9, zd)
+        z_from_local(Jg, loc_dd, 9, zdd)
+        p = in_props[e, g]
+        if hingeless:
+            section_inertia_kernel_hingeless(
+                z[:9], zd[:9], zdd[:9], hinge_trig(loc), in_x[e, g], d_of, d_fl, d_lp,
+                in_twist[e, g], p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot,
+                fz[:9], Mz[:9, :9], Cz[:9, :9], Kz[:9, :9],
             )  # fmt: skip
-        scatter(loc_idx[:18], f_loc[:18], M_loc, C_loc, K_loc, True, r, M, C, K)
+        else:
+            section_inertia_kernel(
+                z[:9], zd[:9], zdd[:9], in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
+                p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot,
+                fz[:9], Mz[:9, :9], Cz[:9, :9], Kz[:9, :9],
+            )  # fmt: skip
+        accumulate(
+            Jg, 9, in_w[g] * length, fz, Mz, Cz, Kz, True, f_loc, M_loc, C_loc, K_loc, Tw, i0
+        )

@@ -2,10 +2,11 @@
 
 ``C_s = M Phi_S diag(2 zeta omega) Phi_S^T M`` on the named modes of the nonrotating blade
 without absorber (`solver.damping.structural_damping_matrix`), or any matrix given to the
-system. Packed as its factors ``C_s = A^T B``, A and B (m, n), when it is of low rank m (the
-modal C_s has rank = number of damped modes, so ``C_s q_dot`` costs 2 m n flops instead of
-n^2), else as its dense transpose ``C_s^T`` (unit-stride columns). Tangent: ``C += C_s``.
-Units: N, N m. Inactive when C_s is zero.
+system. The residual uses its factors ``C_s = A^T B``, A and B (m, n), when it is of low rank
+m (the modal C_s has rank = number of damped modes, so ``C_s q_dot`` costs 2 m n flops
+instead of n^2), else its dense transpose ``C_s^T`` (unit-stride columns). Tangent: ``C +=
+C_s``, the matrix as given (not its factors: the linearized C equals the one `solver.modes`
+builds with C_s added). Units: N, N m. Inactive when C_s is zero.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from solver.terms._packing import TermSetup, floats_1d, floats_2d, floats_3d, in
 # The packed data of this term (its slots): pack() fills them, the kernels read them.
 RANK = 0  # int (1,): m of the factors (0: the dense C_s^T is used)
 FACTORS = 1  # (2, m, n): A and B with C_s = A^T B
-DENSE_T = 2  # (n, n) C_s^T when not of low rank, else (0, 0)
+DENSE_T = 2  # (n, n) C_s^T
 ACCUMULATOR = 3  # work (n,): -C_s q_dot of the dense product
 
 
@@ -53,13 +54,13 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
         return None
     factors = low_rank_factors(C)
     if factors is None:
-        rank, packed, dense_t = 0, np.zeros((2, 0, n)), np.ascontiguousarray(C.T)
+        rank, packed = 0, np.zeros((2, 0, n))
     else:
-        rank, packed, dense_t = factors[0].shape[0], np.stack(factors), np.zeros((0, 0))
+        rank, packed = factors[0].shape[0], np.stack(factors)
     return {
         RANK: np.array([rank], dtype=np.int64),
         FACTORS: packed,
-        DENSE_T: dense_t,
+        DENSE_T: np.ascontiguousarray(C.T),
         ACCUMULATOR: np.zeros(n),
     }
 
@@ -88,18 +89,7 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
 def residual_tangent(f, i, step, q, qd, qdd, r, M, C, K):  # pragma: no cover - numba
     """r += C_s q_dot; C += C_s."""
     residual(f, i, step, q, qd, qdd, r)
-    rank, n = ints_1d(i, RANK)[0], r.shape[0]
-    if rank > 0:
-        factors = floats_3d(f, i, FACTORS)
-        A, B = factors[0], factors[1]
-        for a in range(n):
-            for b in range(n):
-                s = 0.0
-                for j in range(rank):
-                    s += A[j, a] * B[j, b]
-                C[a, b] += s
-    else:
-        dense_t = floats_2d(f, i, DENSE_T)
-        for a in range(n):
-            for b in range(n):
-                C[a, b] += dense_t[b, a]
+    dense_t, n = floats_2d(f, i, DENSE_T), r.shape[0]
+    for a in range(n):
+        for b in range(n):
+            C[a, b] += dense_t[b, a]

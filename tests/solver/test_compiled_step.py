@@ -68,7 +68,8 @@ from solver.settings import (
     blade_contraction_tolerance,
     blade_newton_tolerance,
 )
-from solver.system import _BLADE_NEWTON, BladeSystem, _low_rank_factors
+from solver.system import _BLADE_NEWTON, BladeSystem
+from solver.terms.structural_damping import low_rank_factors
 from tests.solver.test_fast_paths import _rich_system
 
 DT = 60.0 / BENCH_RPM / 360.0  # s
@@ -262,11 +263,11 @@ def _residual_paths_agree(system: BladeSystem) -> None:
     assert float(np.max(np.abs(r_only - r_full))) <= 1e-12 * float(np.max(np.abs(r_full)))
 
 
-def test_modal_structural_damping_packed_as_low_rank_factors() -> None:
+def test_modal_structural_damping_packed_aslow_rank_factors() -> None:
     model = bench_model(300.0)
     system = BladeSystem(model)
     dense = structural_damping_matrix(model, system.dofs)  # independent dense build
-    factors = _low_rank_factors(dense)
+    factors = low_rank_factors(dense)
     assert factors is not None
     A, B = factors
     assert A.shape == B.shape == (len(model.damping.modes), system.n_dof)
@@ -281,7 +282,7 @@ def test_full_rank_structural_damping_uses_dense_product() -> None:
     rng = np.random.default_rng(11)
     X = rng.standard_normal((n, n))
     system = BladeSystem(model, structural_damping=X @ X.T)  # full rank
-    assert _low_rank_factors(system.structural_damping) is None
+    assert low_rank_factors(system.structural_damping) is None
     assert system.structural_damping_rank == 0 and system.has_structural_damping
     _residual_paths_agree(system)
 

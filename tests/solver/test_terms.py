@@ -1,21 +1,26 @@
 """The force terms of `solver.terms`, each on its own, and their sum.
 
 1. Every term's tangents ``M, C, K`` against central differences of the same term's residual
-   kernel, at random moderate states of the configurations of ``test_system`` (rotation and
-   pitch, free and sprung hinges with offsets and precone, absorber with ``y_a0 != 0``, modal
-   structural damping), the "rich" blade of ``test_fast_paths`` (point masses) and a
-   full-rank C_s (the dense product). Steps and the per-column error measure are those of
-   ``test_system`` (exact differences in q_ddot and q_dot for any step, ``h^2`` truncation
-   in q); tolerance 1e-6 per column (measured worst: 9e-9 inertia and point masses, 7e-9
-   absorber, 3e-9 elastic and structural damping, 1e-12 hinges).
+   kernel (a term alone: the generated sum with every other term switched off; the element
+   terms' tangent kernels run in the element loop), at random moderate states of the
+   configurations of ``test_system`` (rotation and pitch, free and sprung hinges with offsets
+   and precone, absorber with ``y_a0 != 0``, modal structural damping), the "rich" blade of
+   ``test_fast_paths`` (point masses) and a full-rank C_s (the dense product). Steps and the
+   per-column error measure are those of ``test_system`` (exact differences in q_ddot and
+   q_dot for any step, ``h^2`` truncation in q); tolerance 1e-6 per column (measured worst:
+   9e-9 inertia and point masses, 7e-9 absorber, 3e-9 elastic and structural damping, 1e-12
+   hinges).
 2. Every term's residual kernel equals the residual of its tangent kernel to 1e-12 of the
    term's largest entry (different kernels for the inertial terms: the generated force-only
    ones; measured 3e-17).
 3. The applied term subtracts its force vector and has no tangent; a term switched off adds
    nothing.
-4. The sum of the terms (`solver.terms._assembly_generated`) equals the assembly of
-   `solver.system.BladeSystem` (r, M, C, K; 1e-12 relative), and ``_assembly_generated.py``
-   is what `solver.terms._codegen` writes for `TERMS`.
+4. ``_assembly_generated.py`` (the sum of the terms that `solver.system.BladeSystem`
+   evaluates) is what `solver.terms._codegen` writes for `TERMS`. (It was checked against the
+   hand-written assembly it replaced before that was removed: r, M, C, K to 1e-12 on the
+   cases of 1, measured 2e-16; the tangents at the equilibrium of the bench blade the same
+   to the bit. The assembled system keeps its own checks in ``test_system``,
+   ``test_fast_paths`` and the references.)
 5. The packing: what a term's ``pack`` returned is what `PackedTerms.array` reads back,
    every registered term fills its slots 0 .. n - 1, and the layout rejects a gap.
 """
@@ -73,7 +78,8 @@ def _case(name: str) -> tuple[BladeSystem, float]:
 
 def _packed(system: BladeSystem, t: float) -> PackedTerms:
     """The terms of ``system`` packed, with its inputs at time t in the step block."""
-    packed = PackedTerms(TERMS, TermSetup(system.model, system.dofs, system.structural_damping))
+    setup = TermSetup(system.model, system.dofs, system.structural_damping)
+    packed = PackedTerms(assembly.SEGMENTS, setup)
     packed.set_active("applied", False)  # as the system without an applied force
     step = packed.step
     step[STEP_TIME] = t
@@ -83,18 +89,30 @@ def _packed(system: BladeSystem, t: float) -> PackedTerms:
 
 
 def _term_functions(packed: PackedTerms, name: str, n: int):
-    module = term_module(name)
-    f, i = packed.segment(name)
-    step = packed.step
+    """The residual and the residual with tangents of term ``name`` alone: the generated sum
+    with every other term switched off (an element term needs the element loop)."""
+    active = {t: packed.is_active(t) for t in TERMS}
+
+    def only_this() -> None:
+        for t in TERMS:
+            packed.set_active(t, t == name)
+
+    def restore() -> None:
+        for t, on in active.items():
+            packed.set_active(t, on)
 
     def residual(q, qd, qdd) -> np.ndarray:
         r = np.zeros(n)
-        module.residual(f, i, step, q, qd, qdd, r)
+        only_this()
+        assembly.residual(packed.floats, packed.ints, q, qd, qdd, r)
+        restore()
         return r
 
     def tangent(q, qd, qdd):
         r, M, C, K = np.zeros(n), *(np.zeros((n, n)) for _ in range(3))
-        module.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
+        only_this()
+        assembly.residual_tangent(packed.floats, packed.ints, q, qd, qdd, r, M, C, K)
+        restore()
         return r, M, C, K
 
     return residual, tangent
@@ -173,39 +191,17 @@ def test_applied_term_subtracts_its_force_and_has_no_tangent() -> None:
     np.testing.assert_allclose(r_with, r_all - force, rtol=0, atol=1e-12 * np.max(np.abs(r_all)))
 
 
-@pytest.mark.parametrize("case", FD_CASES)
-def test_sum_of_terms_equals_the_system_assembly(case: str) -> None:
-    system, t = _case(case)
-    packed = _packed(system, t)
-    n = system.n_dof
-    _, q, qd, qdd = _state(system, 7)
-    r_old, M_old, C_old, K_old = np.zeros(n), *(np.zeros((n, n)) for _ in range(3))
-    system.evaluate(t, q, qd, qdd, r_old, M_old, C_old, K_old)
-    r_only = np.zeros(n)
-    system.evaluate(t, q, qd, qdd, r_only, None, None, None)
-    r_tan, M, C, K = np.zeros(n), *(np.zeros((n, n)) for _ in range(3))
-    assembly.residual_tangent(packed.floats, packed.ints, q, qd, qdd, r_tan, M, C, K)
-    r_sum = np.zeros(n)
-    assembly.residual(packed.floats, packed.ints, q, qd, qdd, r_sum)
-    scale = float(np.max(np.abs(r_old)))
-    for r_new in (r_tan, r_sum):
-        assert float(np.max(np.abs(r_new - r_old))) <= 1e-12 * scale
-    assert float(np.max(np.abs(r_sum - r_only))) <= 1e-12 * scale
-    for X, X_old in ((M, M_old), (C, C_old), (K, K_old)):
-        assert float(np.max(np.abs(X - X_old))) <= 1e-12 * float(np.max(np.abs(X_old)))
-
-
 def test_generated_assembly_is_current() -> None:
     committed = pathlib.Path(_codegen.OUT_PATH).read_text()
     assert _codegen.generate_source() == committed, "run python -m solver.terms._codegen"
-    assert assembly.TERMS == TERMS
+    assert assembly.SEGMENTS == ("_elements", *TERMS)
 
 
 def test_packed_arrays_read_back_what_pack_returned() -> None:
     system, _ = _case("rich")
     setup = TermSetup(system.model, system.dofs, system.structural_damping)
-    packed = PackedTerms(TERMS, setup)
-    for name in TERMS:
+    packed = PackedTerms(assembly.SEGMENTS, setup)
+    for name in assembly.SEGMENTS:
         arrays = term_module(name).pack(setup)
         if arrays is None:
             assert not packed.is_active(name)
@@ -220,11 +216,13 @@ def test_packed_arrays_read_back_what_pack_returned() -> None:
 
 
 def test_pack_must_fill_consecutive_slots(monkeypatch: pytest.MonkeyPatch) -> None:
+    system, _ = _case("hinges-free")
     hinges = term_module("hinges")
     monkeypatch.setattr(hinges, "pack", lambda setup: {0: np.zeros(3), 2: np.zeros(3)})
-    system, _ = _case("hinges-free")
     with pytest.raises(ValueError, match="must fill the slots"):
-        PackedTerms(TERMS, TermSetup(system.model, system.dofs, system.structural_damping))
+        PackedTerms(
+            assembly.SEGMENTS, TermSetup(system.model, system.dofs, system.structural_damping)
+        )
     monkeypatch.undo()
     packed = _packed(system, 0.0)
     with pytest.raises(ValueError, match="no data"):
