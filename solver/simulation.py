@@ -45,7 +45,7 @@ from solver.newmark import (
 from solver.overrides import apply_changes
 from solver.params import BladeModel, load_preset
 from solver.settings import StepSettings, displacement_scale
-from solver.system import AppliedForce, BladeSystem, Controls
+from solver.system import AppliedForce, BladeSystem, Controls, IterateForce
 from solver.validation import check_positive, check_real
 
 FloatArray = NDArray[np.float64]
@@ -286,7 +286,13 @@ class RotorSimulation:
         How a step is solved (`solver.settings`); default the recommended settings.
     applied_force : callable, optional
         ``force(t, out)``: applied generalized forces (N, N m) added into ``out`` (n_dof,)
-        at time t (s); e.g. the Sec. III tip shaker.
+        at time t (s); e.g. the Sec. III tip shaker. Evaluated once per step (it sees the
+        time only), so the compiled Newton iterations keep it.
+    iterate_force : callable, optional
+        ``force(t, q, q_dot, q_ddot, out)``: forces that depend on the state, called with
+        every Newton iterate (e.g. a Python prototype of an aerodynamic term); the steps
+        then run the Python iterations, without its derivatives in the Newton matrix
+        (`solver.system`).
     initial_state : State, optional
         Start here (t, q, q_dot, q_ddot, consistent) instead of the static equilibrium at rest.
 
@@ -303,6 +309,7 @@ class RotorSimulation:
         time_step_s: float | None = None,
         settings: StepSettings | None = None,
         applied_force: AppliedForce | None = None,
+        iterate_force: IterateForce | None = None,
         initial_state: State | None = None,
     ) -> None:
         if not isinstance(model, BladeModel):
@@ -312,7 +319,7 @@ class RotorSimulation:
         self.settings = settings if settings is not None else StepSettings()
         self._dpsi = math.radians(azimuth_step_deg)
         self._fixed_dt = None if time_step_s is None else float(time_step_s)
-        self._system = BladeSystem(model, applied_force=applied_force)
+        self._system = BladeSystem(model, applied_force=applied_force, iterate_force=iterate_force)
         omega = model.rotor.rotor_speed_rad_s
         if self._fixed_dt is None and omega <= 0.0:
             raise ValueError(
@@ -361,11 +368,12 @@ class RotorSimulation:
 
         ``changes`` maps preset fields by their TOML path to new values (as ``--set``, e.g.
         ``{"absorber.natural_frequency_hz": 7.07}``); the other keyword arguments are
-        ``time_step_s``, ``applied_force``, ``initial_state`` or fields of `StepSettings`.
+        ``time_step_s``, ``applied_force``, ``iterate_force``, ``initial_state`` or fields of
+        `StepSettings`.
         """
         model = apply_changes(load_preset(name_or_path), changes or {})
         own = {}
-        for key in ("time_step_s", "applied_force", "initial_state"):
+        for key in ("time_step_s", "applied_force", "iterate_force", "initial_state"):
             if key in settings:
                 own[key] = settings.pop(key)
         return cls(model, azimuth_step_deg, settings=StepSettings(**settings), **own)
