@@ -35,7 +35,8 @@ compiled term (its kernels get q, q_dot, q_ddot like every term, and inputs of i
 slots); to try one out in Python first, ``iterate_force(t, q, q_dot, q_ddot, out)`` is called
 at every residual evaluation with the iterate, without tangent (the Newton matrix leaves its
 derivatives out), and only on the Python iterations: a system with one has no compiled
-iterations (``compiled_newton`` is None; a step then costs the Python loop, ~40 us more).
+iterations (``compiled_newton`` is None; a step then costs the Python loop: 36 us against 26
+us on the bench blade with a callback that does nothing).
 """
 
 from __future__ import annotations

@@ -66,9 +66,8 @@ Z = 9  # work (3, 10): z, z_dot, z_ddot of a section
 F_Z = 10  # work (10,): the section force
 X_Z = 11  # work (3, 10, 10): the section M, C, K
 F_LOCAL = 12  # work (19,)
-X_LOCAL = 13  # work (3, 19, 19)
-T = 14  # work (3, 10, 19): `accumulate`'s scratch
-LOCAL_DOFS = 15  # int work (19,): the element's global indices
+T = 13  # work (3, 10, 19): `accumulate`'s scratch
+LOCAL_DOFS = 14  # int work (19,): the element's global indices
 
 ELEMENT_TERM = True
 
@@ -102,7 +101,6 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray]:
         F_Z: np.zeros(10),
         X_Z: np.zeros((3, 10, 10)),
         F_LOCAL: np.zeros(19),
-        X_LOCAL: np.zeros((3, 19, 19)),
         T: np.zeros((3, 10, 19)),
         LOCAL_DOFS: np.zeros(19, dtype=np.int64),
     }
