@@ -559,6 +559,34 @@ def _section_frame_kernel(model: _Model) -> str:
     return _function(sig, "Deformed section axes; see solver.kinematics.", body)
 
 
+def _aero_geometry_hessian_kernel(model: _Model) -> str:
+    """The second-derivative part of the aerodynamic stiffness (`solver.terms.aerodynamics`):
+
+    ``H[j, k] = F . d2g_0/dz_j dz_k + m (d2g_1/dz_j dz_k . g_2 + dg_1/dz_j . dg_2/dz_k)``
+
+    with ``F`` a force at the pitch axis in rotating components and ``m`` the moment about the
+    deformed beam axis (``dg_1/dz_j . g_2`` is the virtual rotation about that axis)."""
+    n = 9
+    em = _Emitter()
+    em.lines.extend(model.trig_lines)
+    tens = _derivative_tensors(model, em, [model.g0, model.g1, model.g2], model.z, 2, "")
+    get = _getter(tens, n)
+    fs = [sp.Symbol(f"F{c}") for c in range(3)]
+    mom = sp.Symbol("m")
+    for j in range(n):
+        for k in range(n):
+            h = sum(fs[c] * get(0, c, (j, k)) for c in range(3))
+            h += mom * sum(
+                get(1, c, (j, k)) * get(2, c, ()) + get(1, c, (j,)) * get(2, c, (k,))
+                for c in range(3)
+            )
+            em.put(f"H[{j}, {k}]", h)
+    body = _unpack("", "z", 9, Z_NAMES) + [f"F{c} = F[{c}]" for c in range(3)] + em.lines
+    sig = "aero_geometry_hessian_kernel(z, x, d_of, d_fl, d_lp, theta_t, F, m, H)"
+    doc = "F . d2R/dz2 and the moment's rotation Hessian; see solver.terms.aerodynamics."
+    return _function(sig, doc, body)
+
+
 def _ruff_format(src: str) -> str:
     try:
         res = subprocess.run(
@@ -582,6 +610,7 @@ def generate_source() -> str:
         _absorber_kernel(model),
         _pitch_axis_kernel(model),
         _section_frame_kernel(model),
+        _aero_geometry_hessian_kernel(model),
         _section_residual_kernel(model),
         _section_residual_kernel_hingeless(model),
         _section_kernel_hingeless(model),

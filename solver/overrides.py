@@ -35,7 +35,12 @@ def model_to_dict(model: BladeModel) -> dict[str, Any]:
     damping = data.pop("damping")
     out["damping"] = {"modes": list(damping["modes"]), "ratio": damping["ratio"]}
     out["mesh"] = {"n_elements": data.pop("n_elements")}
-    out["aerodynamics"] = {"airfoil": data.pop("airfoil")}
+    out["aerodynamics"] = {
+        "airfoil": data.pop("airfoil"),
+        "enabled": data.pop("aerodynamics_enabled"),
+        "ac_offset_m": data.pop("aerodynamic_center_offset_m"),
+        "root_cutout_m": data.pop("aerodynamic_root_cutout_m"),
+    }
     for key, value in data.items():  # e.g. lists of point masses
         if value:
             out[key] = list(value) if isinstance(value, tuple) else value

@@ -236,6 +236,16 @@ class BladeModel:
     airfoil: str = "naca0012"
     """The section's C81 table: a shipped name (`solver.aero.airfoil`) or a file path (TOML
     ``[aerodynamics] airfoil``, relative to the preset file)."""
+    aerodynamics_enabled: bool = False
+    """Whether the aerodynamic force term (`solver.terms.aerodynamics`, Eq. 11-13) acts on the
+    blade (TOML ``[aerodynamics] enabled``); off by default: the blade in vacuum."""
+    aerodynamic_center_offset_m: float = 0.0
+    """Chordwise offset of the aerodynamic centre (the quarter chord) ahead of the pitch axis
+    (m, toward the leading edge; TOML ``[aerodynamics] ac_offset_m``); 0: the pitch axis at
+    the quarter chord."""
+    aerodynamic_root_cutout_m: float = 0.0
+    """Radius from the hub centre inside which the blade carries no air loads (m; TOML
+    ``[aerodynamics] root_cutout_m``); 0: aerodynamic from the root of the beam."""
 
     def __post_init__(self) -> None:
         require(len(self.segments) > 0, "segments", "at least one blade segment is needed")
@@ -273,6 +283,18 @@ class BladeModel:
             and all(isinstance(p, PointMass) for p in self.point_masses),
             "point_masses",
             "must be a tuple of PointMass",
+        )
+        require(
+            isinstance(self.aerodynamics_enabled, bool),
+            "aerodynamics.enabled",
+            f"must be true or false, got {self.aerodynamics_enabled!r}",
+        )
+        check_real(self.aerodynamic_center_offset_m, "aerodynamics.ac_offset_m")
+        check_non_negative(self.aerodynamic_root_cutout_m, "aerodynamics.root_cutout_m")
+        require(
+            self.aerodynamic_root_cutout_m < self.rotor.radius_m,
+            "aerodynamics.root_cutout_m",
+            f"{self.aerodynamic_root_cutout_m} m is not inside the radius {self.rotor.radius_m} m",
         )
         for i, pm in enumerate(self.point_masses):
             require(
@@ -460,8 +482,33 @@ def model_from_dict(
         point_masses=point_masses,
         damping=damping,
         n_elements=mesh.get("n_elements", 10),
-        airfoil=_airfoil_of(data.get("aerodynamics", {}), base_dir),
+        **_aerodynamics_of(data.get("aerodynamics", {}), base_dir),
     )
+
+
+_AERO_FIELDS = {
+    "airfoil": "airfoil",
+    "enabled": "aerodynamics_enabled",
+    "ac_offset_m": "aerodynamic_center_offset_m",
+    "root_cutout_m": "aerodynamic_root_cutout_m",
+}
+"""The ``[aerodynamics]`` keys and the `BladeModel` fields they set."""
+
+
+def _aerodynamics_of(table: Any, base_dir: Path | None) -> dict[str, Any]:
+    """The `BladeModel` fields of the ``[aerodynamics]`` table (`_AERO_FIELDS`)."""
+    if not isinstance(table, Mapping):
+        raise ParameterError(f"aerodynamics: must be a table, got {table!r}")
+    unknown = sorted(set(table) - set(_AERO_FIELDS))
+    if unknown:
+        raise ParameterError(
+            f"aerodynamics: unknown field(s) {unknown}; known: {sorted(_AERO_FIELDS)}"
+        )
+    out: dict[str, Any] = {"airfoil": _airfoil_of(table, base_dir)}
+    for key, name in _AERO_FIELDS.items():
+        if key != "airfoil" and key in table:
+            out[name] = table[key]
+    return out
 
 
 def _airfoil_of(table: Any, base_dir: Path | None) -> str:
@@ -469,9 +516,6 @@ def _airfoil_of(table: Any, base_dir: Path | None) -> str:
     (relative to the preset file's folder), checked to read as a C81 table."""
     if not isinstance(table, Mapping):
         raise ParameterError(f"aerodynamics: must be a table, got {table!r}")
-    unknown = sorted(set(table) - {"airfoil"})
-    if unknown:
-        raise ParameterError(f"aerodynamics: unknown field(s) {unknown}; known: ['airfoil']")
     name = table.get("airfoil", "naca0012")
     if not isinstance(name, str) or not name:
         raise ParameterError(f"aerodynamics.airfoil: must be a table name or a path, got {name!r}")

@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from solver.aero.section import SPEED_OF_SOUND_M_S  # the rotor speed keeps the tip below it
 from solver.loads import CompiledLoads
 from solver.modes import linearized_about_equilibrium
 from solver.newmark import (
@@ -59,9 +60,6 @@ __all__ = [
     "Snapshot",
     "StepFailedError",
 ]
-
-SPEED_OF_SOUND_M_S = 340.3
-"""Sea-level speed of sound (m/s): the rotor speed input must keep the tip below it."""
 
 INPUT_LIMITS: dict[str, tuple[float, float]] = {
     "collective_rad": (-math.radians(30.0), math.radians(30.0)),

@@ -32,6 +32,10 @@ from solver.aero.c81 import COEFFICIENTS
 
 FloatArray = NDArray[np.float64]
 
+SPEED_OF_SOUND_M_S = 340.3
+"""Speed of sound (m/s) of the Mach numbers of the loads: sea level, standard atmosphere (the
+one value the solver uses; the table generator keeps its own)."""
+
 MIN_SPEED_M_S = 1e-9
 """Section speed (m/s) below which the loads are zero."""
 

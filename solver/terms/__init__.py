@@ -48,6 +48,7 @@ TERMS = (
     "elastic",
     "inertia",
     "absorber",
+    "aerodynamics",
     "point_masses",
     "hinges",
     "structural_damping",

@@ -5,7 +5,9 @@
    terms' tangent kernels run in the element loop), at random moderate states of the
    configurations of ``test_system`` (rotation and pitch, free and sprung hinges with offsets
    and precone, absorber with ``y_a0 != 0``, modal structural damping), the "rich" blade of
-   ``test_fast_paths`` (point masses) and a full-rank C_s (the dense product). Steps and the
+   ``test_fast_paths`` (point masses), a full-rank C_s (the dense product) and the sprung
+   hinged blade in the air (the aerodynamic term, hover; q_dot steps as small as the q ones
+   there, its loads being nonlinear in the velocities; measured 3e-8). Steps and the
    per-column error measure are those of ``test_system`` (exact differences in q_ddot and
    q_dot for any step, ``h^2`` truncation in q); tolerance 1e-6 per column (measured worst:
    9e-9 inertia and point masses, 7e-9 absorber, 3e-9 elastic and structural damping, 1e-12
@@ -58,6 +60,7 @@ FD_CASES = [
     "structural-damping",
     "rich",
     "dense-damping",
+    "aerodynamics",
 ]
 
 
@@ -73,6 +76,16 @@ def _case(name: str) -> tuple[BladeSystem, float]:
         return _rich_system(), 0.0123
     if name == "dense-damping":
         return _dense_damping()
+    if name == "aerodynamics":  # the sprung hinges with offsets, in the air (hover, no inflow)
+        system, t = _system("hinges-sprung")
+        model = system.model.with_changes(
+            aerodynamics_enabled=True,
+            aerodynamic_center_offset_m=0.03,
+            aerodynamic_root_cutout_m=0.3,
+        )
+        aero = BladeSystem(model)
+        aero.controls = system.controls
+        return aero, t
     return _system(name)
 
 
@@ -152,7 +165,9 @@ def test_each_term_tangent_matches_finite_differences_of_its_residual(case: str)
         for key, A in (("M", M), ("C", C), ("K", K)):
             fd, steps = np.zeros((n, n)), np.zeros(n)
             for j in range(n):
-                h = {"M": 100.0, "C": 10.0, "K": 1e-4}[key] * s[j]
+                # q_dot enters the air loads nonlinearly: steps like those in q there
+                h_c = 1e-4 if name == "aerodynamics" else 10.0
+                h = {"M": 100.0, "C": h_c, "K": 1e-4}[key] * s[j]
                 steps[j] = h
                 plus = [q.copy(), qd.copy(), qdd.copy()]
                 minus = [q.copy(), qd.copy(), qdd.copy()]

@@ -1,0 +1,336 @@
+"""Aerodynamic force term -Q_A: quasi-steady strip theory from the table (paper Eq. 11-13).
+
+At each Gauss point of each element (the inertial term's points) the pitch-axis point of the
+section (``eta = zeta_s = 0``) moves with the absolute velocity ``V`` of
+`solver.kinematics.pitch_axis_kinematics` (rotating-frame components). The air moves with
+
+    V_air = Omega R (-mu, 0, lambda)  (shaft frame: x forward, y starboard, z down),
+    lambda = lambda_i(r, psi) - mu tan(alpha_s),
+    lambda_i = lambda_0 + r (lambda_1s sin psi + lambda_1c cos psi),
+
+the free stream (advance ratio mu, shaft angle alpha_s positive aft) and the induced inflow
+in the sign convention of `solver.aero.inflow` (positive down through the disk, tip-speed
+units, r the undeformed radius of the point over R). This is Eq. 11 with the tip-path-plane
+matrix ``T_tps`` the identity: the inflow states are taken in the shaft frame (their tilt
+with the tip-path plane is second order for the small tilts of trim). The velocity relative
+to the air, ``W = V - T_rs(psi) V_air``, has the components ``u_t = E_1 . W`` (along the
+deformed chord, toward the leading edge) and ``u_p = E_2 . W`` (along the section normal) in
+the deformed section axes E (`solver.kinematics.section_frame`); the spanwise one does not
+enter (2-D strip theory). `solver.aero.section.section_loads` gives the lift and drag per unit
+span ``F = F_t E_1 + F_p E_2`` and the quarter-chord moment ``M_qc`` about the beam axis E_0.
+The aerodynamic centre (the quarter chord) sits ``e`` ahead of the pitch axis (model
+parameter ``aerodynamic_center_offset_m``, default 0: the pitch axis at the quarter chord),
+so the moment about the pitch axis is ``M = M_qc + e F_p``. Eq. 13 with ``R_s`` the
+pitch-axis point and the virtual rotation about E_0, ``delta a . E_0 = delta E_1 . E_2``:
+
+    Q_A,i = int (F . dR_s/dq_i + M dE_1/dq_i . E_2) dl,      r -= Q_A
+
+(``docs/solver-conventions.md``). Tangents: ``M = 0``, ``C = -dQ_A/dq_dot`` (through the
+section velocities: the aerodynamic damping), ``K = -dQ_A/dq`` (the velocities, the axes the
+loads act along, and the second derivatives of R_s and E_1 of
+`solver._inertia_generated.aero_geometry_hessian_kernel`). The table's derivatives are those
+of its bilinear interpolant (`solver.aero.airfoil`). Points inside the root cut-out
+(``aerodynamic_root_cutout_m``, a radius from the hub centre) carry no load.
+
+The term acts only on a model with ``aerodynamics_enabled`` (off by default). Its inputs,
+written between steps (`solver.system.BladeSystem.term_array`, slot `INPUTS`): air density,
+speed of sound, advance ratio, shaft angle and the three inflow states (Pitt-Peters will write
+them). Reads the step block: azimuth, pitch, rotor speed. Units: N, N m.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from solver._inertia_generated import (
+    aero_geometry_hessian_kernel,
+    pitch_axis_kernel,
+    section_frame_kernel,
+)
+from solver._jit import JIT
+from solver.aero.airfoil import load_airfoil
+from solver.aero.section import SPEED_OF_SOUND_M_S, pack_airfoil, section_loads
+from solver.structure.element import N_DOF, N_VAR, _shape_matrix
+from solver.structure.quadrature import gauss_legendre
+from solver.terms._packing import (
+    STEP_AZIMUTH,
+    STEP_OMEGA,
+    STEP_PITCH,
+    STEP_PITCH_RATE,
+    TermSetup,
+    floats_1d,
+    floats_2d,
+    floats_3d,
+    ints_1d,
+    ints_2d,
+)
+from solver.terms._section import J_COL0, J_NCOL, accumulate, z_from_local, z_jacobian
+
+# The packed data of this term (its slots): pack() fills them, the kernels read them.
+GEOMETRY = 0  # (8,) precone (rad), d_of, d_fl, d_lp, R, root offset, chord, ac offset (m)
+WEIGHT = 1  # (n_el, g) Gauss weight times element length (m), 0 inside the root cut-out
+STATION = 2  # (n_el, g) span station x of each Gauss point (m)
+JACOBIAN = 3  # (g, 9, 18) dz/d[hinges, q_e] at each Gauss point
+TWIST = 4  # (n_el, g) pretwist (rad)
+AIRFOIL = 5  # (n,) the table, `solver.aero.section.pack_airfoil`
+INPUTS = 6  # (8,) written between steps: the `INPUT_*` entries below
+HINGE_DOFS = 7  # int (3,): global index of beta, zeta, theta_h (-1: locked)
+ELEMENT_DOFS = 8  # int (n_el, 15)
+LOCAL = 9  # work (2, 19): the element's local values and rates (residual kernel)
+Z = 10  # work (2, 10): z, z_dot of a section
+F_Z = 11  # work (10,): the section force
+X_Z = 12  # work (3, 10, 10): the section M (zero), C, K
+F_LOCAL = 13  # work (19,)
+T = 14  # work (3, 10, 19): `accumulate`'s scratch
+LOCAL_DOFS = 15  # int work (19,)
+KIN = 16  # work (8, 9): pos, vel (rows 0, 1: first 3), dpos/dz (rows 2-4), dvel/dz (5-7)
+FRAME = 17  # work (3, 3, 9): dE/dz of the section axes
+LOADS = 18  # work (9,): `section_loads`
+HESSIAN = 19  # work (9, 9): `aero_geometry_hessian_kernel`
+VEC = 20  # work (4, 9): du_t/dz, du_p/dz, du_t/dz_dot, du_p/dz_dot
+FORCE = 21  # work (3,): F in rotating components
+AXES = 22  # work (3, 3): the section axes E (rows)
+
+# entries of INPUTS
+INPUT_DENSITY, INPUT_SPEED_OF_SOUND, INPUT_ADVANCE_RATIO, INPUT_SHAFT_ANGLE = 0, 1, 2, 3
+INPUT_LAMBDA_0, INPUT_LAMBDA_1S, INPUT_LAMBDA_1C = 4, 5, 6
+DEFAULT_DENSITY_KG_M3 = 1.225
+"""Air density of the term until an input is written (sea level, ISA)."""
+
+ELEMENT_TERM = True
+
+
+def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
+    """The Gauss points, pretwist, geometry and table of ``setup.model``; None unless the
+    model has ``aerodynamics_enabled``."""
+    model, length = setup.model, setup.element_length_m
+    if not model.aerodynamics_enabled:
+        return None
+    n_el, g = model.n_elements, setup.n_gauss_inertia
+    xi, w = gauss_legendre(g)
+    x = setup.x_start[:, None] + length * xi[None, :]
+    _, _, twist = setup.section_rows(x.ravel())
+    jacobian = np.zeros((g, 9, 18))
+    shape = np.zeros((N_VAR, N_DOF))
+    for k in range(g):
+        _shape_matrix(float(xi[k]), length, shape)
+        z_jacobian(shape, jacobian[k])
+    h = model.hinges
+    root = h.root_offset_m
+    weight = np.where(root + x >= model.aerodynamic_root_cutout_m, length * w[None, :], 0.0)
+    inputs = np.zeros(8)
+    inputs[INPUT_DENSITY] = DEFAULT_DENSITY_KG_M3
+    inputs[INPUT_SPEED_OF_SOUND] = SPEED_OF_SOUND_M_S
+    geometry = [
+        h.precone_rad, h.d_of_m, h.d_fl_m, h.d_lp_m, model.rotor.radius_m, root,
+        model.rotor.chord_m, model.aerodynamic_center_offset_m,
+    ]  # fmt: skip
+    return {
+        GEOMETRY: np.array(geometry),
+        WEIGHT: weight,
+        STATION: x,
+        JACOBIAN: jacobian,
+        TWIST: twist.reshape(n_el, g),
+        AIRFOIL: pack_airfoil(load_airfoil(model.airfoil)),
+        INPUTS: inputs,
+        HINGE_DOFS: np.asarray(setup.dofs.hinge_index, dtype=np.int64),
+        ELEMENT_DOFS: np.asarray(setup.dofs.element_dofs, dtype=np.int64),
+        LOCAL: np.zeros((2, 19)),
+        Z: np.zeros((2, 10)),
+        F_Z: np.zeros(10),
+        X_Z: np.zeros((3, 10, 10)),
+        F_LOCAL: np.zeros(19),
+        T: np.zeros((3, 10, 19)),
+        LOCAL_DOFS: np.zeros(19, dtype=np.int64),
+        KIN: np.zeros((8, 9)),
+        FRAME: np.zeros((3, 3, 9)),
+        LOADS: np.zeros(9),
+        HESSIAN: np.zeros((9, 9)),
+        VEC: np.zeros((4, 9)),
+        FORCE: np.zeros(3),
+        AXES: np.zeros((3, 3)),
+    }
+
+
+@numba.njit(**JIT)
+def _air_velocity(geometry, inputs, x, psi, Omega):  # pragma: no cover - numba
+    """The air's velocity at span station x (m) in rotating components (m/s): the free
+    stream and the induced inflow (module docstring), ``T_rs(psi) V_air``."""
+    radius = geometry[4]
+    vr = Omega * radius
+    r = (geometry[5] + x) / radius
+    mu = inputs[INPUT_ADVANCE_RATIO]
+    c, s = math.cos(psi), math.sin(psi)
+    lam = (
+        inputs[INPUT_LAMBDA_0]
+        + r * (inputs[INPUT_LAMBDA_1S] * s + inputs[INPUT_LAMBDA_1C] * c)
+        - mu * math.tan(inputs[INPUT_SHAFT_ANGLE])
+    )
+    # T_rs rows: rotating x = (-c, s, 0), y = (s, c, 0), z = (0, 0, -1) in the shaft frame
+    return c * mu * vr, -s * mu * vr, -lam * vr
+
+
+@numba.njit(**JIT)
+def section_force(
+    z, zd, x, theta_t, geometry, inputs, airfoil, psi, Omega, tangents,
+    kin, E, dE, loads, hessian, vec, force, fz, Xz,
+):  # fmt: skip  # pragma: no cover - numba
+    """fz[:9] = -Q_A per unit span of the section (N, N m per m) and, with ``tangents``,
+    Xz[1] = its C and Xz[2] its K (9 x 9, per unit span); Xz[0] (M) is left alone (zero).
+    The work arrays: kin (8, 9), E (3, 3), dE (3, 3, 9), loads (9,), hessian (9, 9), vec (4, 9),
+    force (3,)."""
+    d_of, d_fl, d_lp = geometry[1], geometry[2], geometry[3]
+    chord, e_ac = geometry[6], geometry[7]
+    pos, vel = kin[0, :3], kin[1, :3]
+    dpos, dvel = kin[2:5], kin[5:8]
+    pitch_axis_kernel(z, zd, x, d_of, d_fl, d_lp, Omega, pos, vel, dpos, dvel)
+    section_frame_kernel(z, theta_t, E, dE)
+    ax, ay, az = _air_velocity(geometry, inputs, x, psi, Omega)
+    w0, w1, w2 = vel[0] - ax, vel[1] - ay, vel[2] - az
+    u_t = E[1, 0] * w0 + E[1, 1] * w1 + E[1, 2] * w2
+    u_p = E[2, 0] * w0 + E[2, 1] * w1 + E[2, 2] * w2
+    section_loads(
+        u_t, u_p, inputs[INPUT_DENSITY], chord, inputs[INPUT_SPEED_OF_SOUND], airfoil, loads
+    )
+    ft, fp = loads[0], loads[1]
+    m_pa = loads[2] + e_ac * fp
+    for c in range(3):
+        force[c] = ft * E[1, c] + fp * E[2, c]
+    for j in range(9):
+        s = 0.0
+        g = 0.0
+        for c in range(3):
+            s += force[c] * dpos[c, j]
+            g += dE[1, c, j] * E[2, c]
+        fz[j] = -(s + m_pa * g)
+    if not tangents:
+        return
+    # section velocities: d/dz and d/dz_dot
+    for j in range(9):
+        a_t = 0.0
+        a_p = 0.0
+        b_t = 0.0
+        b_p = 0.0
+        for c in range(3):
+            wc = w0 if c == 0 else (w1 if c == 1 else w2)
+            a_t += dE[1, c, j] * wc + E[1, c] * dvel[c, j]
+            a_p += dE[2, c, j] * wc + E[2, c] * dvel[c, j]
+            b_t += E[1, c] * dpos[c, j]
+            b_p += E[2, c] * dpos[c, j]
+        vec[0, j], vec[1, j], vec[2, j], vec[3, j] = a_t, a_p, b_t, b_p
+    aero_geometry_hessian_kernel(z, x, d_of, d_fl, d_lp, theta_t, force, m_pa, hessian)
+    C, K = Xz[1], Xz[2]
+    for k in range(9):
+        # z_dot_k: only the loads' magnitudes change
+        dft = loads[3] * vec[2, k] + loads[4] * vec[3, k]
+        dfp = loads[5] * vec[2, k] + loads[6] * vec[3, k]
+        dm = loads[7] * vec[2, k] + loads[8] * vec[3, k] + e_ac * dfp
+        # z_k: the magnitudes, and the axes they act along
+        kft = loads[3] * vec[0, k] + loads[4] * vec[1, k]
+        kfp = loads[5] * vec[0, k] + loads[6] * vec[1, k]
+        km = loads[7] * vec[0, k] + loads[8] * vec[1, k] + e_ac * kfp
+        for j in range(9):
+            sc = 0.0
+            sk = 0.0
+            g = 0.0
+            for c in range(3):
+                sc += (dft * E[1, c] + dfp * E[2, c]) * dpos[c, j]
+                sk += (kft * E[1, c] + kfp * E[2, c] + ft * dE[1, c, k] + fp * dE[2, c, k]) * dpos[
+                    c, j
+                ]
+                g += dE[1, c, j] * E[2, c]
+            C[j, k] = -(sc + dm * g)
+            K[j, k] = -(sk + km * g + hessian[j, k])
+
+
+@numba.njit(**JIT)
+def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
+    """r -= Q_A of the air loads on the blade (N, N m)."""
+    geometry, inputs = floats_1d(f, i, GEOMETRY), floats_1d(f, i, INPUTS)
+    precone = geometry[0]
+    in_wl, in_x = floats_2d(f, i, WEIGHT), floats_2d(f, i, STATION)
+    in_J, in_twist = floats_3d(f, i, JACOBIAN), floats_2d(f, i, TWIST)
+    airfoil = floats_1d(f, i, AIRFOIL)
+    hinge_idx, emap = ints_1d(i, HINGE_DOFS), ints_2d(i, ELEMENT_DOFS)
+    local, zs = floats_2d(f, i, LOCAL), floats_2d(f, i, Z)
+    loc, loc_d = local[0], local[1]
+    z, zd = zs[0], zs[1]
+    fz, f_loc, loc_idx = floats_1d(f, i, F_Z), floats_1d(f, i, F_LOCAL), ints_1d(i, LOCAL_DOFS)
+    kin, E, dE = floats_2d(f, i, KIN), floats_2d(f, i, AXES), floats_3d(f, i, FRAME)
+    loads, hessian = floats_1d(f, i, LOADS), floats_2d(f, i, HESSIAN)
+    vec, force, Xz = floats_2d(f, i, VEC), floats_1d(f, i, FORCE), floats_3d(f, i, X_Z)
+    psi, Omega = step[STEP_AZIMUTH], step[STEP_OMEGA]
+    i0 = 3 if hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0 else 0
+    for e in range(emap.shape[0]):
+        for a in range(18):
+            ga = hinge_idx[a] if a < 3 else emap[e, a - 3]
+            loc_idx[a] = ga
+            if ga >= 0:
+                loc[a] = q[ga]
+                loc_d[a] = qd[ga]
+            else:
+                loc[a] = 0.0
+                loc_d[a] = 0.0
+            f_loc[a] = 0.0
+        loc[0] += precone
+        loc[2] += step[STEP_PITCH]
+        loc_d[2] += step[STEP_PITCH_RATE]
+        for g in range(in_wl.shape[1]):
+            wl = in_wl[e, g]
+            if wl == 0.0:
+                continue
+            Jg = in_J[g]
+            z_from_local(Jg, loc, 9, z)
+            z_from_local(Jg, loc_d, 9, zd)
+            section_force(
+                z[:9], zd[:9], in_x[e, g], in_twist[e, g], geometry, inputs, airfoil, psi,
+                Omega, False, kin, E, dE, loads, hessian, vec, force, fz, Xz,
+            )  # fmt: skip
+            for k in range(i0, 9):
+                fk = wl * fz[k]
+                for a in range(J_COL0[k], J_COL0[k] + J_NCOL[k]):
+                    f_loc[a] += fk * Jg[k, a]
+        for a in range(18):
+            ga = loc_idx[a]
+            if ga >= 0:
+                r[ga] += f_loc[a]
+
+
+@numba.njit(**JIT)
+def element_residual_tangent(
+    f, i, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
+):  # pragma: no cover - numba
+    """f_loc -= Q_A and X_loc += its tangents (C, K; M = 0) of element e's air loads."""
+    geometry, inputs = floats_1d(f, i, GEOMETRY), floats_1d(f, i, INPUTS)
+    in_wl, in_x = floats_2d(f, i, WEIGHT), floats_2d(f, i, STATION)
+    in_J, in_twist = floats_3d(f, i, JACOBIAN), floats_2d(f, i, TWIST)
+    airfoil = floats_1d(f, i, AIRFOIL)
+    zs, X_z, Tw = floats_2d(f, i, Z), floats_3d(f, i, X_Z), floats_3d(f, i, T)
+    fz = floats_1d(f, i, F_Z)
+    kin, E, dE = floats_2d(f, i, KIN), floats_2d(f, i, AXES), floats_3d(f, i, FRAME)
+    loads, hessian = floats_1d(f, i, LOADS), floats_2d(f, i, HESSIAN)
+    vec, force = floats_2d(f, i, VEC), floats_1d(f, i, FORCE)
+    z, zd = zs[0], zs[1]
+    psi, Omega = step[STEP_AZIMUTH], step[STEP_OMEGA]
+    hinge_idx = ints_1d(i, HINGE_DOFS)
+    hingeless = hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0
+    i0 = 3 if hingeless else 0
+    X_z[0, :, :] = 0.0
+    for g in range(in_wl.shape[1]):
+        wl = in_wl[e, g]
+        if wl == 0.0:
+            continue
+        Jg = in_J[g]
+        z_from_local(Jg, local[0], 9, z)
+        z_from_local(Jg, local[1], 9, zd)
+        section_force(
+            z[:9], zd[:9], in_x[e, g], in_twist[e, g], geometry, inputs, airfoil, psi, Omega,
+            True, kin, E, dE, loads, hessian, vec, force, fz, X_z,
+        )  # fmt: skip
+        accumulate(
+            Jg, 9, wl, fz, X_z[0], X_z[1], X_z[2], True, f_loc, X_loc[0], X_loc[1], X_loc[2],
+            Tw, i0,
+        )  # fmt: skip
