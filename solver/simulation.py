@@ -18,8 +18,10 @@ One step is one azimuth step ``dpsi`` (``dt = dpsi / Omega``), or a fixed ``time
 (required at 0 rpm). A step that fails (no Newton convergence, a non-finite state) leaves the
 state as it was and raises :class:`StepFailedError`; the caller may retry with smaller steps.
 
-Flight-state inputs (advance ratio, shaft angle, air density) are accepted and held now; they
-act once the aerodynamics land (Sec. II-C, II-F).
+Flight-state inputs (advance ratio, shaft angle, air density) go to the aerodynamic term
+(`solver.terms.aerodynamics`) of a model with ``[aerodynamics] enabled``; on a blade in
+vacuum (the default) they are accepted and held. The inflow states are the term's inputs
+(``system.aerodynamic_inputs``) until the Pitt-Peters coupling (Sec. II-C) lands.
 """
 
 from __future__ import annotations
@@ -47,6 +49,7 @@ from solver.overrides import apply_changes
 from solver.params import BladeModel, load_preset
 from solver.settings import StepSettings, displacement_scale
 from solver.system import AppliedForce, BladeSystem, Controls, IterateForce
+from solver.terms import aerodynamics
 from solver.validation import check_positive, check_real
 
 FloatArray = NDArray[np.float64]
@@ -616,6 +619,11 @@ class RotorSimulation:
                 system.rotor_speed_rad_s = omega
             else:
                 system.set_rotor_speed(omega, t)
+        aero = system.aerodynamic_inputs
+        if aero is not None:  # the flight state of the air loads
+            aero[aerodynamics.INPUT_DENSITY] = inp.air_density_kg_m3
+            aero[aerodynamics.INPUT_ADVANCE_RATIO] = inp.advance_ratio
+            aero[aerodynamics.INPUT_SHAFT_ANGLE] = inp.shaft_angle_rad
         if self.model.absorber is not None:
             k = inp.absorber_stiffness_n_m
             system.absorber_stiffness_n_m = k

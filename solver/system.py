@@ -56,7 +56,7 @@ from solver.dofs import DofMap, build_dof_map
 from solver.newmark import compiled_newton
 from solver.params import BladeModel
 from solver.structure.element import N_DOF, _element_elastic, element_work
-from solver.terms import absorber, applied, elastic, structural_damping
+from solver.terms import absorber, aerodynamics, applied, elastic, structural_damping
 from solver.terms._assembly_generated import SEGMENTS
 from solver.terms._assembly_generated import residual as _terms_residual
 from solver.terms._assembly_generated import residual_tangent as _terms_residual_tangent
@@ -174,6 +174,7 @@ class BladeSystem:
             else (0.0, 0.0)
         )
         self._absorber_tuning = absorber_tuning
+        self._aero_inputs: np.ndarray | None = None
         self.structural_damping = structural_damping  # packs the terms
         self.applied_force = applied_force
         self._iterate_force = iterate_force
@@ -201,7 +202,19 @@ class BladeSystem:
             else np.zeros(2)
         )
         self._absorber_inputs[:] = self._absorber_tuning
+        kept = self._aero_inputs
+        if self._terms.is_active("aerodynamics"):
+            self._aero_inputs = self._terms.array("aerodynamics", aerodynamics.INPUTS)
+            if kept is not None:
+                self._aero_inputs[:] = kept
         self._terms.set_active("applied", self._applied_force is not None)
+
+    @property
+    def aerodynamic_inputs(self) -> np.ndarray | None:
+        """The aerodynamic term's inputs (`solver.terms.aerodynamics.INPUTS`, a writable view:
+        air density, speed of sound, advance ratio, shaft angle, inflow states), written
+        between steps and kept when the terms are packed again; None without aerodynamics."""
+        return self._aero_inputs
 
     @property
     def terms(self) -> PackedTerms:
