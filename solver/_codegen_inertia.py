@@ -587,6 +587,38 @@ def _aero_geometry_hessian_kernel(model: _Model) -> str:
     return _function(sig, doc, body)
 
 
+def _aero_residual_kinematics_kernel(model: _Model) -> str:
+    """What the residual of the aerodynamic term needs of a section, in one pass: the
+    absolute velocity of the pitch-axis point, dR/dz, the chord and normal axes E_1, E_2
+    (rows 1, 2 of E) and ``G_j = dE_1/dz_j . E_2`` (the virtual rotation about the beam axis);
+    no d(vel)/dz and no dE/dz of the other rows (`pitch_axis_kernel` and
+    `section_frame_kernel` give those, for the tangents)."""
+    n = 9
+    em = _Emitter()
+    em.lines.extend(model.trig_lines)
+    tens = _derivative_tensors(model, em, [model.g0, model.g1, model.g2], model.z, 1, "")
+    get = _getter(tens, n)
+    om = sp.Symbol("Omega")
+    zd = [sp.Symbol(f"zd{i}") for i in range(n)]
+    g = [get(0, c, ()) for c in range(3)]
+    wv = _wx(om, g)
+    for c in range(3):
+        em.put(f"vel[{c}]", sum(get(0, c, (a,)) * zd[a] for a in range(n)) + wv[c])
+        em.put(f"E[1, {c}]", get(1, c, ()))
+        em.put(f"E[2, {c}]", get(2, c, ()))
+    for j in range(n):
+        for c in range(3):
+            em.put(f"dpos_dz[{c}, {j}]", get(0, c, (j,)))
+        em.put(f"G[{j}]", sum(get(1, c, (j,)) * get(2, c, ()) for c in range(3)))
+    body = _unpack("", "z", 9, Z_NAMES) + _unpack("zd", "z_dot", 9) + em.lines
+    sig = (
+        "aero_residual_kinematics_kernel(z, z_dot, x, d_of, d_fl, d_lp, theta_t, Omega, vel, E, "
+        "dpos_dz, G)"
+    )
+    doc = "Section kinematics of the aerodynamic residual; see solver.terms.aerodynamics."
+    return _function(sig, doc, body)
+
+
 def _ruff_format(src: str) -> str:
     try:
         res = subprocess.run(
@@ -611,6 +643,7 @@ def generate_source() -> str:
         _pitch_axis_kernel(model),
         _section_frame_kernel(model),
         _aero_geometry_hessian_kernel(model),
+        _aero_residual_kinematics_kernel(model),
         _section_residual_kernel(model),
         _section_residual_kernel_hingeless(model),
         _section_kernel_hingeless(model),

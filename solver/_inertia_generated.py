@@ -7820,6 +7820,316 @@ def aero_geometry_hessian_kernel(z, x, d_of, d_fl, d_lp, theta_t, F, m, H):
     return None
 
 
+@numba.njit(**JIT)
+def aero_residual_kinematics_kernel(
+    z, z_dot, x, d_of, d_fl, d_lp, theta_t, Omega, vel, E, dpos_dz, G
+):
+    """Section kinematics of the aerodynamic residual; see solver.terms.aerodynamics."""
+    beta = z[0]
+    zeta = z[1]
+    theta = z[2]
+    u = z[3]
+    v = z[4]
+    w = z[5]
+    vp = z[6]
+    wp = z[7]
+    phi = z[8]
+    zd0 = z_dot[0]
+    zd1 = z_dot[1]
+    zd2 = z_dot[2]
+    zd3 = z_dot[3]
+    zd4 = z_dot[4]
+    zd5 = z_dot[5]
+    zd6 = z_dot[6]
+    zd7 = z_dot[7]
+    zd8 = z_dot[8]
+    cb = math.cos(beta)
+    sb = math.sin(beta)
+    cz = math.cos(zeta)
+    sz = math.sin(zeta)
+    ct = math.cos(theta)
+    st = math.sin(theta)
+    c1 = math.cos(theta_t + phi)
+    s1 = math.sin(theta_t + phi)
+    x0 = cb * cz
+    x1 = ct * sb
+    x2 = w * x1
+    x3 = sb * st
+    x4 = v * x3
+    x5 = cb * ct
+    x6 = sz * x5
+    x7 = cb * st
+    x8 = sz * x7
+    x9 = cb * d_fl + d_lp * x0 + u * x0 + v * x6 - w * x8 + x * x0 - x2 - x4
+    x10 = w * x5
+    x11 = v * x7
+    x12 = cz * d_lp
+    x13 = cz * u
+    x14 = cz * x
+    x15 = v * x1
+    x16 = d_fl * sb - sb * st * sz * w + sb * x12 + sb * x13 + sb * x14 + sz * x15 + x10 + x11
+    x17 = d_lp * sz
+    x18 = sz * u
+    x19 = sz * x
+    x20 = cz * st
+    x21 = ct * cz
+    x22 = cz * sb
+    x23 = c1 * x0
+    x24 = vp * x23
+    x25 = s1 * x0
+    x26 = wp * x25
+    x27 = vp**2
+    x28 = wp**2
+    x29 = c1 * sz
+    x30 = x29 * x5
+    x31 = x27 / 2
+    x32 = s1 * sz
+    x33 = wp * x32
+    x34 = x33 * x5
+    x35 = c1 * x3
+    x36 = s1 * x1
+    x37 = x32 * x7
+    x38 = -x30 + x35 + x36 + x37
+    x39 = (
+        -c1 * sb * st * x27 / 2
+        - cb * s1 * st * sz * x28 / 2
+        - ct * s1 * sb * x28 / 2
+        - s1 * sb * st * vp * wp
+        + vp * x34
+        + x24
+        + x26
+        + x30 * x31
+        + x38
+    )
+    x40 = -x39
+    x41 = c1 * x7
+    x42 = s1 * x5
+    x43 = c1 * x22
+    x44 = s1 * x22
+    x45 = x3 * x32
+    x46 = x1 * x29
+    x47 = s1 * x7
+    x48 = wp * x47
+    x49 = vp * x33
+    x50 = x28 / 2
+    x51 = (
+        vp * x43
+        + vp * x48
+        + wp * x44
+        + x1 * x49
+        + x31 * x41
+        + x31 * x46
+        - x41
+        + x42 * x50
+        - x42
+        - x45 * x50
+        + x45
+        - x46
+    )
+    x52 = ct * x23
+    x53 = vp * x29
+    x54 = st * x25
+    x55 = s1 * x3
+    x56 = c1 * x1
+    x57 = x29 * x7
+    x58 = x32 * x5
+    x59 = wp * x36
+    x60 = vp * x59
+    x61 = x33 * x7
+    x62 = x5 * x53
+    x63 = vp * x55
+    x64 = vp * x32
+    x65 = x5 * x64
+    x66 = (
+        c1 * cb * st * sz * x28 / 2
+        + c1 * ct * sb * x28 / 2
+        + c1 * sb * st * vp * wp
+        + cb * ct * s1 * sz * x27 / 2
+        + cb * cz * s1 * vp
+        + s1 * sb * st
+        - wp * x23
+        - wp * x62
+        - x31 * x55
+        - x56
+        - x57
+        - x58
+    )
+    x67 = c1 * x21
+    x68 = s1 * x20
+    x69 = s1 * x21
+    x70 = wp * x69
+    x71 = -vp * x70 - x31 * x67 + x33 + x50 * x68 + x53 + x67 - x68
+    x72 = c1 * cz
+    x73 = cz * s1
+    x74 = st * x32
+    x75 = ct * x29
+    x76 = c1 * x20
+    x77 = wp * x68
+    x78 = vp * x67
+    x79 = -vp * x69 + x32
+    x80 = (
+        c1 * cz * st * x28 / 2 + c1 * sz * wp + ct * cz * s1 * x27 / 2 - wp * x78 - x64 - x69 - x76
+    )
+    x81 = cz * x56
+    x82 = cz * x55
+    x83 = c1 * x5
+    x84 = wp * x42
+    x85 = -c1 * cb * ct + x1 * x32 + x29 * x3 + x47
+    x86 = vp * x41
+    x87 = x1 * x53
+    x88 = x43 + x86 + x87
+    x89 = vp * x47 + x1 * x64 + x44
+    x90 = (
+        -c1 * sb * st * sz * x28 / 2
+        - cb * s1 * st * x27 / 2
+        - ct * s1 * sb * sz * x27 / 2
+        - cz * s1 * sb * vp
+        + wp * x43
+        + wp * x86
+        + wp * x87
+        + x50 * x83
+        + x85
+    )
+    x91 = -x90
+    x92 = ct * wp
+    x93 = wp * x56
+    x94 = wp * x29
+    x95 = st * x29
+    x96 = ct * x32
+    x97 = wp * x76
+    x98 = wp * x83
+    G0_0 = d_of + x9
+    G0_0_0 = -x16
+    G0_0_1 = cb * ct * cz * v - cb * x17 - cb * x18 - cb * x19 - st * w * x0
+    G0_0_2 = sb * st * w - sz * x10 - sz * x11 - x15
+    G0_0_4 = -x3 + x6
+    G0_0_5 = -x1 - x8
+    G0_1 = ct * cz * v - w * x20 - x17 - x18 - x19
+    G0_1_1 = -ct * sz * v + st * sz * w - x12 - x13 - x14
+    G0_1_2 = -v * x20 - w * x21
+    G0_1_3 = -sz
+    G0_1_5 = -x20
+    G0_2_1 = ct * cz * sb * v - cz * w * x3 - sb * x17 - sb * x18 - sb * x19
+    G0_2_2 = cb * ct * v - sz * x2 - sz * x4 - w * x7
+    G0_2_4 = sz * x1 + x7
+    G0_2_5 = -sz * x3 + x5
+    G1_0_1 = cb * x33 + cb * x53 - ct * vp * x26 - x31 * x52 + x50 * x54 + x52 - x54
+    G1_0_2 = vp * x61 + x31 * x56 + x31 * x57 - x50 * x55 + x50 * x58 + x55 - x56 - x57 - x58 + x60
+    G1_0_6 = c1 * sb * st * vp + s1 * sb * st * wp - x23 - x34 - x62
+    G1_0_7 = -x25 + x59 + x61 + x63 - x65
+    G1_1_1 = ct * x49 + vp * x72 + wp * x73 + x31 * x75 - x50 * x74 + x74 - x75
+    G1_1_2 = vp * x77 + x31 * x76 + x50 * x69 - x69 - x76
+    G1_1_6 = c1 * sz - x70 - x78
+    G1_1_7 = x77 + x79
+    G1_2 = -x51
+    G1_2_1 = -cz * x60 + sb * x33 + sb * x53 - x31 * x81 + x50 * x82 + x81 - x82
+    G1_2_2 = (
+        c1 * sb * st * sz * x27 / 2
+        + cb * s1 * st * x28 / 2
+        + ct * s1 * sb * sz * x28 / 2
+        + s1 * sb * st * sz * vp * wp
+        - vp * x84
+        - x31 * x83
+        - x85
+    )
+    G1_2_6 = -x1 * x33 - x48 - x88
+    G1_2_7 = s1 * sb * st * sz * wp - x84 - x89
+    G2_0_1 = (
+        c1 * cb * cz * st * x28 / 2
+        + c1 * cb * sz * wp
+        + cb * ct * cz * s1 * x27 / 2
+        - cb * x64
+        - ct * x25
+        - st * x23
+        - x24 * x92
+    )
+    G2_0_2 = vp * x93 + wp * x53 * x7 + x30 * x50 - x31 * x36 - x31 * x37 - x35 * x50 + x38
+    G2_0_6 = wp * x35 + x25 - x5 * x94 - x63 + x65
+    G2_0_7 = vp * x35 - x23 - x62 + x7 * x94 + x93
+    G2_1_1 = -vp * x73 + wp * x72 - x31 * x96 - x50 * x95 + x53 * x92 + x95 + x96
+    G2_1_2 = vp * x97 - x31 * x68 + x50 * x67 - x67 + x68
+    G2_1_6 = -wp * x67 - x79
+    G2_1_7 = x29 - x78 + x97
+    G2_1_8 = -x71
+    G2_2_1 = (
+        c1 * cz * sb * st * x28 / 2
+        + c1 * sb * sz * wp
+        + ct * cz * s1 * sb * x27 / 2
+        - cz * x35
+        - cz * x36
+        - sb * x64
+        - vp * wp * x81
+    )
+    G2_2_2 = (
+        c1 * cb * st * x28 / 2
+        + c1 * ct * sb * sz * x28 / 2
+        + c1 * sb * st * sz * vp * wp
+        + cb * ct * s1 * x27 / 2
+        - vp * x98
+        - x31 * x45
+        - x41
+        - x42
+        + x45
+        - x46
+    )
+    G2_2_6 = -wp * x41 - x1 * x94 + x89
+    G2_2_7 = c1 * sb * st * sz * wp - x88 - x98
+    vel[0] = (
+        G0_0_0 * zd0
+        + G0_0_1 * zd1
+        + G0_0_2 * zd2
+        + G0_0_4 * zd4
+        + G0_0_5 * zd5
+        - G0_1 * Omega
+        + x0 * zd3
+    )
+    E[1, 0] = x40
+    E[2, 0] = x66
+    vel[1] = G0_0 * Omega + G0_1_1 * zd1 + G0_1_2 * zd2 + G0_1_3 * zd3 + G0_1_5 * zd5 + x21 * zd4
+    E[1, 1] = x71
+    E[2, 1] = x80
+    vel[2] = G0_2_1 * zd1 + G0_2_2 * zd2 + G0_2_4 * zd4 + G0_2_5 * zd5 + x22 * zd3 + x9 * zd0
+    E[1, 2] = G1_2
+    E[2, 2] = x91
+    dpos_dz[0, 0] = G0_0_0
+    dpos_dz[1, 0] = 0.0
+    dpos_dz[2, 0] = x9
+    G[0] = x40 * x91 + x51 * x66
+    dpos_dz[0, 1] = G0_0_1
+    dpos_dz[1, 1] = G0_1_1
+    dpos_dz[2, 1] = G0_2_1
+    G[1] = G1_0_1 * x66 + G1_1_1 * x80 + G1_2_1 * x91
+    dpos_dz[0, 2] = G0_0_2
+    dpos_dz[1, 2] = G0_1_2
+    dpos_dz[2, 2] = G0_2_2
+    G[2] = G1_0_2 * x66 + G1_1_2 * x80 + G1_2_2 * x91
+    dpos_dz[0, 3] = x0
+    dpos_dz[1, 3] = G0_1_3
+    dpos_dz[2, 3] = x22
+    G[3] = 0.0
+    dpos_dz[0, 4] = G0_0_4
+    dpos_dz[1, 4] = x21
+    dpos_dz[2, 4] = G0_2_4
+    G[4] = 0.0
+    dpos_dz[0, 5] = G0_0_5
+    dpos_dz[1, 5] = G0_1_5
+    dpos_dz[2, 5] = G0_2_5
+    G[5] = 0.0
+    dpos_dz[0, 6] = 0.0
+    dpos_dz[1, 6] = 0.0
+    dpos_dz[2, 6] = 0.0
+    G[6] = G1_0_6 * x66 + G1_1_6 * x80 + G1_2_6 * x91
+    dpos_dz[0, 7] = 0.0
+    dpos_dz[1, 7] = 0.0
+    dpos_dz[2, 7] = 0.0
+    G[7] = G1_0_7 * x66 + G1_1_7 * x80 + G1_2_7 * x91
+    dpos_dz[0, 8] = 0.0
+    dpos_dz[1, 8] = 0.0
+    dpos_dz[2, 8] = 0.0
+    G[8] = x66**2 + x80**2 + x91**2
+    return None
+
+
 @numba.njit(inline="always", **JIT)
 def section_inertia_residual_kernel(
     z,

@@ -47,6 +47,7 @@ import numpy as np
 
 from solver._inertia_generated import (
     aero_geometry_hessian_kernel,
+    aero_residual_kinematics_kernel,
     pitch_axis_kernel,
     section_frame_kernel,
 )
@@ -186,8 +187,14 @@ def section_force(
     chord, e_ac = geometry[6], geometry[7]
     pos, vel = kin[0, :3], kin[1, :3]
     dpos, dvel = kin[2:5], kin[5:8]
-    pitch_axis_kernel(z, zd, x, d_of, d_fl, d_lp, Omega, pos, vel, dpos, dvel)
-    section_frame_kernel(z, theta_t, E, dE)
+    G = vec[0]  # dE_1/dz . E_2 (rows 1-3 of vec: the tangents' velocity derivatives)
+    if tangents:
+        pitch_axis_kernel(z, zd, x, d_of, d_fl, d_lp, Omega, pos, vel, dpos, dvel)
+        section_frame_kernel(z, theta_t, E, dE)
+        for j in range(9):
+            G[j] = dE[1, 0, j] * E[2, 0] + dE[1, 1, j] * E[2, 1] + dE[1, 2, j] * E[2, 2]
+    else:  # what the residual needs, in one pass
+        aero_residual_kinematics_kernel(z, zd, x, d_of, d_fl, d_lp, theta_t, Omega, vel, E, dpos, G)
     ax, ay, az = _air_velocity(geometry, inputs, x, psi, Omega)
     w0, w1, w2 = vel[0] - ax, vel[1] - ay, vel[2] - az
     u_t = E[1, 0] * w0 + E[1, 1] * w1 + E[1, 2] * w2
@@ -200,15 +207,11 @@ def section_force(
     for c in range(3):
         force[c] = ft * E[1, c] + fp * E[2, c]
     for j in range(9):
-        s = 0.0
-        g = 0.0
-        for c in range(3):
-            s += force[c] * dpos[c, j]
-            g += dE[1, c, j] * E[2, c]
-        fz[j] = -(s + m_pa * g)
+        s = force[0] * dpos[0, j] + force[1] * dpos[1, j] + force[2] * dpos[2, j]
+        fz[j] = -(s + m_pa * G[j])
     if not tangents:
         return
-    # section velocities: d/dz and d/dz_dot
+    # section velocities: d/dz and d/dz_dot (into vec, over G: fz is done)
     for j in range(9):
         a_t = 0.0
         a_p = 0.0
