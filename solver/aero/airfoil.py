@@ -32,9 +32,11 @@ PERIODIC_TOLERANCE = 1e-3
 """How far the entries at -180 and +180 deg may differ (-): they are the same angle."""
 
 
-@numba.njit(**JIT)
-def _interpolate(alpha_deg_grid, mach_grid, values, alpha_rad, mach):  # pragma: no cover
-    """``(f, df/dalpha (1/rad), df/dM)`` of one table at ``alpha_rad``, ``mach``."""
+@numba.njit(inline="always", **JIT)
+def _bracket(alpha_deg_grid, mach_grid, alpha_rad, mach):  # pragma: no cover - numba
+    """Where ``alpha_rad``, ``mach`` fall in the grids: ``(i, ta, j, j1, tm, inside)``, the
+    angle interval and its fraction, the Mach columns and fraction, and whether the Mach
+    number is inside the grid (else held at an end: no Mach derivative)."""
     a = math.degrees(alpha_rad)
     a = (a + 180.0) % 360.0 - 180.0
     n_a, n_m = alpha_deg_grid.shape[0], mach_grid.shape[0]
@@ -49,6 +51,12 @@ def _interpolate(alpha_deg_grid, mach_grid, values, alpha_rad, mach):  # pragma:
         tm = (mach - mach_grid[j]) / (mach_grid[j + 1] - mach_grid[j])
         inside = True
     j1 = min(j + 1, n_m - 1)
+    return i, ta, j, j1, tm, inside
+
+
+@numba.njit(inline="always", **JIT)
+def _bilinear(alpha_deg_grid, mach_grid, values, i, ta, j, j1, tm, inside):  # pragma: no cover
+    """``(f, df/dalpha (1/rad), df/dM)`` of one table at the place `_bracket` found."""
     f00, f10 = values[i, j], values[i + 1, j]
     f01, f11 = values[i, j1], values[i + 1, j1]
     low = f00 + ta * (f10 - f00)
@@ -59,6 +67,13 @@ def _interpolate(alpha_deg_grid, mach_grid, values, alpha_rad, mach):  # pragma:
     )
     d_mach = (high - low) / (mach_grid[j1] - mach_grid[j]) if inside else 0.0
     return f, d_alpha_deg * (180.0 / math.pi), d_mach
+
+
+@numba.njit(**JIT)
+def _interpolate(alpha_deg_grid, mach_grid, values, alpha_rad, mach):  # pragma: no cover
+    """``(f, df/dalpha (1/rad), df/dM)`` of one table at ``alpha_rad``, ``mach``."""
+    i, ta, j, j1, tm, inside = _bracket(alpha_deg_grid, mach_grid, alpha_rad, mach)
+    return _bilinear(alpha_deg_grid, mach_grid, values, i, ta, j, j1, tm, inside)
 
 
 @numba.njit(**JIT)

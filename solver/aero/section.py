@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solver._jit import JIT
-from solver.aero.airfoil import Airfoil, _interpolate
+from solver.aero.airfoil import Airfoil, _bilinear, _bracket, _interpolate
 from solver.aero.c81 import COEFFICIENTS
 
 FloatArray = NDArray[np.float64]
@@ -41,33 +41,60 @@ MIN_SPEED_M_S = 1e-9
 
 
 def pack_airfoil(airfoil: Airfoil) -> FloatArray:
-    """The three tables of ``airfoil`` in one float array for the kernels: per table
-    ``n_alpha, n_mach``, then the angles (deg), the Mach numbers and the values (row-major)."""
+    """The three tables of ``airfoil`` in one float array for the kernels: a header of 4
+    entries (the offsets of the three tables, then 1 if they share their angle and Mach
+    grids, 0 if not), then per table ``n_alpha, n_mach``, the angles (deg), the Mach numbers
+    and the values (row-major)."""
     parts: list[FloatArray] = []
+    grids = []
+    offsets, o = [], 4
     for kind in COEFFICIENTS:
         t = getattr(airfoil.table, kind)
-        parts += [
+        grids.append((t.alpha_deg, t.mach))
+        part = [
             np.array([t.alpha_deg.size, t.mach.size], dtype=np.float64),
             t.alpha_deg,
             t.mach,
             t.values.ravel(),
         ]
-    return np.concatenate(parts)
+        offsets.append(o)
+        o += sum(p.size for p in part)
+        parts += part
+    shared = all(
+        np.array_equal(a, grids[0][0]) and np.array_equal(m, grids[0][1]) for a, m in grids
+    )
+    return np.concatenate([np.array([*offsets, float(shared)]), *parts])
 
 
 @numba.njit(**JIT)
 def _table(packed, k):  # pragma: no cover - numba
     """Views (alpha_deg, mach, values) of table k (0 lift, 1 drag, 2 moment) of `pack_airfoil`."""
-    o = 0
-    for _ in range(k):
-        n_a, n_m = int(packed[o]), int(packed[o + 1])
-        o += 2 + n_a + n_m + n_a * n_m
+    o = int(packed[k])
     n_a, n_m = int(packed[o]), int(packed[o + 1])
     o += 2
     alpha = packed[o : o + n_a]
     mach = packed[o + n_a : o + n_a + n_m]
     values = packed[o + n_a + n_m : o + n_a + n_m + n_a * n_m].reshape((n_a, n_m))
     return alpha, mach, values
+
+
+@numba.njit(**JIT)
+def _coefficients(packed, alpha, mach):  # pragma: no cover - numba
+    """cl, cd, cm and their derivatives in alpha (1/rad) and Mach: `_interpolate` of each
+    table, or one bracket search for the three when they share their grids."""
+    a0, m0, v0 = _table(packed, 0)
+    a1, m1, v1 = _table(packed, 1)
+    a2, m2, v2 = _table(packed, 2)
+    if packed[3] == 0.0:
+        cl, cl_a, cl_m = _interpolate(a0, m0, v0, alpha, mach)
+        cd, cd_a, cd_m = _interpolate(a1, m1, v1, alpha, mach)
+        cm, cm_a, cm_m = _interpolate(a2, m2, v2, alpha, mach)
+        return cl, cl_a, cl_m, cd, cd_a, cd_m, cm, cm_a, cm_m
+    i, ta, j, j1, tm, inside = _bracket(a0, m0, alpha, mach)
+    cl, cl_a, cl_m = _bilinear(a0, m0, v0, i, ta, j, j1, tm, inside)
+    cd, cd_a, cd_m = _bilinear(a0, m0, v1, i, ta, j, j1, tm, inside)
+    cm, cm_a, cm_m = _bilinear(a0, m0, v2, i, ta, j, j1, tm, inside)
+    return cl, cl_a, cl_m, cd, cd_a, cd_m, cm, cm_a, cm_m
 
 
 @numba.njit(**JIT)
@@ -82,12 +109,7 @@ def section_loads(u_t, u_p, rho, chord, speed_of_sound, packed, out):  # pragma:
         return
     alpha = math.atan2(-u_p, u_t)
     mach = speed / speed_of_sound
-    a0, m0, v0 = _table(packed, 0)
-    a1, m1, v1 = _table(packed, 1)
-    a2, m2, v2 = _table(packed, 2)
-    cl, cl_a, cl_m = _interpolate(a0, m0, v0, alpha, mach)
-    cd, cd_a, cd_m = _interpolate(a1, m1, v1, alpha, mach)
-    cm, cm_a, cm_m = _interpolate(a2, m2, v2, alpha, mach)
+    cl, cl_a, cl_m, cd, cd_a, cd_m, cm, cm_a, cm_m = _coefficients(packed, alpha, mach)
     # F_t = (rho c / 2) U (-cl u_p - cd u_t),  F_p = (rho c / 2) U (cl u_t - cd u_p)
     k = 0.5 * rho * chord
     ft = k * speed * (-cl * u_p - cd * u_t)
