@@ -28,7 +28,8 @@
    with angle and Mach along the span).
 5. Off by default: no preset has the term active, so every structural result is as before;
    the flight inputs of RotorSimulation reach the term's inputs when it is on, and the inputs
-   survive a repack of the terms.
+   survive a repack of the terms. The ``[aerodynamics]`` fields by their TOML paths, the root
+   cut-out at the Gauss points, bad values refused naming the field.
 """
 
 from __future__ import annotations
@@ -42,7 +43,14 @@ import pytest
 from solver.aero.airfoil import load_airfoil
 from solver.aero.section import SPEED_OF_SOUND_M_S
 from solver.modes import static_equilibrium
-from solver.params import BladeModel, StructuralDamping, available_presets, load_preset
+from solver.overrides import apply_changes
+from solver.params import (
+    BladeModel,
+    ParameterError,
+    StructuralDamping,
+    available_presets,
+    load_preset,
+)
 from solver.simulation import Inputs, RotorSimulation
 from solver.system import BladeSystem
 from solver.terms import aerodynamics as aero
@@ -290,3 +298,30 @@ def test_flight_inputs_reach_the_term_and_survive_a_repack() -> None:
     assert kept is not None
     assert kept[aero.INPUT_LAMBDA_0] == 0.04 and kept[aero.INPUT_ADVANCE_RATIO] == 0.2
     assert BladeSystem(load_preset("stiff-inplane-baseline")).aerodynamic_inputs is None
+
+
+def test_aerodynamics_table_of_a_preset() -> None:
+    model = apply_changes(
+        load_preset("stiff-inplane-baseline"),
+        {
+            "aerodynamics.enabled": True,
+            "aerodynamics.ac_offset_m": 0.02,
+            "aerodynamics.root_cutout_m": 1.0,
+        },
+    )
+    assert model.aerodynamics_enabled
+    assert (model.aerodynamic_center_offset_m, model.aerodynamic_root_cutout_m) == (0.02, 1.0)
+    assert apply_changes(model, {"damping.ratio": 0.02}).aerodynamics_enabled  # kept
+    system = BladeSystem(model)
+    weight = system.term_array("aerodynamics", aero.WEIGHT)
+    station = system.term_array("aerodynamics", aero.STATION)
+    assert np.all((weight == 0.0) == (station < 1.0))  # the hinges sit at the hub centre
+    for change, field in (
+        ({"aerodynamics.enabled": "yes"}, "aerodynamics.enabled"),
+        ({"aerodynamics.root_cutout_m": 7.0}, "aerodynamics.root_cutout_m"),
+        ({"aerodynamics.root_cutout_m": -1.0}, "aerodynamics.root_cutout_m"),
+        ({"aerodynamics.ac_offset_m": math.nan}, "aerodynamics.ac_offset_m"),
+        ({"aerodynamics.lift_slope": 6.0}, "aerodynamics"),
+    ):
+        with pytest.raises(ParameterError, match=field):
+            apply_changes(model, change)
