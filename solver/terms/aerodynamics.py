@@ -174,7 +174,7 @@ def _air_velocity(geometry, inputs, x, psi, Omega):  # pragma: no cover - numba
     return c * mu * vr, -s * mu * vr, -lam * vr
 
 
-@numba.njit(**JIT)
+@numba.njit(inline="always", **JIT)
 def section_force(
     z, zd, x, theta_t, geometry, inputs, airfoil, psi, Omega, tangents,
     kin, E, dE, loads, hessian, vec, force, fz, Xz,
@@ -182,7 +182,8 @@ def section_force(
     """fz[:9] = -Q_A per unit span of the section (N, N m per m) and, with ``tangents``,
     Xz[1] = its C and Xz[2] its K (9 x 9, per unit span); Xz[0] (M) is left alone (zero).
     The work arrays: kin (8, 9), E (3, 3), dE (3, 3, 9), loads (9,), hessian (9, 9), vec (4, 9),
-    force (3,)."""
+    force (3,). Inlined into its callers at the numba-IR level (the call of its 18
+    arguments was a sixth of the residual's time per point)."""
     d_of, d_fl, d_lp = geometry[1], geometry[2], geometry[3]
     chord, e_ac = geometry[6], geometry[7]
     pos, vel = kin[0, :3], kin[1, :3]
