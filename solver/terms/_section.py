@@ -96,6 +96,25 @@ def z_from_local(J, loc, n_z, out):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
+def add_force(J, n_z, wl, fz, f_loc, i0=0):  # pragma: no cover - numba
+    """f_loc += wl J^T fz over the nonzero blocks of J (rows i0 .. n_z - 1; see `accumulate`)."""
+    for i in range(i0, n_z):
+        fi = wl * fz[i]
+        if fi != 0.0:
+            for a in range(J_COL0[i], J_COL0[i] + J_NCOL[i]):
+                f_loc[a] += fi * J[i, a]
+
+
+@numba.njit(**JIT)
+def scatter_force(idx, n, f_loc, r):  # pragma: no cover - numba
+    """r[idx[a]] += f_loc[a] for a < n (entries idx < 0 skipped): `scatter` without tangents."""
+    for a in range(n):
+        ga = idx[a]
+        if ga >= 0:
+            r[ga] += f_loc[a]
+
+
+@numba.njit(**JIT)
 def accumulate(J, n_z, wl, fz, Mz, Cz, Kz, tangents, f_loc, M_loc, C_loc, K_loc, T, i0=0):
     """f_loc += wl J^T fz; X_loc += J^T (wl Xz J) over the nonzero blocks of J only.
 
@@ -104,11 +123,7 @@ def accumulate(J, n_z, wl, fz, Mz, Cz, Kz, tangents, f_loc, M_loc, C_loc, K_loc,
     then X_loc += J^T T_x (about 3 n_z n_loc flops per matrix instead of (nnz J)^2). Rows and
     columns below ``i0`` of fz and Xz are zero and skipped (``i0 = 3``: the hingeless kernels).
     """
-    for i in range(i0, n_z):
-        fi = wl * fz[i]
-        if fi != 0.0:
-            for a in range(J_COL0[i], J_COL0[i] + J_NCOL[i]):
-                f_loc[a] += fi * J[i, a]
+    add_force(J, n_z, wl, fz, f_loc, i0)
     if not tangents:
         return
     n_loc = J.shape[1]

@@ -36,10 +36,10 @@ from solver.terms._packing import (
     ints_2d,
 )
 from solver.terms._section import (
-    J_COL0,
-    J_NCOL,
     accumulate,
+    add_force,
     gather,
+    scatter_force,
     z_from_local,
     z_jacobian,
 )
@@ -127,15 +127,8 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
         geometry[1], geometry[2], step[STEP_OMEGA], step[STEP_OMEGA_RATE], fz,
     )  # fmt: skip
     Ja, f_loc, loc_idx = floats_2d(f, i, J), floats_1d(f, i, F_LOCAL), ints_1d(i, LOCAL_DOFS)
-    for k in range(10):
-        fk = fz[k]
-        if fk != 0.0:
-            for a in range(J_COL0[k], J_COL0[k] + J_NCOL[k]):
-                f_loc[a] += fk * Ja[k, a]
-    for a in range(19):
-        ga = loc_idx[a]
-        if ga >= 0:
-            r[ga] += f_loc[a]
+    add_force(Ja, 10, 1.0, fz, f_loc)
+    scatter_force(loc_idx, 19, f_loc, r)
     inputs, ia = floats_1d(f, i, INPUTS), loc_idx[18]
     r[ia] += inputs[0] * q[ia] + inputs[1] * qd[ia]
 

@@ -68,7 +68,13 @@ from solver.terms._packing import (
     ints_1d,
     ints_2d,
 )
-from solver.terms._section import J_COL0, J_NCOL, accumulate, z_from_local, z_jacobian
+from solver.terms._section import (
+    accumulate,
+    add_force,
+    scatter_force,
+    z_from_local,
+    z_jacobian,
+)
 
 # The packed data of this term (its slots): pack() fills them, the kernels read them.
 GEOMETRY = 0  # (8,) precone (rad), d_of, d_fl, d_lp, R, root offset, chord, ac offset (m)
@@ -293,14 +299,8 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
                 z[:9], zd[:9], in_x[e, g], in_twist[e, g], geometry, inputs, airfoil, psi,
                 Omega, False, kin, E, dE, loads, hessian, vec, force, fz, Xz,
             )  # fmt: skip
-            for k in range(i0, 9):
-                fk = wl * fz[k]
-                for a in range(J_COL0[k], J_COL0[k] + J_NCOL[k]):
-                    f_loc[a] += fk * Jg[k, a]
-        for a in range(18):
-            ga = loc_idx[a]
-            if ga >= 0:
-                r[ga] += f_loc[a]
+            add_force(Jg, 9, wl, fz, f_loc, i0)
+        scatter_force(loc_idx, 18, f_loc, r)
 
 
 @numba.njit(**JIT)

@@ -47,7 +47,9 @@ from solver.terms._section import (
     J_COL0,
     J_NCOL,
     accumulate,
+    add_force,
     hinge_trig,
+    scatter_force,
     z_from_local,
     z_jacobian,
 )
@@ -179,18 +181,8 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
                     z[:9], zd[:9], zdd[:9], ht, in_x[e, g], d_of, d_fl, d_lp, in_twist[e, g],
                     p[0], p[1], p[2], p[3], p[4], p[5], Omega, Omega_dot, fz[:9],
                 )  # fmt: skip
-            wl = in_w[g] * length
-            for k in range(3):
-                f_loc[k] += wl * fz[k]
-            for k in range(3, 9):
-                fk = wl * fz[k]
-                if fk != 0.0:
-                    for a in range(J_COL0[k], J_COL0[k] + J_NCOL[k]):
-                        f_loc[a] += fk * Jg[k, a]
-        for a in range(18):
-            ga = loc_idx[a]
-            if ga >= 0:
-                r[ga] += f_loc[a]
+            add_force(Jg, 9, in_w[g] * length, fz, f_loc)  # rows 0-2: the unit hinge rows
+        scatter_force(loc_idx, 18, f_loc, r)
 
 
 @numba.njit(**JIT)
