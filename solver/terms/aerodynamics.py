@@ -4,15 +4,17 @@ At each Gauss point of each element (the inertial term's points) the pitch-axis 
 section (``eta = zeta_s = 0``) moves with the absolute velocity ``V`` of
 `solver.kinematics.pitch_axis_kinematics` (rotating-frame components). The air moves with
 
-    V_air = Omega R (-mu, 0, lambda)  (shaft frame: x forward, y starboard, z down),
-    lambda = lambda_i(r, psi) - mu tan(alpha_s),
+    V_air = Omega R [(-mu, 0, -mu tan(alpha_s)) + lambda_i n_tpp]
+            (shaft frame: x forward, y starboard, z down),
     lambda_i = lambda_0 + r (lambda_1s sin psi + lambda_1c cos psi),
 
 the free stream (advance ratio mu, shaft angle alpha_s positive aft) and the induced inflow
 in the sign convention of `solver.aero.inflow` (positive down through the disk, tip-speed
-units, r the undeformed radius of the point over R). This is Eq. 11 with the tip-path-plane
-matrix ``T_tps`` the identity: the inflow states are taken in the shaft frame (their tilt
-with the tip-path plane is second order for the small tilts of trim). The velocity relative
+units, r the undeformed radius of the point over R) along the downward normal of the
+tip-path plane, ``n_tpp = T_tps^T e_3`` (the third row of `solver.kinematics.T_tps`, an input:
+(0, 0, 1) when the tip-path plane is the shaft plane). This is Eq. 11: the air velocity
+``(-mu_1, -mu_2, lambda - mu_3)`` in tip-path-plane axes, ``T_tps^T`` of it in the shaft
+frame, with the free stream's part written directly in the shaft frame. The velocity relative
 to the air, ``W = V - T_rs(psi) V_air``, has the components ``u_t = E_1 . W`` (along the
 deformed chord, toward the leading edge) and ``u_p = E_2 . W`` (along the section normal) in
 the deformed section axes E (`solver.kinematics.section_frame`); the spanwise one does not
@@ -34,8 +36,15 @@ of its bilinear interpolant (`solver.aero.airfoil`). Points inside the root cut-
 
 The term acts only on a model with ``aerodynamics_enabled`` (off by default). Its inputs,
 written between steps (`solver.system.BladeSystem.term_array`, slot `INPUTS`): air density,
-speed of sound, advance ratio, shaft angle and the three inflow states (Pitt-Peters will write
-them). Reads the step block: azimuth, pitch, rotor speed. Units: N, N m.
+speed of sound, advance ratio, shaft angle, the three inflow states and the tip-path-plane
+normal (`solver.aero.coupling` writes the last two). Reads the step block: azimuth, pitch,
+rotor speed. Units: N, N m.
+
+Every residual evaluation also leaves the blade's share of the rotor forcing of the inflow
+in the slot `DISK`: the thrust ``T_b = int F_up dl`` (N, along the shaft, up) and its first
+moment ``M_b = int (r_x / R) F_up dl`` (N, r_x the undeformed radius of the point) of the
+loads it evaluated (the last evaluation of a step is at the accepted iterate or at the one
+before its last correction, within the step's Newton tolerance).
 """
 
 from __future__ import annotations
@@ -83,7 +92,7 @@ STATION = 2  # (n_el, g) span station x of each Gauss point (m)
 JACOBIAN = 3  # (g, 9, 18) dz/d[hinges, q_e] at each Gauss point
 TWIST = 4  # (n_el, g) pretwist (rad)
 AIRFOIL = 5  # (n,) the table, `solver.aero.section.pack_airfoil`
-INPUTS = 6  # (8,) written between steps: the `INPUT_*` entries below
+INPUTS = 6  # (10,) written between steps: the `INPUT_*` entries below
 HINGE_DOFS = 7  # int (3,): global index of beta, zeta, theta_h (-1: locked)
 ELEMENT_DOFS = 8  # int (n_el, 15)
 LOCAL = 9  # work (2, 19): the element's local values and rates (residual kernel)
@@ -100,10 +109,13 @@ HESSIAN = 19  # work (9, 9): `aero_geometry_hessian_kernel`
 VEC = 20  # work (4, 9): du_t/dz, du_p/dz, du_t/dz_dot, du_p/dz_dot
 FORCE = 21  # work (3,): F in rotating components
 AXES = 22  # work (3, 3): the section axes E (rows)
+DISK = 23  # (2,) written by the residual: T_b (N), M_b (N) (module docstring)
 
 # entries of INPUTS
 INPUT_DENSITY, INPUT_SPEED_OF_SOUND, INPUT_ADVANCE_RATIO, INPUT_SHAFT_ANGLE = 0, 1, 2, 3
 INPUT_LAMBDA_0, INPUT_LAMBDA_1S, INPUT_LAMBDA_1C = 4, 5, 6
+INPUT_TPP_NORMAL = 7  # 7, 8, 9: n_tpp (shaft frame, -)
+N_INPUTS = 10
 DEFAULT_DENSITY_KG_M3 = 1.225
 """Air density of the term until an input is written (sea level, ISA)."""
 
@@ -128,9 +140,10 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
     h = model.hinges
     root = h.root_offset_m
     weight = np.where(root + x >= model.aerodynamic_root_cutout_m, length * w[None, :], 0.0)
-    inputs = np.zeros(8)
+    inputs = np.zeros(N_INPUTS)
     inputs[INPUT_DENSITY] = DEFAULT_DENSITY_KG_M3
     inputs[INPUT_SPEED_OF_SOUND] = SPEED_OF_SOUND_M_S
+    inputs[INPUT_TPP_NORMAL + 2] = 1.0
     geometry = [
         h.precone_rad, h.d_of_m, h.d_fl_m, h.d_lp_m, model.rotor.radius_m, root,
         model.rotor.chord_m, model.aerodynamic_center_offset_m,
@@ -159,6 +172,7 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
         VEC: np.zeros((4, 9)),
         FORCE: np.zeros(3),
         AXES: np.zeros((3, 3)),
+        DISK: np.zeros(2),
     }
 
 
@@ -171,13 +185,13 @@ def _air_velocity(geometry, inputs, x, psi, Omega):  # pragma: no cover - numba
     r = (geometry[5] + x) / radius
     mu = inputs[INPUT_ADVANCE_RATIO]
     c, s = math.cos(psi), math.sin(psi)
-    lam = (
-        inputs[INPUT_LAMBDA_0]
-        + r * (inputs[INPUT_LAMBDA_1S] * s + inputs[INPUT_LAMBDA_1C] * c)
-        - mu * math.tan(inputs[INPUT_SHAFT_ANGLE])
-    )
+    lam_i = inputs[INPUT_LAMBDA_0] + r * (inputs[INPUT_LAMBDA_1S] * s + inputs[INPUT_LAMBDA_1C] * c)
+    n = INPUT_TPP_NORMAL
+    ax = vr * (lam_i * inputs[n] - mu)
+    ay = vr * lam_i * inputs[n + 1]
+    az = vr * (lam_i * inputs[n + 2] - mu * math.tan(inputs[INPUT_SHAFT_ANGLE]))
     # T_rs rows: rotating x = (-c, s, 0), y = (s, c, 0), z = (0, 0, -1) in the shaft frame
-    return c * mu * vr, -s * mu * vr, -lam * vr
+    return s * ay - c * ax, s * ax + c * ay, -az
 
 
 @numba.njit(inline="always", **JIT)
@@ -274,6 +288,9 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     vec, force, Xz = floats_2d(f, i, VEC), floats_1d(f, i, FORCE), floats_3d(f, i, X_Z)
     psi, Omega = step[STEP_AZIMUTH], step[STEP_OMEGA]
     i0 = 3 if hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0 else 0
+    disk = floats_1d(f, i, DISK)
+    thrust, moment = 0.0, 0.0
+    root, radius = geometry[5], geometry[4]
     for e in range(emap.shape[0]):
         for a in range(18):
             ga = hinge_idx[a] if a < 3 else emap[e, a - 3]
@@ -300,7 +317,11 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
                 Omega, False, kin, E, dE, loads, hessian, vec, force, fz, Xz,
             )  # fmt: skip
             add_force(Jg, 9, wl, fz, f_loc, i0)
+            dT = wl * force[2]  # rotating z is up along the shaft
+            thrust += dT
+            moment += dT * (root + in_x[e, g]) / radius
         scatter_force(loc_idx, 18, f_loc, r)
+    disk[0], disk[1] = thrust, moment
 
 
 @numba.njit(**JIT)

@@ -10,9 +10,11 @@ docstring, with every derivative a central difference of the explicit geometry:
   T_pl^T``; its absolute velocity ``V = (dR/dz) z_dot + Omega e_z x R``;
 - the deformed section axes ``E_k = A_beam [T]_k`` (rows of the Appendix matrix with the
   slopes);
-- the air, in the shaft frame (x forward, y starboard, z down), ``Omega R_tip (-mu, 0,
-  lambda)`` with ``lambda = lambda_0 + r (lambda_1s sin psi + lambda_1c cos psi) - mu
-  tan(alpha_s)``, turned into the rotating frame by ``T_rs(psi)``;
+- the air, Eq. 11: the free stream ``Omega R_tip (-mu, 0, -mu tan(alpha_s))`` in the shaft
+  frame (x forward, y starboard, z down) taken into tip-path-plane axes by the Appendix's
+  ``T_tps(beta_1c, beta_1s)``, the induced inflow ``lambda_i = lambda_0 + r (lambda_1s sin
+  psi + lambda_1c cos psi)`` added along that plane's z axis, back to the shaft frame by
+  ``T_tps^T`` and into the rotating frame by ``T_rs(psi)``;
 - ``u_t = E_1 . W``, ``u_p = E_2 . W`` of ``W = V - V_air``; ``alpha = atan2(-u_p, u_t)``,
   lift normal to ``(u_t, u_p)``, drag along ``-(u_t, u_p)``, ``q = rho U^2 / 2``;
 - Eq. 13 on the section: ``Q_j = F . dR/dz_j + M dE_1/dz_j . E_2`` with ``F = F_t E_1 + F_p
@@ -108,6 +110,7 @@ def section_generalized_force(
     shaft_angle: float,
     inflow: tuple[float, float, float],
     coefficients: Coefficients,
+    tip_path_plane: tuple[float, float] = (0.0, 0.0),
 ) -> tuple[np.ndarray, dict[str, float]]:
     """``Q`` (9,) of Eq. 13 per unit span of the section (N, N m per m) and the
     intermediate values (u_t, u_p, alpha, F_t, F_p, M)."""
@@ -120,8 +123,18 @@ def section_generalized_force(
     dE = _d(lambda zz: section_axes(zz, theta_t), z)  # (3, 3, 9)
     l0, l1s, l1c = inflow
     r = (d_of + d_fl + d_lp + x) / radius
-    lam = l0 + r * (l1s * math.sin(psi) + l1c * math.cos(psi)) - mu * math.tan(shaft_angle)
-    air_shaft = omega * radius * np.array([-mu, 0.0, lam])
+    lam_i = l0 + r * (l1s * math.sin(psi) + l1c * math.cos(psi))
+    b1c, b1s = tip_path_plane
+    t_tps = np.array(
+        [
+            [math.cos(b1c), math.sin(b1c) * math.sin(b1s), math.sin(b1c) * math.cos(b1s)],
+            [0.0, math.cos(b1s), -math.sin(b1s)],
+            [-math.sin(b1c), math.cos(b1c) * math.sin(b1s), math.cos(b1c) * math.cos(b1s)],
+        ]
+    )
+    free_shaft = np.array([-mu, 0.0, -mu * math.tan(shaft_angle)])
+    air_tpp = t_tps @ free_shaft + np.array([0.0, 0.0, lam_i])
+    air_shaft = omega * radius * (t_tps.T @ air_tpp)
     c, s = math.cos(psi), math.sin(psi)
     t_rs = np.array([[-c, s, 0.0], [s, c, 0.0], [0.0, 0.0, -1.0]])
     W = V - t_rs @ air_shaft

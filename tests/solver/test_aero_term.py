@@ -42,6 +42,7 @@ import pytest
 
 from solver.aero.airfoil import load_airfoil
 from solver.aero.section import SPEED_OF_SOUND_M_S
+from solver.kinematics import T_tps
 from solver.modes import static_equilibrium
 from solver.overrides import apply_changes
 from solver.params import (
@@ -66,6 +67,7 @@ FORWARD_FLIGHT = {
     aero.INPUT_LAMBDA_0: 0.05,
     aero.INPUT_LAMBDA_1S: 0.01,
     aero.INPUT_LAMBDA_1C: 0.02,
+    **dict(enumerate(T_tps(math.radians(2.0), math.radians(-1.5))[2], aero.INPUT_TPP_NORMAL)),
 }
 
 
@@ -128,7 +130,11 @@ def test_section_force_matches_the_slow_twin_of_eq_11_13(seed: int) -> None:
     z[2] += math.radians(8.0)
     zd = 10 * size * rng.uniform(-1, 1, 9)
     geometry = np.array([0.0, 0.2, 0.1, 0.15, 6.0, 0.45, 0.4, 0.03])
-    inputs = np.array([1.1, SPEED_OF_SOUND_M_S, 0.35, math.radians(-4.0), 0.04, 0.01, -0.02, 0])
+    tpp = (math.radians(3.0), math.radians(-2.0)) if seed % 2 else (0.0, 0.0)
+    normal = T_tps(*tpp)[2]
+    inputs = np.array(
+        [1.1, SPEED_OF_SOUND_M_S, 0.35, math.radians(-4.0), 0.04, 0.01, -0.02, *normal]
+    )
     psi = rng.uniform(0, 2 * math.pi) if seed else 3 * math.pi / 2  # seed 0: retreating side
     x = 0.3 if seed == 0 else rng.uniform(0.3, 5.5)  # seed 0: in the reverse-flow circle
     omega, twist = 31.4, rng.uniform(-0.1, 0.1)
@@ -147,7 +153,7 @@ def test_section_force_matches_the_slow_twin_of_eq_11_13(seed: int) -> None:
         z, zd, x=x, theta_t=twist, d_of=0.2, d_fl=0.1, d_lp=0.15, radius=6.0, chord=0.4,
         ac_offset=0.03, omega=omega, psi=psi, rho=1.1, speed_of_sound=SPEED_OF_SOUND_M_S,
         mu=0.35, shaft_angle=math.radians(-4.0), inflow=(0.04, 0.01, -0.02),
-        coefficients=coefficients,
+        coefficients=coefficients, tip_path_plane=tpp,
     )  # fmt: skip
     if seed == 0:
         assert info["u_t"] < 0.0  # reverse flow
@@ -181,11 +187,18 @@ def _stiff_hover() -> tuple[BladeSystem, np.ndarray]:
 
 def _thrust(system: BladeSystem, q: np.ndarray) -> float:
     """The vertical air load on the blade (N, up), summed at the term's Gauss points."""
+    return _thrust_and_moment(system, q)[0]
+
+
+def _thrust_and_moment(system: BladeSystem, q: np.ndarray) -> tuple[float, float]:
+    """The vertical air load (N, up) and its first moment ``sum (r / R) dT`` (N), r the radius
+    of each Gauss point."""
+    radius = system.model.rotor.radius_m
     get = lambda slot: system.term_array("aerodynamics", slot)  # noqa: E731
     J, x, wl, twist = get(aero.JACOBIAN), get(aero.STATION), get(aero.WEIGHT), get(aero.TWIST)
     geometry, inputs, airfoil = get(aero.GEOMETRY), get(aero.INPUTS), get(aero.AIRFOIL)
     work = _work()
-    thrust = 0.0
+    thrust = moment = 0.0
     for e in range(system.model.n_elements):
         idx = [*system.dofs.hinge_index, *system.dofs.element_dofs[e]]
         loc = np.array([q[k] if k >= 0 else 0.0 for k in idx])
@@ -196,7 +209,8 @@ def _thrust(system: BladeSystem, q: np.ndarray) -> float:
                 system.rotor_speed_rad_s, False, *work,
             )  # fmt: skip
             thrust += wl[e, g] * work[6][2]
-    return thrust
+            moment += wl[e, g] * work[6][2] * x[e, g] / radius  # hingeless: radius = x
+    return thrust, moment
 
 
 def test_stiff_blade_hover_thrust_is_blade_element_theory() -> None:
@@ -222,6 +236,23 @@ def test_stiff_blade_hover_thrust_is_blade_element_theory() -> None:
     assert thrust / (rho * math.pi * R**2 * (omega * R) ** 2) == pytest.approx(
         closed_form, rel=0.03
     )
+
+
+def test_residual_leaves_the_blade_thrust_and_its_moment() -> None:
+    """The slot DISK after a residual evaluation: the thrust of the Gauss-point loads and its
+    first moment ``int (r / R) dT`` (the rotor forcing of the inflow), against `_thrust`'s
+    independent sum; tolerance 1e-12 relative (the same sums in another order)."""
+    system, q0 = _stiff_hover()
+    model = system.model
+    n = system.n_dof
+    system.evaluate(0.0, q0, np.zeros(n), np.zeros(n), np.zeros(n), None, None, None)
+    disk = system.term_array("aerodynamics", aero.DISK)
+    assert model.hinges.root_offset_m == 0.0
+    thrust, moment = _thrust_and_moment(system, q0)
+    assert thrust > 1000.0  # N: 8 deg of collective at 300 rpm
+    assert disk[0] == pytest.approx(thrust, rel=1e-12)
+    assert disk[1] == pytest.approx(moment, rel=1e-12)
+    assert 0.6 * thrust < moment < thrust  # the loads grow outboard
 
 
 def test_flap_velocity_meets_aerodynamic_damping() -> None:
