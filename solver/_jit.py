@@ -1,6 +1,53 @@
-"""Numba JIT options shared by every kernel in `solver/` (use as ``@numba.njit(**JIT)``)."""
+"""Numba JIT options shared by every kernel in `solver/` (use as ``@numba.njit(**JIT)``).
 
+numba keys a cached kernel on its own source file only: a kernel that inlines or calls one
+from another file (the generated sum of the force terms, the compiled Newton iterations)
+would keep running the old callee after that file changed. So at first import the caches
+under ``solver/`` are dropped whenever any ``solver/**/*.py`` differs from the sources they
+were compiled from (a hash of them all in ``solver/__pycache__/numba-sources.sha1``): an
+edit costs one full recompile, never a stale kernel.
+"""
+
+import hashlib
+import os
+from pathlib import Path
 from typing import Any
 
 # Annotated as dict[str, Any] so that mypy accepts ``numba.njit(**JIT)``.
 JIT: dict[str, Any] = dict(cache=True, nogil=True, fastmath=False)
+
+_ROOT = Path(__file__).resolve().parent
+
+
+def _sources_digest() -> str:
+    digest = hashlib.sha1(usedforsecurity=False)
+    for path in sorted(_ROOT.rglob("*.py")):
+        digest.update(str(path.relative_to(_ROOT)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _drop_stale_caches() -> None:
+    if os.environ.get("NUMBA_CACHE_DIR"):  # caches kept elsewhere: the user's business
+        return
+    stamp = _ROOT / "__pycache__" / "numba-sources.sha1"
+    digest = _sources_digest()
+    try:
+        if stamp.read_text() == digest:
+            return
+    except OSError:
+        pass
+    for pattern in ("*.nbi", "*.nbc"):
+        for cached in _ROOT.rglob(pattern):
+            try:
+                cached.unlink()
+            except OSError:
+                pass
+    try:
+        stamp.parent.mkdir(exist_ok=True)
+        stamp.write_text(digest)
+    except OSError:  # a read-only install: numba then cannot cache either
+        pass
+
+
+_drop_stale_caches()
