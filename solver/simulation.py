@@ -20,8 +20,11 @@ state as it was and raises :class:`StepFailedError`; the caller may retry with s
 
 Flight-state inputs (advance ratio, shaft angle, air density) go to the aerodynamic term
 (`solver.terms.aerodynamics`) of a model with ``[aerodynamics] enabled``; on a blade in
-vacuum (the default) they are accepted and held. The inflow states are the term's inputs
-(``system.aerodynamic_inputs``) until the Pitt-Peters coupling (Sec. II-C) lands.
+vacuum (the default) they are accepted and held. With the air loads on, the Pitt-Peters
+inflow (Sec. II-C) is part of the state, advanced after every step from the loads of the N
+blades the one simulated blade stands for, and the tip-path plane is measured every
+revolution (`solver.aero.coupling`); such a model steps in azimuth, a whole number of steps
+per revolution. :meth:`RotorSimulation.trim` trims it (Sec. II-F, `solver.flight`).
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from solver.aero.coupling import InflowCoupling
 from solver.aero.section import SPEED_OF_SOUND_M_S  # the rotor speed keeps the tip below it
 from solver.loads import CompiledLoads
 from solver.modes import linearized_about_equilibrium
@@ -229,6 +233,12 @@ class Outputs:
     deflections: FloatArray = field(repr=False)
     newton_iterations: int
     inputs: InputsInForce
+    thrust_coefficient: float = math.nan
+    """The rotor's C_T (-) of the N-blade forcing of the inflow after the step; NaN without
+    air loads."""
+    inflow_states: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+    """Pitt-Peters ``(lambda_0, lambda_1s, lambda_1c)`` (-) for the next step; NaN without
+    air loads."""
 
 
 @dataclass(frozen=True)
@@ -246,6 +256,10 @@ class Snapshot:
         The inputs in force.
     model_name : str, n_dof : int
         What the snapshot belongs to (checked on restore).
+    inflow : ndarray or None
+        The state of the inflow coupling (`solver.aero.coupling`: the Pitt-Peters states,
+        the tip-path plane, the revolution's sums, the blade's loads of the last
+        revolution); None without air loads.
     """
 
     integrator: IntegratorSnapshot
@@ -253,6 +267,7 @@ class Snapshot:
     inputs: InputsInForce
     model_name: str
     n_dof: int
+    inflow: FloatArray | None = field(default=None, repr=False)
 
     @property
     def time_s(self) -> float:
@@ -355,6 +370,15 @@ class RotorSimulation:
         self._backup = self._integrator.scratch.vectors.copy()
         self._ia = system.dofs.absorber_index
         self._y0 = model.absorber.initial_offset_m if model.absorber is not None else 0.0
+        self._coupling: InflowCoupling | None = None
+        if model.aerodynamics_enabled:
+            steps = 2.0 * math.pi / self._dpsi
+            if self._fixed_dt is not None or abs(steps - round(steps)) > 1e-9 * steps:
+                raise ValueError(
+                    f"{model.name} has air loads: step in azimuth, a whole number of steps per "
+                    f"revolution (360 / {azimuth_step_deg} deg is not; no time_step_s)"
+                )
+            self._coupling = InflowCoupling(system, round(steps))
 
     @classmethod
     def from_preset(
@@ -415,6 +439,17 @@ class RotorSimulation:
         """The current state (t, q, q_dot, q_ddot); read-only by contract."""
         return self._integrator.state
 
+    @property
+    def inflow(self) -> InflowCoupling | None:
+        """The Pitt-Peters inflow and the tip-path plane (`solver.aero.coupling`); None
+        without air loads."""
+        return self._coupling
+
+    @property
+    def steps_per_revolution(self) -> float:
+        """360 deg over the azimuth step (-); NaN with a fixed time step."""
+        return math.nan if self._fixed_dt is not None else 2.0 * math.pi / self._dpsi
+
     def snapshot(self) -> Snapshot:
         """A copy of the whole state (see :class:`Snapshot`)."""
         return Snapshot(
@@ -423,6 +458,7 @@ class RotorSimulation:
             inputs=self._inputs,
             model_name=self.model.name,
             n_dof=self._system.n_dof,
+            inflow=None if self._coupling is None else self._coupling.state.copy(),
         )
 
     def restore(self, snapshot: Snapshot) -> None:
@@ -435,9 +471,21 @@ class RotorSimulation:
                 f"snapshot of {snapshot.model_name!r} ({snapshot.n_dof} DOF) does not fit "
                 f"{self.model.name!r} ({self._system.n_dof} DOF)"
             )
+        coupling = self._coupling
+        if (snapshot.inflow is None) != (coupling is None) or (
+            coupling is not None
+            and snapshot.inflow is not None
+            and snapshot.inflow.shape != coupling.state.shape
+        ):
+            raise ValueError(
+                f"snapshot's inflow state does not fit {self.model.name!r} at this azimuth step"
+            )
         self._apply(snapshot.inputs, None)
         self._system.set_azimuth_origin(*snapshot.azimuth_origin)
         self._integrator.load(snapshot.integrator)
+        if coupling is not None and snapshot.inflow is not None:
+            coupling.state[:] = snapshot.inflow
+            coupling.write_inputs()
 
     def set_state(self, state: State) -> None:
         """Continue from ``state`` (t in s, q, q_dot, q_ddot; copied, q_ddot consistent with
@@ -530,6 +578,8 @@ class RotorSimulation:
             st.t = t1 - ig.dt
             ig.invalidate_tangent()
             raise StepFailedError(t1, ig.last_iterations, math.nan, "non-finite state")
+        if self._coupling is not None:
+            self._coupling.advance(st.q, system.loads_deflections)
         return self._fill(out, st.t, ig.last_iterations)
 
     def _evaluate_loads(self, t: float, q: FloatArray, out: Outputs | None) -> bool:
@@ -550,12 +600,15 @@ class RotorSimulation:
             stroke = velocity = position = math.nan
         if out is None:
             d = self._deflections.copy()
-            return Outputs(
+            result = Outputs(
                 t, psi, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9],
                 stroke, velocity, position,
                 inp.absorber_stiffness_n_m, inp.absorber_damping_ratio,
                 self._loads.span_station_m, d[0], d[1], d[2], d[3], d, iterations, inp,
             )  # fmt: skip
+            if self._coupling is not None:
+                result.thrust_coefficient, result.inflow_states = self._coupling.outputs()
+            return result
         out.time_s, out.azimuth_rad = t, psi
         (
             out.root_lag_moment_blade_nm, out.root_flap_moment_blade_nm,
@@ -565,6 +618,8 @@ class RotorSimulation:
         ) = v  # fmt: skip
         out.stroke_m, out.velocity_m_s, out.chordwise_position_m = stroke, velocity, position
         out.newton_iterations = iterations
+        if self._coupling is not None:
+            out.thrust_coefficient, out.inflow_states = self._coupling.outputs()
         if out.inputs is not inp:
             out.spring_stiffness_n_m = inp.absorber_stiffness_n_m
             out.damping_ratio = inp.absorber_damping_ratio
