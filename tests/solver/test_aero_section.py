@@ -11,6 +11,13 @@
    (drag does negative work on the moving section, lift none), at any angle including reverse
    flow (1e-12).
 4. No flow, no load; the moment scales with the chord squared (M_x = q c^2 c_m).
+5. The look-up block of `pack_airfoil` (uniform cells, the interval computed, not searched)
+   finds the interval of `np.searchsorted` at random angles and Mach numbers, on the grid
+   points and just beside them, at +-180 deg and outside the Mach grid, on the NACA 0012
+   table and on a grid whose points are not multiples of its smallest step; so cl, cd, cm
+   and their derivatives equal those of `solver.aero.airfoil.Airfoil` (the bracket search)
+   to rounding (1e-12 absolute; measured 9e-15). Tables on grids of their own take the
+   search; `section_loads_values` is `section_loads` without the derivatives (to the bit).
 """
 
 from __future__ import annotations
@@ -20,8 +27,15 @@ import math
 import numpy as np
 import pytest
 
-from solver.aero.airfoil import load_airfoil
-from solver.aero.section import pack_airfoil, section_loads
+from solver.aero.airfoil import Airfoil, load_airfoil
+from solver.aero.c81 import C81Table, CoefficientTable
+from solver.aero.section import (
+    _coefficients,
+    _locate,
+    pack_airfoil,
+    section_loads,
+    section_loads_values,
+)
 
 RHO, CHORD, A = 1.225, 0.4, 340.3
 
@@ -86,3 +100,89 @@ def test_no_flow_no_load_and_moment_scaling(packed) -> None:
     a, b = _loads(100.0, -5.0, packed, chord=0.4), _loads(100.0, -5.0, packed, chord=0.8)
     assert b[2] == pytest.approx(4.0 * a[2], rel=1e-12)
     assert b[1] == pytest.approx(2.0 * a[1], rel=1e-12)
+
+
+def _odd_grid_airfoil() -> Airfoil:
+    """A table on a grid with points off the multiples of its smallest step (1.3 deg, 0.07)."""
+    alpha = np.array([-180.0, -61.7, -7.3, -6.0, 0.1, 1.4, 11.9, 100.05, 180.0])
+    mach = np.array([0.13, 0.2, 0.45, 0.52, 0.9])
+    rng = np.random.default_rng(7)
+    cl = rng.uniform(-1.0, 1.0, (alpha.size, mach.size))
+    cl[-1] = cl[0]
+    tables = [CoefficientTable(alpha, mach, k * cl) for k in (1.0, 0.1, -0.2)]
+    return Airfoil("odd", C81Table("odd", tables[0], tables[1], tables[2]))
+
+
+def _probe_points(alpha_deg: np.ndarray, mach: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(11)
+    a = [rng.uniform(-180.0, 180.0, 3000), alpha_deg, np.nextafter(alpha_deg, -np.inf)]
+    a.append(np.nextafter(alpha_deg, np.inf))
+    a_deg = np.clip(np.concatenate(a), -180.0, 180.0)
+    m = rng.uniform(0.0, 1.2 * mach[-1], a_deg.size)
+    m[: 3 * mach.size] = np.concatenate(
+        [mach, np.nextafter(mach, -np.inf), np.nextafter(mach, np.inf)]
+    )
+    return np.radians(a_deg), np.maximum(m, 0.0)
+
+
+@pytest.mark.parametrize("name", ["naca0012", "odd"])
+def test_lookup_block_is_the_bracket_search(name: str) -> None:
+    af = load_airfoil("naca0012") if name == "naca0012" else _odd_grid_airfoil()
+    packed = pack_airfoil(af)
+    assert packed[3] == 1.0 and packed[4] > 0.0  # shared grids: the look-up block
+    grid_a, grid_m = af.table.cl.alpha_deg, af.table.cl.mach
+    b = int(packed[4])
+    n_a, n_m = int(packed[b]), int(packed[b + 1])
+    inv_ha, n_ca, inv_hm, n_cm = (
+        packed[b + 2],
+        int(packed[b + 3]),
+        packed[b + 4],
+        int(packed[b + 5]),
+    )
+    ga = b + 6
+    gm = ga + 2 * n_a - 1 + n_ca
+    for grid, o, inv_h, cells, n_c in (
+        (grid_a, ga, inv_ha, ga + 2 * n_a - 1, n_ca),
+        (grid_m, gm, inv_hm, gm + 2 * n_m - 1, n_cm),
+    ):
+        rng = np.random.default_rng(5)
+        x = np.concatenate(
+            [rng.uniform(grid[0] - 1.0, grid[-1] + 1.0, 2000), grid, np.nextafter(grid, -np.inf)]
+        )
+        x = np.concatenate([x, np.nextafter(grid, np.inf)])
+        expected = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, grid.size - 2)
+        found = [_locate(packed, o, grid.size, inv_h, cells, n_c, float(v)) for v in x]
+        np.testing.assert_array_equal(found, expected)
+    alpha, mach = _probe_points(grid_a, grid_m)
+    values, derivatives = af.coefficients_and_derivatives(alpha, mach)
+    reference = np.stack(
+        [x for c in range(3) for x in (values[c], derivatives[c, 0], derivatives[c, 1])]
+    )
+    fast = np.array([_coefficients(packed, a, m) for a, m in zip(alpha, mach, strict=True)]).T
+    np.testing.assert_allclose(fast, reference, rtol=0, atol=1e-12)
+
+
+def test_tables_on_grids_of_their_own_take_the_search() -> None:
+    af = load_airfoil("naca0012")
+    cd = af.table.cd
+    coarse = CoefficientTable(cd.alpha_deg[::2], cd.mach, cd.values[::2])
+    other = Airfoil("other", C81Table("other", af.table.cl, coarse, af.table.cm))
+    packed = pack_airfoil(other)
+    assert packed[3] == 0.0 and packed[4] == 0.0
+    alpha, mach = np.radians([-170.0, -3.3, 0.4, 7.7, 95.0]), np.array([0.1, 0.35, 0.6, 0.8, 1.0])
+    values, derivatives = other.coefficients_and_derivatives(alpha, mach)
+    for k in range(alpha.size):
+        got = np.array(_coefficients(packed, alpha[k], mach[k]))
+        np.testing.assert_allclose(got[[0, 3, 6]], values[:, k], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(got[[1, 4, 7]], derivatives[:, 0, k], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["naca0012", "odd"])
+def test_section_loads_values_are_the_loads(name: str) -> None:
+    af = load_airfoil("naca0012") if name == "naca0012" else _odd_grid_airfoil()
+    packed = pack_airfoil(af)
+    rng = np.random.default_rng(2)
+    for u_t, u_p in [(0.0, 0.0), *rng.uniform(-200.0, 200.0, (200, 2))]:
+        full = _loads(float(u_t), float(u_p), packed)
+        values = section_loads_values(float(u_t), float(u_p), RHO, CHORD, A, packed)
+        assert values == tuple(full[:3])
