@@ -221,6 +221,118 @@ def shake_cli(
     _emit(data, as_json, render)
 
 
+@app.command("trim")
+def trim_cli(
+    preset: PresetArg,
+    advance_ratio: Annotated[
+        float | None, typer.Option(help="Advance ratio mu (-); default: the preset's [flight].")
+    ] = None,
+    thrust_coefficient: Annotated[
+        float | None, typer.Option(help="Target thrust coefficient C_T (-).")
+    ] = None,
+    beta1c_deg: Annotated[
+        float | None, typer.Option(help="Target longitudinal tip-path-plane tilt (deg).")
+    ] = None,
+    beta1s_deg: Annotated[
+        float | None, typer.Option(help="Target lateral tip-path-plane tilt (deg).")
+    ] = None,
+    shaft_angle_deg: Annotated[
+        float | None, typer.Option(help="Shaft angle, positive aft (deg).")
+    ] = None,
+    air_density: Annotated[float | None, typer.Option(help="Air density (kg/m^3).")] = None,
+    absorber_frequency: AbsorberFrequencyOpt = None,
+    absorber_damping: AbsorberDampingOpt = None,
+    absorber_mass: AbsorberMassOpt = None,
+    absorber_chord_offset: Annotated[
+        float | None,
+        typer.Option(help="Absorber initial chordwise position, + toward the leading edge (m)."),
+    ] = None,
+    azimuth_step_deg: Annotated[float, typer.Option(help="Azimuth step (deg).")] = 1.0,
+    max_revolutions: Annotated[
+        int | None, typer.Option(help="Give up after this many revolutions.")
+    ] = None,
+    save_state: Annotated[
+        Path | None, typer.Option(help="Save the trimmed state to this .npz file.")
+    ] = None,
+    set_: SetOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Sec. II-F/IV: trim the rotor in forward flight (C_T, beta_1c, beta_1s) and report the
+    periodic loads; the flight state defaults to the preset's [flight] (the paper's baseline)."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    from solver.commands import trim_command
+
+    columns = (SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn())
+    with Progress(*columns, transient=True, disable=as_json) as bar:
+        task = bar.add_task("trimming: compiling and starting", total=None)
+
+        def report(p: Any) -> None:
+            theta = ", ".join(f"{v:.3f}" for v in p.controls_deg)
+            bar.update(
+                task,
+                description=(
+                    f"rev {p.revolution}: controls ({theta}) deg, C_T {p.thrust_coefficient:.6f},"
+                    f" tilts ({p.beta_1c_deg:.3f}, {p.beta_1s_deg:.3f}) deg,"
+                    f" periodic change {p.change:.1e}"
+                ),
+            )
+
+        data = _run(
+            trim_command,
+            preset=preset,
+            advance_ratio=advance_ratio,
+            thrust_coefficient=thrust_coefficient,
+            beta1c_deg=beta1c_deg,
+            beta1s_deg=beta1s_deg,
+            shaft_angle_deg=shaft_angle_deg,
+            air_density=air_density,
+            absorber_mass=absorber_mass,
+            absorber_frequency=absorber_frequency,
+            absorber_damping=absorber_damping,
+            absorber_chord_offset=absorber_chord_offset,
+            azimuth_step_deg=azimuth_step_deg,
+            max_revolutions=max_revolutions,
+            save_state=save_state,
+            changes=_changes(set_),
+            progress=report,
+        )
+
+    def render(d: dict[str, Any]) -> None:
+        c = d["controls_deg"]
+        state = "trimmed" if d["converged"] else "NOT TRIMMED"
+        typer.echo(f"{d['preset']}: {state} after {d['revolutions']} revolutions")
+        typer.echo(
+            f"controls       theta0 {c['theta0']:.3f}, theta1c {c['theta1c']:.3f},"
+            f" theta1s {c['theta1s']:.3f} deg"
+        )
+        typer.echo(
+            f"achieved       C_T {d['thrust_coefficient']:.6f}, beta1c {d['beta1c_deg']:.3f},"
+            f" beta1s {d['beta1s_deg']:.3f} deg"
+        )
+        h = d["root_lag_moment_harmonics"]
+        if h:
+            typer.echo(
+                "root lag moment (hub) "
+                + ", ".join(f"{n}/rev {v:.1f}" for n, v in h.items() if v is not None)
+                + " N m"
+            )
+        if d["tip_lag_moment_mean"] is not None:
+            typer.echo(f"tip lag moment mean   {d['tip_lag_moment_mean']:.1f} N m")
+        if d["absorber_stroke_peak_to_peak"] is not None:
+            typer.echo(
+                f"absorber stroke p-p   {100 * d['absorber_stroke_peak_to_peak']:.2f} cm,"
+                f" mean position {100 * d['absorber_offset_mean']:.2f} cm (+ toward the LE)"
+            )
+        typer.echo(f"wall time {d['wall_time_s']:.1f} s; {d['message']}")
+        if d.get("saved_state"):
+            typer.echo(f"saved the state to {d['saved_state']}")
+
+    _emit(data, as_json, render)
+    if not data["converged"]:
+        raise typer.Exit(1)
+
+
 @app.command("bench")
 def bench_cli(
     steps: Annotated[int, typer.Option(help="Timed steps per case.")] = 200,

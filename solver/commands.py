@@ -283,6 +283,96 @@ def _absorber_from_options(
     return absorber
 
 
+def trim_command(
+    preset: str | Path | BladeModel,
+    advance_ratio: float | None = None,
+    thrust_coefficient: float | None = None,
+    beta1c_deg: float | None = None,
+    beta1s_deg: float | None = None,
+    shaft_angle_deg: float | None = None,
+    air_density: float | None = None,
+    absorber_mass: float | None = None,
+    absorber_frequency: float | None = None,
+    absorber_damping: float | None = None,
+    absorber_chord_offset: float | None = None,
+    azimuth_step_deg: float = 1.0,
+    max_revolutions: int | None = None,
+    save_state: str | Path | None = None,
+    changes: Mapping[str, Any] | None = None,
+    progress: Callable[[Any], None] | None = None,
+) -> dict[str, Any]:
+    """Wind-tunnel trim of a preset in forward flight and its periodic loads (Sec. II-F,
+    II-G; `solver.flight.trim_rotor`), with the air loads on.
+
+    The flight state and targets default to the preset's ``[flight]`` table (the paper's
+    baseline: mu 0.15, C_T 0.006, zero tilts); an option replaces one field. The absorber
+    options replace fields of the preset's absorber (frequency: nonrotating; chord offset:
+    its initial position from the pitch axis, positive toward the leading edge, m).
+    Returns `solver.flight.TrimmedRotor.to_json` (``converged``, ``revolutions``,
+    ``controls_deg``, ``thrust_coefficient``, ``beta1c_deg``, ``beta1s_deg``,
+    ``root_lag_moment_harmonics`` (N m, 1..4/rev, hub frame), ``tip_lag_moment_mean`` (N m),
+    ``absorber_stroke_peak_to_peak`` and ``absorber_offset_mean`` (m, None without absorber),
+    ``wall_time_s``, the history of every revolution and a ``message``) plus ``preset`` and,
+    with ``save_state``, ``saved_state`` (the file: `solver.snapshots`). A target out of
+    reach ends with ``converged`` false and the history, not an exception.
+    ``progress(solver.flight.TrimProgress)`` after every revolution.
+    """
+    from solver.flight import DEFAULT_MAX_REVOLUTIONS
+    from solver.simulation import RotorSimulation
+    from solver.snapshots import save_simulation
+
+    model = resolve_model(preset, changes)
+    options = {
+        "advance_ratio": advance_ratio,
+        "thrust_coefficient": thrust_coefficient,
+        "beta_1c_rad": None if beta1c_deg is None else math.radians(beta1c_deg),
+        "beta_1s_rad": None if beta1s_deg is None else math.radians(beta1s_deg),
+        "shaft_angle_rad": None if shaft_angle_deg is None else math.radians(shaft_angle_deg),
+        "air_density_kg_m3": air_density,
+    }
+    names = {
+        "advance_ratio": "--advance-ratio",
+        "thrust_coefficient": "--thrust-coefficient",
+        "beta_1c_rad": "--beta1c-deg",
+        "beta_1s_rad": "--beta1s-deg",
+        "shaft_angle_rad": "--shaft-angle-deg",
+        "air_density_kg_m3": "--air-density",
+    }
+    given = {k: v for k, v in options.items() if v is not None}
+    for key, value in given.items():
+        _check_number(value, names[key])
+    try:
+        flight = dataclasses.replace(model.flight, **given)
+    except ParameterError as error:
+        field = str(error).split(":")[0]
+        raise ParameterError(f"{names.get(field, field)}: {error}") from None
+    if absorber_chord_offset is not None:
+        _check_number(absorber_chord_offset, "--absorber-chord-offset")
+        if model.absorber is None:
+            raise ParameterError(
+                f"--absorber-chord-offset: the preset {model.name!r} has no absorber"
+            )
+    model = _with_absorber_options(model, absorber_mass, absorber_frequency, absorber_damping, None)
+    if absorber_chord_offset is not None:
+        assert model.absorber is not None
+        model = model.with_changes(
+            absorber=dataclasses.replace(model.absorber, initial_offset_m=absorber_chord_offset)
+        )
+    if max_revolutions is None:
+        max_revolutions = DEFAULT_MAX_REVOLUTIONS
+    if isinstance(max_revolutions, bool) or not 1 <= max_revolutions <= 10_000:
+        raise ParameterError(f"--max-revolutions: must be in 1..10000, got {max_revolutions}")
+    model = model.with_changes(aerodynamics_enabled=True, flight=flight)
+    sim = RotorSimulation(model, azimuth_step_deg)
+    result = sim.trim(flight, max_revolutions=max_revolutions, progress=progress)
+    data = {"preset": model.name} | result.to_json()
+    if save_state is not None:
+        data["saved_state"] = str(
+            save_simulation(sim, save_state, trim={k: v for k, v in data.items() if k != "history"})
+        )
+    return data
+
+
 def bench_command(steps: int = 200, changes: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """``{"step_time_us": {"nonrotating": .., "rotating": ..}, "details": {...}}``; ``changes``
     apply to the bench blade."""

@@ -220,6 +220,42 @@ class Rotor:
 
 
 @dataclass(frozen=True)
+class Flight:
+    """The flight state and wind-tunnel trim targets a preset is flown at (TOML ``[flight]``,
+    angles also as ``_deg``): the defaults of ``rotor-sim trim`` and of the node.
+
+    The defaults are the paper's baseline (Sec. IV-A: mu = 0.15, C_T = 0.006, beta_1c =
+    beta_1s = 0) and two values the paper does not state, chosen here: the shaft angle,
+    -1 deg (tilted forward: the propulsive force of a fuselage with f / A = 0.01 at mu = 0.15
+    and C_T = 0.006 needs ``alpha = -0.5 mu^2 (f / A) / C_T = -1.1 deg``), and sea-level ISA
+    air, 1.225 kg/m^3.
+    """
+
+    advance_ratio: float = 0.15
+    """mu = V cos(alpha_s) / (Omega R) (-)."""
+    thrust_coefficient: float = 0.006
+    """C_T target, T / (rho pi R^2 (Omega R)^2) (-)."""
+    beta_1c_rad: float = 0.0
+    """Longitudinal tip-path-plane tilt target (rad), the cos(psi) flap."""
+    beta_1s_rad: float = 0.0
+    """Lateral tip-path-plane tilt target (rad), the sin(psi) flap."""
+    shaft_angle_rad: float = math.radians(-1.0)
+    """alpha_s, positive aft (rad)."""
+    air_density_kg_m3: float = 1.225
+    """rho (kg/m^3)."""
+
+    def __post_init__(self) -> None:
+        check_real(self.advance_ratio, "advance_ratio", minimum=0.0, maximum=1.0)
+        check_real(self.thrust_coefficient, "thrust_coefficient", minimum=0.0, maximum=0.05)
+        for name in ("beta_1c_rad", "beta_1s_rad"):
+            check_real(getattr(self, name), name, minimum=-0.2, maximum=0.2)
+        check_real(
+            self.shaft_angle_rad, "shaft_angle_rad", minimum=-math.pi / 2, maximum=math.pi / 2
+        )
+        check_real(self.air_density_kg_m3, "air_density_kg_m3", minimum=1e-3, maximum=2.0)
+
+
+@dataclass(frozen=True)
 class BladeModel:
     """Everything the structural model needs, validated as a whole."""
 
@@ -243,6 +279,8 @@ class BladeModel:
     """Chordwise offset of the aerodynamic centre (the quarter chord) ahead of the pitch axis
     (m, toward the leading edge; TOML ``[aerodynamics] ac_offset_m``); 0: the pitch axis at
     the quarter chord."""
+    flight: Flight = field(default_factory=Flight)
+    """The flight state and trim targets it is flown at (TOML ``[flight]``, `Flight`)."""
     aerodynamic_root_cutout_m: float = 0.0
     """Radius from the hub centre inside which the blade carries no air loads (m; TOML
     ``[aerodynamics] root_cutout_m``); 0: aerodynamic from the root of the beam."""
@@ -422,6 +460,7 @@ def model_from_dict(
         "damping",
         "mesh",
         "aerodynamics",
+        "flight",
     }
     unknown = sorted(set(data) - known)
     if unknown:
@@ -472,6 +511,7 @@ def model_from_dict(
     unknown_mesh = sorted(set(mesh) - {"n_elements"})
     if unknown_mesh:
         raise ParameterError(f"mesh: unknown field(s) {unknown_mesh}; known: ['n_elements']")
+    flight_table = _degrees_to_radians(dict(data.get("flight", {})), "flight")
     return BladeModel(
         name=str(data.get("name", default_name)),
         description=str(data.get("description", "")),
@@ -482,6 +522,7 @@ def model_from_dict(
         point_masses=point_masses,
         damping=damping,
         n_elements=mesh.get("n_elements", 10),
+        flight=_build(Flight, flight_table, "flight"),
         **_aerodynamics_of(data.get("aerodynamics", {}), base_dir),
     )
 

@@ -107,6 +107,9 @@ class RevolutionRecorder:
         self._psi0 = 0.0
         self._revolution = 0
         self._previous: HarmonicContent | None = None
+        self.last_changes: FloatArray | None = None
+        """Per channel, the change of the last revolution's harmonics from the one before
+        (relative to the channel's largest harmonic; NaN for a channel without any)."""
 
     @classmethod
     def for_azimuth_step(cls, azimuth_step_deg: float, **kwargs) -> RevolutionRecorder:
@@ -116,6 +119,11 @@ class RevolutionRecorder:
         if abs(steps - round(steps)) > 1e-9 * steps:
             raise ValueError(f"360 deg is not a whole number of {step} deg steps")
         return cls(round(steps), **kwargs)
+
+    def restart(self) -> None:
+        """Start the next revolution at the next push (the samples so far are dropped; the
+        last completed revolution stays the reference of the periodicity measure)."""
+        self._count = 0
 
     def push(self, outputs) -> RevolutionSummary | None:
         """Record one step's outputs; the summary when it completes a revolution, else None."""
@@ -136,6 +144,7 @@ class RevolutionRecorder:
             with np.errstate(invalid="ignore", divide="ignore"):
                 relative = np.where(scale > 0.0, diff / scale, 0.0)
             change = float(np.nanmax(relative)) if np.any(np.isfinite(relative)) else math.inf
+            self.last_changes = np.where(np.isfinite(scale) & (scale > 0.0), relative, np.nan)
         self._previous = h
         summary = RevolutionSummary(
             revolution=self._revolution,

@@ -41,6 +41,7 @@ from numpy.typing import NDArray
 
 from solver.aero.coupling import InflowCoupling
 from solver.aero.section import SPEED_OF_SOUND_M_S  # the rotor speed keeps the tip below it
+from solver.flight import TrimmedRotor, trim_rotor
 from solver.loads import CompiledLoads
 from solver.modes import linearized_about_equilibrium
 from solver.newmark import (
@@ -50,7 +51,7 @@ from solver.newmark import (
     State,
 )
 from solver.overrides import apply_changes
-from solver.params import BladeModel, load_preset
+from solver.params import BladeModel, Flight, load_preset
 from solver.settings import StepSettings, displacement_scale
 from solver.system import AppliedForce, BladeSystem, Controls, IterateForce
 from solver.terms import aerodynamics
@@ -555,6 +556,13 @@ class RotorSimulation:
                 callback(out)
         assert out is not None
         return out
+
+    def trim(self, flight: Flight | None = None, **options: Any) -> TrimmedRotor:
+        """Trim to ``flight`` (default the model's ``[flight]``: the paper's baseline) and
+        fly on until the loads are periodic (`solver.flight.trim_rotor`: options
+        ``initial_controls_rad``, ``max_revolutions``, ``periodic_rtol``, ``progress``).
+        Needs the air loads on; leaves the simulation trimmed (see :meth:`snapshot`)."""
+        return trim_rotor(self, flight, **options)
 
     # --- internals ---------------------------------------------------------------------------
     def _advance(self, out: Outputs | None) -> Outputs:

@@ -9,19 +9,23 @@ measured over the last revolution, with the approximate Jacobian of Eq. 17 in cl
 ("the precision of the Jacobian matrix only influences the number of iterations"):
 
 - thrust (Eq. 18-19): ``dC_T/dtheta_0 = (sigma a / 6)(1 + 3 mu^2 / 2)``, ``dC_T/dtheta_1c = 0``,
-  ``dC_T/dtheta_1s = sigma a mu / 4``;
+  ``dC_T/dtheta_1s = sigma a mu / 4``, divided by ``1 + (sigma a / 4) dlambda/dC_T`` when the
+  inflow's response to thrust is given (momentum theory: more thrust, more inflow, less
+  angle of attack; 0 reproduces Eq. 19);
 - tip-path plane, from the flapping of a blade with flap frequency ``nu_beta`` (per rev) and
-  Lock number ``gamma`` (Johnson, Helicopter Theory, Sec. 5.22; the articulated rotor's
-  ``beta_1c = -theta_1s``, ``beta_1s = theta_1c`` at nu_beta = 1, turned by the lag of the
-  flap response behind the pitch input, ``tan(phase) = 8 (nu_beta^2 - 1) / gamma``, and
-  scaled by its magnitude): ``[dbeta_1c, dbeta_1s] = g R(phase) [[0, -1], [1, 0]] [dtheta_1c,
-  dtheta_1s]`` with ``g = 1 / sqrt(1 + tan(phase)^2)``, and the collective's effect on the
-  tilts (coning times mu) neglected.
+  Lock number ``gamma``: ``beta'' + (gamma / 8) beta' + nu^2 beta = (gamma / 8) theta`` driven
+  at 1/rev lags the pitch by ``90 deg - delta``, ``tan(delta) = 8 (nu^2 - 1) / gamma``, with the
+  gain ``g = cos(delta)``, so ``[dbeta_1c, dbeta_1s] = g [[sin delta, -cos delta], [cos delta,
+  sin delta]] [dtheta_1c, dtheta_1s]`` (the articulated rotor's ``beta_1c = -theta_1s``,
+  ``beta_1s = theta_1c`` at nu_beta = 1; Johnson, Helicopter Theory, Sec. 5.22); the
+  collective acts in forward flight like ``theta_1s = (8 / 3) mu theta_0`` (the 1/rev flap
+  moment of a collective on the advancing side).
 
 `trim` runs the loop on any ``measure(x) -> y`` (one revolution of the rotor at controls x,
 the simulation's business) and reports convergence (``|C_T - target| <= 1e-5`` and both tilts
-within 0.01 deg) or its history when it does not converge; it never raises for a target out
-of reach.
+within 0.01 deg, and, when a ``settled()`` test is given, the response periodic: a trimmed
+revolution that is not yet settled is flown again at the same controls) or its history when
+it does not converge; it never raises for a target out of reach.
 """
 
 from __future__ import annotations
@@ -68,22 +72,25 @@ def approximate_jacobian(
     lift_slope: float = 2.0 * math.pi,
     flap_frequency_per_rev: float = 1.0,
     lock_number: float = 8.0,
+    inflow_per_thrust: float = 0.0,
 ) -> FloatArray:
     """J = d(C_T, beta_1c, beta_1s) / d(theta_0, theta_1c, theta_1s) (3, 3) (module
-    docstring): ``mu`` (-), ``sigma`` (-), ``a`` (1/rad), ``nu_beta`` (per rev), ``gamma``."""
+    docstring): ``mu`` (-), ``sigma`` (-), ``a`` (1/rad), ``nu_beta`` (per rev), ``gamma``,
+    ``dlambda / dC_T`` (-)."""
     mu = check_real(advance_ratio, "advance_ratio", minimum=0.0, maximum=1.0)
     sigma = check_positive(solidity, "solidity")
     a = check_positive(lift_slope, "lift_slope")
     nu = check_positive(flap_frequency_per_rev, "flap_frequency_per_rev")
     gamma = check_positive(lock_number, "lock_number")
+    feedback = 1.0 + sigma * a / 4.0 * check_real(
+        inflow_per_thrust, "inflow_per_thrust", minimum=0.0
+    )
     J = np.zeros((3, 3))
-    J[0] = (sigma * a / 6.0 * (1.0 + 1.5 * mu * mu), 0.0, sigma * a * mu / 4.0)
-    phase = math.atan(8.0 * (nu * nu - 1.0) / gamma)
-    gain = math.cos(phase)
-    c, s = math.cos(phase), math.sin(phase)
-    articulated = np.array([[0.0, -1.0], [1.0, 0.0]])  # (beta_1c, beta_1s) per (theta_1c, _1s)
-    turn = np.array([[c, -s], [s, c]])
-    J[1:, 1:] = gain * turn @ articulated
+    J[0] = np.array([sigma * a / 6.0 * (1.0 + 1.5 * mu * mu), 0.0, sigma * a * mu / 4.0]) / feedback
+    delta = math.atan(8.0 * (nu * nu - 1.0) / gamma)
+    gain, c, s = math.cos(delta), math.cos(delta), math.sin(delta)
+    J[1:, 1:] = gain * np.array([[s, -c], [c, s]])
+    J[1:, 0] = J[1:, 2] * (8.0 / 3.0) * mu
     return J
 
 
@@ -118,11 +125,14 @@ def trim(
     *,
     max_revolutions: int = 60,
     progress: Callable[[TrimStep], None] | None = None,
+    settled: Callable[[], bool] | None = None,
+    control_limits_rad: tuple[FloatArray, FloatArray] | None = None,
 ) -> TrimResult:
     """Eq. 16 on ``measure`` (one revolution at controls x (rad) -> y) from the initial
-    controls, until the targets are met (`THRUST_TOLERANCE`, `TILT_TOLERANCE_RAD`) or
-    ``max_revolutions`` have been flown; each update is limited to `MAX_CONTROL_STEP_RAD`
-    per control. ``progress(step)`` after every revolution."""
+    controls, until the targets are met (`THRUST_TOLERANCE`, `TILT_TOLERANCE_RAD`) and
+    ``settled()`` (if given) holds, or ``max_revolutions`` have been flown; each update is
+    limited to `MAX_CONTROL_STEP_RAD` per control and the controls kept within
+    ``control_limits_rad`` (low, high) if given. ``progress(step)`` after every revolution."""
     check_integer(max_revolutions, "max_revolutions", minimum=1)
     J = np.asarray(jacobian, dtype=np.float64)
     if J.shape != (3, 3) or not np.all(np.isfinite(J)):
@@ -131,6 +141,8 @@ def trim(
     x = np.array(initial_controls_rad, dtype=np.float64).reshape(3)
     if not np.all(np.isfinite(x)):
         raise ValueError(f"initial controls must be finite, got {x}")
+    if control_limits_rad is not None:
+        x = np.clip(x, control_limits_rad[0], control_limits_rad[1])
     y_target = targets.vector()
     history: list[TrimStep] = []
     y = np.full(3, math.nan)
@@ -149,14 +161,31 @@ def trim(
             progress(step)
         if not np.all(np.isfinite(y)):
             return _result(False, x, y, history, "the measured response is not finite")
-        if step.thrust_error <= THRUST_TOLERANCE and step.tilt_error_rad <= TILT_TOLERANCE_RAD:
+        on_target = (
+            step.thrust_error <= THRUST_TOLERANCE and step.tilt_error_rad <= TILT_TOLERANCE_RAD
+        )
+        if on_target and (settled is None or settled()):
             return _result(True, x, y, history, f"trimmed in {revolution} revolutions")
+        if on_target:  # the controls are right; the response is still settling
+            dx = np.zeros(3)
+            continue
         dx = J_inv @ error
         largest = float(np.max(np.abs(dx)))
         if largest > MAX_CONTROL_STEP_RAD:
             dx *= MAX_CONTROL_STEP_RAD / largest
         x = x + dx
+        if control_limits_rad is not None:
+            x = np.clip(x, control_limits_rad[0], control_limits_rad[1])
     last = history[-1]
+    if last.thrust_error <= THRUST_TOLERANCE and last.tilt_error_rad <= TILT_TOLERANCE_RAD:
+        return _result(
+            False,
+            x - dx,
+            y,
+            history,
+            f"on target after {max_revolutions} revolutions, but the response is not yet "
+            "periodic: allow more revolutions",
+        )
     return _result(
         False,
         x - dx,
@@ -165,8 +194,20 @@ def trim(
         f"not trimmed after {max_revolutions} revolutions: C_T off by {last.thrust_error:.2e} "
         f"(tolerance {THRUST_TOLERANCE:.0e}), tilts off by {math.degrees(last.tilt_error_rad):.3f}"
         f" deg (tolerance {math.degrees(TILT_TOLERANCE_RAD):.2f} deg); the target may be out of "
-        "reach of the rotor",
+        "reach of the rotor" + _at_limits(x - dx, control_limits_rad),
     )
+
+
+def _at_limits(x: FloatArray, limits: tuple[FloatArray, FloatArray] | None) -> str:
+    if limits is None:
+        return ""
+    names = ("theta_0", "theta_1c", "theta_1s")
+    at = [
+        f"{names[i]} at its limit {math.degrees(float(x[i])):.1f} deg"
+        for i in range(3)
+        if x[i] <= limits[0][i] or x[i] >= limits[1][i]
+    ]
+    return f" ({', '.join(at)})" if at else ""
 
 
 def _result(

@@ -225,6 +225,18 @@ structural damping on the first two lag modes of the nonrotating blade (Sec. IV-
 10 elements."""
 
 
+FLIGHT_TOML = """
+[flight]                      # the flight state it is flown at: rotor-sim trim's defaults
+advance_ratio = 0.15          # Sec. IV-A baseline
+thrust_coefficient = 0.006    # Sec. IV-A baseline
+beta_1c_deg = 0.0             # Sec. IV-A baseline
+beta_1s_deg = 0.0             # Sec. IV-A baseline
+shaft_angle_deg = -1.0        # not stated in the paper: chosen (solver.params.Flight)
+air_density_kg_m3 = 1.225     # not stated in the paper: sea-level ISA
+"""
+"""The ``[flight]`` table of the Sec. IV presets (`solver.params.Flight`'s defaults)."""
+
+
 def preset_text(key: str, model: BladeModel, achieved: dict[str, float]) -> str:
     """The TOML text of one preset."""
     table = TABLE4[key]
@@ -292,6 +304,7 @@ def preset_text(key: str, model: BladeModel, achieved: dict[str, float]) -> str:
         f"{extra}\n"
         '[damping]\nmodes = ["1L", "2L"]\nratio = 0.01\n\n'
         "[mesh]\nn_elements = 10\n"
+        f"{FLIGHT_TOML}"
     )
 
 

@@ -1,8 +1,11 @@
 """Wind-tunnel trim (`solver.trim`, Eq. 16-19) on plants whose answer is known.
 
-1. The approximate Jacobian: the thrust row is Eq. 19 written out; the flapping block is the
-   articulated rotor's (beta_1c = -theta_1s, beta_1s = theta_1c) at nu_beta = 1 and turns by
-   atan(8 (nu^2 - 1) / gamma) for a stiffer blade (1e-15).
+1. The approximate Jacobian: the thrust row is Eq. 19 written out (and divided by the
+   momentum-theory inflow feedback when given); the flapping block is the articulated
+   rotor's (beta_1c = -theta_1s, beta_1s = theta_1c) at nu_beta = 1 and, for a stiffer blade,
+   the 1/rev response of ``beta'' + (gamma / 8) beta' + nu^2 beta = (gamma / 8) theta``
+   computed here as a complex gain (1e-15); the collective's column is that of ``theta_1s =
+   (8 / 3) mu theta_0``.
 2. Eq. 16 with the exact Jacobian on a linear plant meets the targets after one update (two
    revolutions) from a start within one step limit of the solution.
 3. With the approximate Jacobian on a plant that differs from it (gains 30 % off, the flap
@@ -40,15 +43,15 @@ def test_jacobian_closed_forms() -> None:
         J[0], [SIGMA * A / 6 * (1 + 1.5 * MU**2), 0.0, SIGMA * A * MU / 4], rtol=1e-15
     )
     np.testing.assert_allclose(J[1:, 1:], [[0.0, -1.0], [1.0, 0.0]], atol=1e-15)
-    np.testing.assert_array_equal(J[1:, 0], [0.0, 0.0])
+    np.testing.assert_allclose(J[1:, 0], [-8 / 3 * MU, 0.0], atol=1e-15)
     stiff = approximate_jacobian(MU, SIGMA, A, flap_frequency_per_rev=1.13, lock_number=6.0)
-    phase = math.atan(8 * (1.13**2 - 1) / 6.0)
-    turned = (
-        math.cos(phase)
-        * np.array([[math.cos(phase), -math.sin(phase)], [math.sin(phase), math.cos(phase)]])
-        @ np.array([[0.0, -1.0], [1.0, 0.0]])
-    )
-    np.testing.assert_allclose(stiff[1:, 1:], turned, atol=1e-15)
+    # beta = G theta at 1/rev, G = (gamma / 8) / (nu^2 - 1 + i gamma / 8), theta = Re(t e^{i psi})
+    gain = (6.0 / 8) / (1.13**2 - 1 + 1j * 6.0 / 8)
+    for column, theta in ((0, 1.0), (1, -1j)):  # theta_1c cos psi, theta_1s sin psi
+        beta = gain * theta  # beta(psi) = Re(beta e^{i psi}) = b1c cos psi + b1s sin psi
+        np.testing.assert_allclose(stiff[1:, 1 + column], [beta.real, -beta.imag], atol=1e-15)
+    damped = approximate_jacobian(MU, SIGMA, A, inflow_per_thrust=3.0)
+    np.testing.assert_allclose(damped[0], J[0] / (1 + SIGMA * A / 4 * 3.0), rtol=1e-15)
 
 
 def _linear_plant(J: np.ndarray, offset: np.ndarray):

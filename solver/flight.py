@@ -1,0 +1,373 @@
+"""The aeroelastic rotor trimmed in the wind tunnel and its periodic loads (paper Sec. II-F,
+II-G): what `RotorSimulation.trim` and ``rotor-sim trim`` run.
+
+The loop (`solver.trim.trim`, Eq. 16-19): fly one revolution at the controls, measure the
+rotor's ``C_T`` and the tip-path plane ``(beta_1c, beta_1s)`` of the blade's tip response over
+it (`solver.aero.coupling`), update the controls by the approximate Jacobian, until the
+targets are met (``C_T`` within 1e-5, both tilts within 0.01 deg) **and** the response is
+periodic. Periodic: the n/rev harmonics (n = 0..4) of the root and tip moments and of the
+absorber stroke change, from one revolution to the next, by at most ``periodic_rtol``
+(1e-3 by default) of each channel's largest harmonic (`solver.revolution`); a trimmed
+revolution that is not yet periodic is flown again at the same controls. The loads reported
+are those of the last revolution.
+
+Starting point: the state of the simulation (a fresh one is at rest in its static
+equilibrium; a restored trimmed snapshot warm-starts), the inflow at the steady Pitt-Peters
+value of the target thrust when it is still zero, and the controls given or else the
+collective of the closed-form thrust (Eq. 18 with that inflow, no cyclic).
+
+The Jacobian's rotor numbers come from the model: solidity ``N c / (pi R)``, the table's
+lift slope at 3/4 radius (`lift_slope`), the Lock number ``rho a c R^4 / I_beta`` with the
+flap inertia of the blade and absorber about the hub, and the first flap frequency of the
+blade in vacuum (`solver.modes`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from solver.aero.airfoil import load_airfoil
+from solver.aero.inflow import steady_inflow
+from solver.aero.section import SPEED_OF_SOUND_M_S
+from solver.params import BladeModel, Flight
+from solver.revolution import RevolutionRecorder, RevolutionSummary
+from solver.trim import TrimResult, TrimStep, TrimTargets, approximate_jacobian, trim
+
+if TYPE_CHECKING:
+    from solver.simulation import RotorSimulation
+
+TRIM_CHANNELS = (
+    "root_lag_moment_hub_nm",
+    "root_flap_moment_hub_nm",
+    "tip_lag_moment_nm",
+    "stroke_m",
+    "chordwise_position_m",
+)
+"""The outputs summarized per revolution while trimming (N m, m; the last two only with an
+absorber)."""
+PERIODIC_CHANNELS = TRIM_CHANNELS[:4]
+"""The channels whose harmonics must settle (the chordwise position is the stroke moved)."""
+DEFAULT_MAX_REVOLUTIONS = 150
+_CONTROLS = ("collective_rad", "lateral_cyclic_rad", "longitudinal_cyclic_rad")
+PERIODIC_RTOL = 1e-3
+
+
+def targets_of(flight: Flight) -> TrimTargets:
+    """The trim targets of a flight state."""
+    return TrimTargets(flight.thrust_coefficient, flight.beta_1c_rad, flight.beta_1s_rad)
+
+
+def solidity(model: BladeModel) -> float:
+    """sigma = N c / (pi R) (-)."""
+    r = model.rotor
+    return r.n_blades * r.chord_m / (math.pi * r.radius_m)
+
+
+def lift_slope(model: BladeModel, rotor_speed_rad_s: float) -> float:
+    """dC_l/dalpha (1/rad) of the model's table at alpha = 0 and the Mach number of 3/4
+    radius (a central difference over +-2 deg)."""
+    airfoil = load_airfoil(model.airfoil)
+    mach = 0.75 * rotor_speed_rad_s * model.rotor.radius_m / SPEED_OF_SOUND_M_S
+    h = math.radians(2.0)
+    up, down = airfoil.coefficients(h, mach)[0], airfoil.coefficients(-h, mach)[0]
+    return float(up - down) / (2.0 * h)
+
+
+def flap_inertia(model: BladeModel) -> float:
+    """I_beta = int m r^2 dr + the absorber's and point masses' m r^2 (kg m^2), r from the hub."""
+    root = model.hinges.root_offset_m
+    total = 0.0
+    for s in model.segments:
+        a, b = root + s.x_start_m, root + s.x_end_m
+        total += s.mass_kg_m * (b**3 - a**3) / 3.0
+    if model.absorber is not None:
+        total += model.absorber.mass_kg * (root + model.absorber.station_m) ** 2
+    for p in model.point_masses:
+        total += p.mass_kg * (root + p.station_m) ** 2
+    return total
+
+
+def flap_frequency_per_rev(model: BladeModel, rotor_speed_rad_s: float) -> float:
+    """The first flap mode of the blade in vacuum at ``rotor_speed_rad_s`` (per rev)."""
+    from solver.modes import compute_modes
+
+    vacuum = model.with_changes(aerodynamics_enabled=False)
+    modes = compute_modes(vacuum, rotor_speed_rad_s, n_modes=6, include_damping=False)
+    flap = [m for m in modes if m.label.endswith("F")]
+    if not flap or flap[0].per_rev is None:
+        return 1.0
+    return float(flap[0].per_rev)
+
+
+def inflow_per_thrust(flight: Flight) -> float:
+    """dlambda_0 / dC_T (-) of the steady momentum inflow ``lambda_0 = C_T / (2 V_T)``,
+    ``V_T = sqrt(mu^2 + lambda^2)``, at the target thrust: ``1 / (2 V_T (1 + lambda_0 lambda /
+    V_T^2))`` (1 / (4 lambda_0) in hover)."""
+    mu = flight.advance_ratio
+    lambda_free = -mu * math.tan(flight.shaft_angle_rad)
+    lambda_0 = float(steady_inflow((flight.thrust_coefficient, 0.0, 0.0), mu, lambda_free)[0])
+    inflow = lambda_0 + lambda_free
+    v_total = math.hypot(mu, inflow)
+    if v_total <= 0.0:
+        return 0.0
+    return 1.0 / (2.0 * v_total * (1.0 + lambda_0 * inflow / v_total**2))
+
+
+def jacobian_for(model: BladeModel, flight: Flight, rotor_speed_rad_s: float) -> np.ndarray:
+    """The approximate Jacobian of Eq. 17 (`solver.trim.approximate_jacobian`) for this rotor,
+    with the momentum inflow's response to thrust."""
+    a = lift_slope(model, rotor_speed_rad_s)
+    gamma = (
+        flight.air_density_kg_m3 * a * model.rotor.chord_m * model.rotor.radius_m**4
+    ) / flap_inertia(model)
+    return approximate_jacobian(
+        flight.advance_ratio,
+        solidity(model),
+        a,
+        flap_frequency_per_rev(model, rotor_speed_rad_s),
+        gamma,
+        inflow_per_thrust(flight),
+    )
+
+
+def initial_controls(
+    model: BladeModel, flight: Flight, inflow: float, rotor_speed_rad_s: float
+) -> np.ndarray:
+    """``(theta_0, 0, 0)`` (rad): Eq. 18 solved for the collective at the total inflow
+    ``inflow`` (-), no twist, no cyclic."""
+    mu = flight.advance_ratio
+    k = solidity(model) * lift_slope(model, rotor_speed_rad_s) / 2.0
+    theta_0 = 3.0 * (flight.thrust_coefficient / k + inflow / 2.0) / (1.0 + 1.5 * mu * mu)
+    return np.array([theta_0, 0.0, 0.0])
+
+
+@dataclass(frozen=True)
+class TrimProgress:
+    """One revolution of a trim, for a progress display (angles in deg)."""
+
+    revolution: int
+    controls_deg: tuple[float, float, float]
+    thrust_coefficient: float
+    beta_1c_deg: float
+    beta_1s_deg: float
+    thrust_error: float
+    tilt_error_deg: float
+    change: float
+    """Periodicity measure of the revolution (-), inf for the first."""
+
+
+@dataclass(frozen=True)
+class TrimmedRotor:
+    """The outcome of :func:`trim_rotor`.
+
+    Attributes
+    ----------
+    converged : bool
+        On target and periodic.
+    trim : TrimResult
+        Controls (rad), measured ``(C_T, beta_1c, beta_1s)``, revolutions, history, message.
+    summary : RevolutionSummary or None
+        The loads of the last revolution (`TRIM_CHANNELS`); None if none completed.
+    change : float
+        Its periodicity measure (-).
+    flight : Flight
+    wall_time_s : float
+    """
+
+    converged: bool
+    trim: TrimResult
+    summary: RevolutionSummary | None
+    change: float
+    flight: Flight
+    wall_time_s: float
+    message: str = ""
+    history_change: tuple[float, ...] = field(default=(), repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``rotor-sim trim --json`` object (N m, m, deg; NaN as None)."""
+        t, s = self.trim, self.summary
+        harmonics: dict[str, float | None] = {}
+        phases: dict[str, float | None] = {}
+        tip_mean = stroke_pp = offset_mean = None
+        if s is not None:
+            lag = s.of("root_lag_moment_hub_nm")
+            amplitude, phase = lag["amplitude"], lag["phase_rad"]
+            assert isinstance(amplitude, list) and isinstance(phase, list)
+            for n in range(4):
+                harmonics[str(n + 1)] = _number(amplitude[n])
+                phases[str(n + 1)] = _number(math.degrees(phase[n]))
+            k = {c: s.channels.index(c) for c in s.channels}
+            h = s.harmonics
+            tip_mean = _number(float(h.mean[k["tip_lag_moment_nm"]]))
+            if "stroke_m" in k:
+                stroke_pp = _number(float(h.peak_to_peak[k["stroke_m"]]))
+                offset_mean = _number(float(h.mean[k["chordwise_position_m"]]))
+        f = self.flight
+        return {
+            "converged": self.converged,
+            "revolutions": t.revolutions,
+            "controls_deg": {
+                "theta0": math.degrees(t.controls_rad[0]),
+                "theta1c": math.degrees(t.controls_rad[1]),
+                "theta1s": math.degrees(t.controls_rad[2]),
+            },
+            "thrust_coefficient": _number(t.measured[0]),
+            "beta1c_deg": _number(math.degrees(t.measured[1])),
+            "beta1s_deg": _number(math.degrees(t.measured[2])),
+            "root_lag_moment_harmonics": harmonics,
+            "root_lag_moment_phases_deg": phases,
+            "tip_lag_moment_mean": tip_mean,
+            "absorber_stroke_peak_to_peak": stroke_pp,
+            "absorber_offset_mean": offset_mean,
+            "wall_time_s": self.wall_time_s,
+            "periodic_change": _number(self.change),
+            "message": self.message,
+            "flight": {
+                "advance_ratio": f.advance_ratio,
+                "thrust_coefficient_target": f.thrust_coefficient,
+                "beta1c_target_deg": math.degrees(f.beta_1c_rad),
+                "beta1s_target_deg": math.degrees(f.beta_1s_rad),
+                "shaft_angle_deg": math.degrees(f.shaft_angle_rad),
+                "air_density_kg_m3": f.air_density_kg_m3,
+            },
+            "history": [
+                {
+                    "controls_deg": [math.degrees(v) for v in h.controls_rad],
+                    "thrust_coefficient": _number(h.measured[0]),
+                    "beta1c_deg": _number(math.degrees(h.measured[1])),
+                    "beta1s_deg": _number(math.degrees(h.measured[2])),
+                }
+                for h in t.history
+            ],
+        }
+
+
+def _number(value: float) -> float | None:
+    return float(value) if math.isfinite(value) else None
+
+
+def trim_rotor(
+    sim: RotorSimulation,
+    flight: Flight | None = None,
+    *,
+    initial_controls_rad: Any = None,
+    max_revolutions: int = DEFAULT_MAX_REVOLUTIONS,
+    periodic_rtol: float = PERIODIC_RTOL,
+    progress: Callable[[TrimProgress], None] | None = None,
+) -> TrimmedRotor:
+    """Trim ``sim`` (with air loads) to ``flight`` (default: the model's ``[flight]``) and
+    return the controls, the history and the periodic loads (module docstring). The
+    simulation is left at the end of the last revolution, the controls in force. A step that
+    fails ends the trim unconverged with its message; it never raises for a target out of
+    reach."""
+    from solver.simulation import INPUT_LIMITS, NO_CHANGE, Inputs, StepFailedError
+
+    started = time.perf_counter()
+    model = sim.model
+    flight = model.flight if flight is None else flight
+    if not isinstance(flight, Flight):
+        raise TypeError(f"flight must be a Flight, got {type(flight).__name__}")
+    coupling = sim.inflow
+    if coupling is None:
+        raise ValueError(
+            f"{model.name}: trim needs the air loads on ([aerodynamics] enabled = true)"
+        )
+    targets = targets_of(flight)
+    steps = round(sim.steps_per_revolution)
+    omega = sim.inputs.rotor_speed_rad_s
+    lambda_free = -flight.advance_ratio * math.tan(flight.shaft_angle_rad)
+    if not np.any(coupling.inflow_states):
+        x = steady_inflow((flight.thrust_coefficient, 0.0, 0.0), flight.advance_ratio, lambda_free)
+        coupling.set_inflow_states(x)
+    if initial_controls_rad is None:
+        total = float(coupling.inflow_states[0]) + lambda_free
+        x0 = initial_controls(model, flight, total, omega)
+    else:
+        x0 = np.asarray(initial_controls_rad, dtype=np.float64).reshape(3)
+    channels = TRIM_CHANNELS if model.absorber is not None else TRIM_CHANNELS[:3]
+    recorder = RevolutionRecorder(steps, channels=channels)
+    periodic_index = [channels.index(c) for c in PERIODIC_CHANNELS if c in channels]
+    last: dict[str, Any] = {"summary": None, "change": math.inf, "error": None}
+    changes: list[float] = []
+
+    def record(out) -> None:
+        summary = recorder.push(out)
+        if summary is not None:
+            last["summary"] = summary
+            last["change"] = _change(periodic_index, recorder)
+
+    def measure(x: np.ndarray) -> np.ndarray:
+        controls = Inputs(
+            collective_rad=float(x[0]),
+            lateral_cyclic_rad=float(x[1]),
+            longitudinal_cyclic_rad=float(x[2]),
+            advance_ratio=flight.advance_ratio,
+            shaft_angle_rad=flight.shaft_angle_rad,
+            air_density_kg_m3=flight.air_density_kg_m3,
+        )
+        coupling.restart_revolution()
+        recorder.restart()
+        try:
+            sim.run(steps, lambda k: controls if k == 0 else NO_CHANGE, record)
+        except StepFailedError as error:
+            last["error"] = str(error)
+            return np.full(3, math.nan)
+        c_t, _, b1c, b1s = coupling.last_revolution()
+        changes.append(last["change"])
+        return np.array([c_t, b1c, b1s])
+
+    def report(step: TrimStep) -> None:
+        if progress is None:
+            return
+        progress(
+            TrimProgress(
+                revolution=len(changes),
+                controls_deg=tuple(math.degrees(v) for v in step.controls_rad),  # type: ignore[arg-type]
+                thrust_coefficient=step.measured[0],
+                beta_1c_deg=math.degrees(step.measured[1]),
+                beta_1s_deg=math.degrees(step.measured[2]),
+                thrust_error=step.thrust_error,
+                tilt_error_deg=math.degrees(step.tilt_error_rad),
+                change=last["change"],
+            )
+        )
+
+    result = trim(
+        measure,
+        targets,
+        jacobian_for(model, flight, omega),
+        x0,
+        max_revolutions=max_revolutions,
+        progress=report,
+        settled=lambda: last["change"] <= periodic_rtol,
+        control_limits_rad=tuple(  # type: ignore[arg-type]
+            np.array([INPUT_LIMITS[name][i] for name in _CONTROLS]) for i in (0, 1)
+        ),
+    )
+    message = result.message if last["error"] is None else f"a step failed: {last['error']}"
+    return TrimmedRotor(
+        converged=result.converged,
+        trim=result,
+        summary=last["summary"],
+        change=last["change"],
+        flight=flight,
+        wall_time_s=time.perf_counter() - started,
+        message=message,
+        history_change=tuple(changes),
+    )
+
+
+def _change(index: list[int], recorder: RevolutionRecorder) -> float:
+    """The periodicity measure over the periodic channels (`solver.revolution`)."""
+    per_channel = recorder.last_changes
+    if per_channel is None:
+        return math.inf
+    values = per_channel[index]
+    finite = values[np.isfinite(values)]
+    return float(np.max(finite)) if finite.size else math.inf
