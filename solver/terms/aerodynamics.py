@@ -50,6 +50,7 @@ before its last correction, within the step's Newton tolerance).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba
 import numpy as np
@@ -62,7 +63,12 @@ from solver._inertia_generated import (
 )
 from solver._jit import JIT
 from solver.aero.airfoil import load_airfoil
-from solver.aero.section import SPEED_OF_SOUND_M_S, pack_airfoil, section_loads
+from solver.aero.section import (
+    SPEED_OF_SOUND_M_S,
+    pack_airfoil,
+    section_loads,
+    section_loads_values,
+)
 from solver.structure.element import N_DOF, N_VAR, _shape_matrix
 from solver.structure.quadrature import gauss_legendre
 from solver.terms._packing import (
@@ -78,8 +84,9 @@ from solver.terms._packing import (
     ints_2d,
 )
 from solver.terms._section import (
+    J_COL0,
+    J_NCOL,
     accumulate,
-    add_force,
     scatter_force,
     z_from_local,
     z_jacobian,
@@ -121,6 +128,12 @@ DEFAULT_DENSITY_KG_M3 = 1.225
 
 ELEMENT_TERM = True
 
+N_GAUSS = 4
+"""Gauss points per element of the air loads (the term's own count, not the inertia's)."""
+
+_NO_REFCOUNT: dict[str, Any] = {**JIT, "_nrt": False}
+"""`JIT` without numba's reference counting (`residual`)."""
+
 
 def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
     """The Gauss points, pretwist, geometry and table of ``setup.model``; None unless the
@@ -128,7 +141,7 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
     model, length = setup.model, setup.element_length_m
     if not model.aerodynamics_enabled:
         return None
-    n_el, g = model.n_elements, setup.n_gauss_inertia
+    n_el, g = model.n_elements, N_GAUSS
     xi, w = gauss_legendre(g)
     x = setup.x_start[:, None] + length * xi[None, :]
     _, _, twist = setup.section_rows(x.ravel())
@@ -177,47 +190,84 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
 
 
 @numba.njit(**JIT)
-def _air_velocity(geometry, inputs, x, psi, Omega):  # pragma: no cover - numba
-    """The air's velocity at span station x (m) in rotating components (m/s): the free
-    stream and the induced inflow (module docstring), ``T_rs(psi) V_air``."""
-    radius = geometry[4]
-    vr = Omega * radius
-    r = (geometry[5] + x) / radius
+def air_velocity(geometry, inputs, psi, Omega):  # pragma: no cover - numba
+    """The air's velocity in rotating components (m/s), ``T_rs(psi) V_air`` (module
+    docstring), as ``A + (r / R) B``, r the undeformed radius of the point: the tuple
+    ``(A_x, A_y, A_z, B_x, B_y, B_z)`` for one azimuth (psi and the inputs are the same at
+    every point of a residual, so the trigonometry is done once)."""
+    vr = Omega * geometry[4]
     mu = inputs[INPUT_ADVANCE_RATIO]
     c, s = math.cos(psi), math.sin(psi)
-    lam_i = inputs[INPUT_LAMBDA_0] + r * (inputs[INPUT_LAMBDA_1S] * s + inputs[INPUT_LAMBDA_1C] * c)
+    lam_0 = inputs[INPUT_LAMBDA_0]
+    lam_1 = inputs[INPUT_LAMBDA_1S] * s + inputs[INPUT_LAMBDA_1C] * c  # lambda_i = lam_0 + r lam_1
     n = INPUT_TPP_NORMAL
-    ax = vr * (lam_i * inputs[n] - mu)
-    ay = vr * lam_i * inputs[n + 1]
-    az = vr * (lam_i * inputs[n + 2] - mu * math.tan(inputs[INPUT_SHAFT_ANGLE]))
+    ax = vr * (lam_0 * inputs[n] - mu)
+    ay = vr * lam_0 * inputs[n + 1]
+    az = vr * (lam_0 * inputs[n + 2] - mu * math.tan(inputs[INPUT_SHAFT_ANGLE]))
+    bx, by, bz = vr * lam_1 * inputs[n], vr * lam_1 * inputs[n + 1], vr * lam_1 * inputs[n + 2]
     # T_rs rows: rotating x = (-c, s, 0), y = (s, c, 0), z = (0, 0, -1) in the shaft frame
-    return s * ay - c * ax, s * ax + c * ay, -az
+    return s * ay - c * ax, s * ax + c * ay, -az, s * by - c * bx, s * bx + c * by, -bz
+
+
+@numba.njit(inline="always", **JIT)
+def _section_residual(
+    z, zd, x, theta_t, geometry, inputs, airfoil, air, Omega, vel, E, dpos, G, fz
+):  # fmt: skip  # pragma: no cover - numba
+    """`section_force` without tangents: fz[:9] = -Q_A per unit span, and the force F per
+    unit span (rotating components, N/m) returned. ``vel`` (3,), ``E`` (3, 3), ``dpos`` (3,
+    9), ``G`` (9,) are work arrays the caller made once (no array views per point: their
+    reference counts were a third of the residual's time)."""
+    chord, e_ac = geometry[6], geometry[7]
+    aero_residual_kinematics_kernel(
+        z, zd, x, geometry[1], geometry[2], geometry[3], theta_t, Omega, vel, E, dpos, G
+    )
+    r = (geometry[5] + x) / geometry[4]
+    w0 = vel[0] - (air[0] + r * air[3])
+    w1 = vel[1] - (air[1] + r * air[4])
+    w2 = vel[2] - (air[2] + r * air[5])
+    u_t = E[1, 0] * w0 + E[1, 1] * w1 + E[1, 2] * w2
+    u_p = E[2, 0] * w0 + E[2, 1] * w1 + E[2, 2] * w2
+    ft, fp, m_qc = section_loads_values(
+        u_t, u_p, inputs[INPUT_DENSITY], chord, inputs[INPUT_SPEED_OF_SOUND], airfoil
+    )
+    m_pa = m_qc + e_ac * fp
+    f0 = ft * E[1, 0] + fp * E[2, 0]
+    f1 = ft * E[1, 1] + fp * E[2, 1]
+    f2 = ft * E[1, 2] + fp * E[2, 2]
+    for j in range(9):
+        fz[j] = -(f0 * dpos[0, j] + f1 * dpos[1, j] + f2 * dpos[2, j] + m_pa * G[j])
+    return f0, f1, f2
 
 
 @numba.njit(inline="always", **JIT)
 def section_force(
-    z, zd, x, theta_t, geometry, inputs, airfoil, psi, Omega, tangents,
+    z, zd, x, theta_t, geometry, inputs, airfoil, air, Omega, tangents,
     kin, E, dE, loads, hessian, vec, force, fz, Xz,
 ):  # fmt: skip  # pragma: no cover - numba
     """fz[:9] = -Q_A per unit span of the section (N, N m per m) and, with ``tangents``,
     Xz[1] = its C and Xz[2] its K (9 x 9, per unit span); Xz[0] (M) is left alone (zero).
-    The work arrays: kin (8, 9), E (3, 3), dE (3, 3, 9), loads (9,), hessian (9, 9), vec (4, 9),
-    force (3,). Inlined into its callers at the numba-IR level (the call of its 18
-    arguments was a sixth of the residual's time per point)."""
+    ``air``: `air_velocity` at the azimuth. The work arrays: kin (8, 9), E (3, 3), dE (3, 3,
+    9), loads (9,: with ``tangents`` only), hessian (9, 9), vec (4, 9), force (3,). Inlined
+    into its callers at the numba-IR level (the call of its 18 arguments was a sixth of the
+    residual's time per point)."""
     d_of, d_fl, d_lp = geometry[1], geometry[2], geometry[3]
     chord, e_ac = geometry[6], geometry[7]
     pos, vel = kin[0, :3], kin[1, :3]
     dpos, dvel = kin[2:5], kin[5:8]
     G = vec[0]  # dE_1/dz . E_2 (rows 1-3 of vec: the tangents' velocity derivatives)
-    if tangents:
-        pitch_axis_kernel(z, zd, x, d_of, d_fl, d_lp, Omega, pos, vel, dpos, dvel)
-        section_frame_kernel(z, theta_t, E, dE)
-        for j in range(9):
-            G[j] = dE[1, 0, j] * E[2, 0] + dE[1, 1, j] * E[2, 1] + dE[1, 2, j] * E[2, 2]
-    else:  # what the residual needs, in one pass
-        aero_residual_kinematics_kernel(z, zd, x, d_of, d_fl, d_lp, theta_t, Omega, vel, E, dpos, G)
-    ax, ay, az = _air_velocity(geometry, inputs, x, psi, Omega)
-    w0, w1, w2 = vel[0] - ax, vel[1] - ay, vel[2] - az
+    if not tangents:
+        force[0], force[1], force[2] = _section_residual(
+            z, zd, x, theta_t, geometry, inputs, airfoil, air, Omega, vel, E, dpos, G, fz
+        )
+        return
+    pitch_axis_kernel(z, zd, x, d_of, d_fl, d_lp, Omega, pos, vel, dpos, dvel)
+    section_frame_kernel(z, theta_t, E, dE)
+    for j in range(9):
+        G[j] = dE[1, 0, j] * E[2, 0] + dE[1, 1, j] * E[2, 1] + dE[1, 2, j] * E[2, 2]
+    r = (geometry[5] + x) / geometry[4]
+    w0 = vel[0] - (air[0] + r * air[3])
+    w1 = vel[1] - (air[1] + r * air[4])
+    w2 = vel[2] - (air[2] + r * air[5])
     u_t = E[1, 0] * w0 + E[1, 1] * w1 + E[1, 2] * w2
     u_p = E[2, 0] * w0 + E[2, 1] * w1 + E[2, 2] * w2
     section_loads(
@@ -230,8 +280,6 @@ def section_force(
     for j in range(9):
         s = force[0] * dpos[0, j] + force[1] * dpos[1, j] + force[2] * dpos[2, j]
         fz[j] = -(s + m_pa * G[j])
-    if not tangents:
-        return
     # section velocities: d/dz and d/dz_dot (into vec, over G: fz is done)
     for j in range(9):
         a_t = 0.0
@@ -270,9 +318,15 @@ def section_force(
             K[j, k] = -(sk + km * g + hessian[j, k])
 
 
-@numba.njit(**JIT)
+@numba.njit(**_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
-    """r -= Q_A of the air loads on the blade (N, N m)."""
+    """r -= Q_A of the air loads on the blade (N, N m).
+
+    Compiled without numba's reference counting (``_nrt=False``): it allocates nothing, and
+    every array it touches is a view of its arguments, which the caller holds; with the
+    counting, the views passed to the kernels of each Gauss point cost 12 atomic
+    increments and as many decrements a point, 40 % of this kernel's time. (An allocation
+    added here fails to compile, it does not leak.)"""
     geometry, inputs = floats_1d(f, i, GEOMETRY), floats_1d(f, i, INPUTS)
     precone = geometry[0]
     in_wl, in_x = floats_2d(f, i, WEIGHT), floats_2d(f, i, STATION)
@@ -283,10 +337,10 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     loc, loc_d = local[0], local[1]
     z, zd = zs[0], zs[1]
     fz, f_loc, loc_idx = floats_1d(f, i, F_Z), floats_1d(f, i, F_LOCAL), ints_1d(i, LOCAL_DOFS)
-    kin, E, dE = floats_2d(f, i, KIN), floats_2d(f, i, AXES), floats_3d(f, i, FRAME)
-    loads, hessian = floats_1d(f, i, LOADS), floats_2d(f, i, HESSIAN)
-    vec, force, Xz = floats_2d(f, i, VEC), floats_1d(f, i, FORCE), floats_3d(f, i, X_Z)
+    kin, E, vec = floats_2d(f, i, KIN), floats_2d(f, i, AXES), floats_2d(f, i, VEC)
+    vel, dpos, G = kin[1, :3], kin[2:5], vec[0]  # made once: no views in the loop
     psi, Omega = step[STEP_AZIMUTH], step[STEP_OMEGA]
+    air = air_velocity(geometry, inputs, psi, Omega)
     i0 = 3 if hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0 else 0
     disk = floats_1d(f, i, DISK)
     thrust, moment = 0.0, 0.0
@@ -309,17 +363,24 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
             wl = in_wl[e, g]
             if wl == 0.0:
                 continue
-            Jg = in_J[g]
-            z_from_local(Jg, loc, 9, z)
-            z_from_local(Jg, loc_d, 9, zd)
-            section_force(
-                z[:9], zd[:9], in_x[e, g], in_twist[e, g], geometry, inputs, airfoil, psi,
-                Omega, False, kin, E, dE, loads, hessian, vec, force, fz, Xz,
+            for k in range(9):  # z = J loc, z_dot = J loc_dot (`z_from_local`, no view of J)
+                acc, acc_d = 0.0, 0.0
+                for a in range(J_COL0[k], J_COL0[k] + J_NCOL[k]):
+                    acc += in_J[g, k, a] * loc[a]
+                    acc_d += in_J[g, k, a] * loc_d[a]
+                z[k], zd[k] = acc, acc_d
+            x = in_x[e, g]
+            _, _, f_up = _section_residual(
+                z, zd, x, in_twist[e, g], geometry, inputs, airfoil, air, Omega, vel, E, dpos,
+                G, fz,
             )  # fmt: skip
-            add_force(Jg, 9, wl, fz, f_loc, i0)
-            dT = wl * force[2]  # rotating z is up along the shaft
+            for k in range(i0, 9):  # f_loc += wl J^T fz (`add_force`)
+                fk = wl * fz[k]
+                for a in range(J_COL0[k], J_COL0[k] + J_NCOL[k]):
+                    f_loc[a] += fk * in_J[g, k, a]
+            dT = wl * f_up  # rotating z is up along the shaft
             thrust += dT
-            moment += dT * (root + in_x[e, g]) / radius
+            moment += dT * (root + x) / radius
         scatter_force(loc_idx, 18, f_loc, r)
     disk[0], disk[1] = thrust, moment
 
@@ -340,6 +401,7 @@ def element_residual_tangent(
     vec, force = floats_2d(f, i, VEC), floats_1d(f, i, FORCE)
     z, zd = zs[0], zs[1]
     psi, Omega = step[STEP_AZIMUTH], step[STEP_OMEGA]
+    air = air_velocity(geometry, inputs, psi, Omega)
     hinge_idx = ints_1d(i, HINGE_DOFS)
     hingeless = hinge_idx[0] < 0 and hinge_idx[1] < 0 and hinge_idx[2] < 0
     i0 = 3 if hingeless else 0
@@ -352,7 +414,7 @@ def element_residual_tangent(
         z_from_local(Jg, local[0], 9, z)
         z_from_local(Jg, local[1], 9, zd)
         section_force(
-            z[:9], zd[:9], in_x[e, g], in_twist[e, g], geometry, inputs, airfoil, psi, Omega,
+            z[:9], zd[:9], in_x[e, g], in_twist[e, g], geometry, inputs, airfoil, air, Omega,
             True, kin, E, dE, loads, hessian, vec, force, fz, X_z,
         )  # fmt: skip
         accumulate(

@@ -140,8 +140,9 @@ def test_section_force_matches_the_slow_twin_of_eq_11_13(seed: int) -> None:
     omega, twist = 31.4, rng.uniform(-0.1, 0.1)
     airfoil = load_airfoil("naca0012")
     work = _work()
+    air = aero.air_velocity(geometry, inputs, psi, omega)
     aero.section_force(
-        z, zd, x, twist, geometry, inputs, aero.pack_airfoil(airfoil), psi, omega, False, *work
+        z, zd, x, twist, geometry, inputs, aero.pack_airfoil(airfoil), air, omega, False, *work
     )
     fz = work[-2][:9]
 
@@ -198,6 +199,7 @@ def _thrust_and_moment(system: BladeSystem, q: np.ndarray) -> tuple[float, float
     J, x, wl, twist = get(aero.JACOBIAN), get(aero.STATION), get(aero.WEIGHT), get(aero.TWIST)
     geometry, inputs, airfoil = get(aero.GEOMETRY), get(aero.INPUTS), get(aero.AIRFOIL)
     work = _work()
+    air = aero.air_velocity(geometry, inputs, 0.0, system.rotor_speed_rad_s)
     thrust = moment = 0.0
     for e in range(system.model.n_elements):
         idx = [*system.dofs.hinge_index, *system.dofs.element_dofs[e]]
@@ -205,7 +207,7 @@ def _thrust_and_moment(system: BladeSystem, q: np.ndarray) -> tuple[float, float
         loc[2] += THETA
         for g in range(x.shape[1]):
             aero.section_force(
-                J[g] @ loc, np.zeros(9), x[e, g], twist[e, g], geometry, inputs, airfoil, 0.0,
+                J[g] @ loc, np.zeros(9), x[e, g], twist[e, g], geometry, inputs, airfoil, air,
                 system.rotor_speed_rad_s, False, *work,
             )  # fmt: skip
             thrust += wl[e, g] * work[6][2]
