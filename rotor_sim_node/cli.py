@@ -336,18 +336,33 @@ def trim_cli(
 @app.command("bench")
 def bench_cli(
     steps: Annotated[int, typer.Option(help="Timed steps per case.")] = 200,
+    trim: Annotated[
+        bool, typer.Option("--trim/--no-trim", help="Also time a trim from the undeformed blade.")
+    ] = True,
     set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
-    """Time per step of the 10-element blade with absorber (0 and 300 rpm); --set changes
-    the bench blade."""
+    """Time per step of the 10-element blade with absorber (0 and 300 rpm), of the aeroelastic
+    stiff in-plane rotor (1 deg azimuth) and of its trim; --set changes the structural blade."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn
+
     from solver.commands import bench_command
 
-    data = _run(bench_command, steps=steps, changes=_changes(set_))
+    columns = (SpinnerColumn(), TextColumn("{task.description}"))
+    with Progress(*columns, transient=True, disable=as_json) as bar:
+        bar.add_task("timing steps" + (" and a trim" if trim else ""), total=None)
+        data = _run(bench_command, steps=steps, changes=_changes(set_), trim=trim)
 
     def render(d: dict[str, Any]) -> None:
         for case, value in d["step_time_us"].items():
             typer.echo(f"{case:>12}: {value:9.1f} us per step (median)")
+        if d["trim_wall_time_s"] is not None:
+            trim_details = d["details"]["trim"]
+            typer.echo(
+                f"{'trim':>12}: {d['trim_wall_time_s']:9.2f} s"
+                f" ({trim_details['revolutions']} revolutions,"
+                f" {'converged' if trim_details['converged'] else 'NOT converged'})"
+            )
 
     _emit(data, as_json, render)
 

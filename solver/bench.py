@@ -188,10 +188,83 @@ def _tangent_refresh_us(sim: RotorSimulation, repeats: int = 5) -> float:
 def run_bench(
     n_steps: int = 200, newton: str = "reuse", changes: Mapping[str, Any] | None = None
 ) -> dict[str, dict[str, float | int | str]]:
-    """Both cases; ``{"nonrotating": {...}, "rotating": {...}}`` (see :class:`StepTiming`).
-    ``changes`` (preset paths, as ``--set``) apply to the bench blade of both cases."""
+    """The structural cases and the aeroelastic one; ``{"nonrotating": {...}, "rotating":
+    {...}, "aeroelastic": {...}}`` (see :class:`StepTiming`). ``changes`` (preset paths, as
+    ``--set``) apply to the bench blade of the structural cases."""
     out = {}
     for case, rpm in (("nonrotating", 0.0), ("rotating", BENCH_RPM)):
         model = apply_changes(bench_model(rpm), changes or {})
         out[case] = time_steps(model, n_steps=n_steps, newton=newton).to_dict()
+    out["aeroelastic"] = time_aeroelastic_steps(n_steps=n_steps).to_dict()
     return out
+
+
+AEROELASTIC_PRESET = "stiff-inplane-1rev-absorber"
+"""The rotor of the aeroelastic bench and of the trim timing (10 elements, the absorber)."""
+
+
+def aeroelastic_simulation() -> RotorSimulation:
+    """`AEROELASTIC_PRESET` with the air loads on, 1 deg azimuth, from the undeformed blade."""
+    return RotorSimulation.from_preset(
+        AEROELASTIC_PRESET, 1.0, changes={"aerodynamics.enabled": True}
+    )
+
+
+def time_aeroelastic_steps(n_steps: int = 200, warmup_revolutions: int = 2) -> StepTiming:
+    """Wall time of the full aeroelastic step (us): `aeroelastic_simulation` at the preset's
+    flight state (advance ratio 0.15, shaft angle -1 deg) and the closed-form collective of
+    its C_T (`solver.flight.initial_controls`; the cyclic of a trim changes the cost little),
+    the air loads at every Gauss point, the Pitt-Peters inflow and the tip-path plane advanced
+    every step; timed after ``warmup_revolutions`` revolutions."""
+    from solver.flight import initial_controls
+    from solver.simulation import Inputs
+
+    sim = aeroelastic_simulation()
+    flight = sim.model.flight
+    omega = sim.inputs.rotor_speed_rad_s
+    x0 = initial_controls(sim.model, flight, 0.05, omega)
+    first = Inputs(
+        collective_rad=float(x0[0]),
+        advance_ratio=flight.advance_ratio,
+        shaft_angle_rad=flight.shaft_angle_rad,
+    )
+    integrator = sim.integrator
+    out = sim.step(first)
+    for _ in range(360 * warmup_revolutions):
+        sim.step(out=out)
+    samples = np.empty(n_steps)
+    iterations_before = integrator.n_iterations
+    factorizations_before = integrator.n_factorizations
+    for k in range(n_steps):
+        start = time.perf_counter()
+        sim.step(out=out)
+        samples[k] = time.perf_counter() - start
+    samples *= 1e6
+    return StepTiming(
+        median_us=float(statistics.median(samples)),
+        mean_us=float(np.mean(samples)),
+        p10_us=float(np.percentile(samples, 10)),
+        p90_us=float(np.percentile(samples, 90)),
+        max_us=float(np.max(samples)),
+        tangent_refresh_us=_tangent_refresh_us(sim),
+        newton_iterations_per_step=(integrator.n_iterations - iterations_before) / n_steps,
+        factorizations_per_step=(integrator.n_factorizations - factorizations_before) / n_steps,
+        n_steps=n_steps,
+        n_dof=sim.system.n_dof,
+        newton=sim.settings.newton,
+        stop_test=sim.settings.stop_test,
+    )
+
+
+def time_trim() -> dict[str, Any]:
+    """Wall time (s) of a trim of `AEROELASTIC_PRESET` to its ``[flight]`` from the undeformed
+    blade at the default initial controls (the simulation built, then `RotorSimulation.trim`;
+    call after the kernels are compiled), with its revolutions and convergence."""
+    start = time.perf_counter()
+    sim = aeroelastic_simulation()
+    result = sim.trim()
+    return {
+        "wall_time_s": time.perf_counter() - start,
+        "revolutions": result.trim.revolutions,
+        "converged": result.converged,
+    }

@@ -373,18 +373,27 @@ def trim_command(
     return data
 
 
-def bench_command(steps: int = 200, changes: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """``{"step_time_us": {"nonrotating": .., "rotating": ..}, "details": {...}}``; ``changes``
-    apply to the bench blade."""
-    from solver.bench import run_bench
+def bench_command(
+    steps: int = 200, changes: Mapping[str, Any] | None = None, trim: bool = True
+) -> dict[str, Any]:
+    """``{"step_time_us": {"nonrotating": .., "rotating": .., "aeroelastic": ..},
+    "trim_wall_time_s": .., "details": {...}}`` (medians, us; the trim of
+    `solver.bench.time_trim`, None without ``trim``); ``changes`` apply to the structural
+    bench blade."""
+    from solver.bench import run_bench, time_trim
 
     if not 1 <= steps <= 100_000:
         raise ParameterError(f"--steps: must be in 1..100000, got {steps}")
-    details = run_bench(n_steps=steps, changes=changes)
-    return {
+    details: dict[str, Any] = dict(run_bench(n_steps=steps, changes=changes))
+    trimmed = time_trim() if trim else None
+    data: dict[str, Any] = {
         "step_time_us": {case: d["median_us"] for case, d in details.items()},
+        "trim_wall_time_s": None if trimmed is None else trimmed["wall_time_s"],
         "details": details,
     }
+    if trimmed is not None:
+        details["trim"] = trimmed
+    return data
 
 
 def calibrate_command(

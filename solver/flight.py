@@ -24,6 +24,7 @@ blade in vacuum (`solver.modes`).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -37,7 +38,18 @@ from solver.aero.inflow import steady_inflow
 from solver.aero.section import SPEED_OF_SOUND_M_S
 from solver.params import BladeModel, Flight
 from solver.revolution import RevolutionRecorder, RevolutionSummary
-from solver.trim import TrimResult, TrimStep, TrimTargets, approximate_jacobian, trim
+from solver.trim import (
+    TrimResult,
+    TrimStep,
+    TrimTargets,
+    approximate_jacobian,
+    control_update,
+    is_on_target,
+    measured_step,
+    trim_result,
+    unconverged,
+)
+from solver.validation import check_integer
 
 if TYPE_CHECKING:
     from solver.simulation import RotorSimulation
@@ -259,13 +271,15 @@ def trim_rotor(
     initial_controls_rad: Any = None,
     max_revolutions: int = DEFAULT_MAX_REVOLUTIONS,
     periodic_rtol: float = PERIODIC_RTOL,
+    accelerate: bool = True,
     progress: Callable[[TrimProgress], None] | None = None,
 ) -> TrimmedRotor:
     """Trim ``sim`` (with air loads) to ``flight`` (default: the model's ``[flight]``) and
-    return the controls, the history and the periodic loads (module docstring). The
-    simulation is left at the end of the last revolution, the controls in force. A step that
-    fails ends the trim unconverged with its message; it never raises for a target out of
-    reach."""
+    return the controls, the history and the periodic loads (module docstring). With
+    ``accelerate`` (default) the revolutions are extrapolated by Anderson mixing
+    (`AndersonMixing`); without, the loop is Eq. 16 alone. The simulation is left at the end
+    of the last revolution, the controls in force. A step that fails ends the trim
+    unconverged with its message; it never raises for a target out of reach."""
     from solver.simulation import INPUT_LIMITS, NO_CHANGE, Inputs, StepFailedError
 
     started = time.perf_counter()
@@ -273,36 +287,52 @@ def trim_rotor(
     flight = model.flight if flight is None else flight
     if not isinstance(flight, Flight):
         raise TypeError(f"flight must be a Flight, got {type(flight).__name__}")
+    check_integer(max_revolutions, "max_revolutions", minimum=1)
     coupling = sim.inflow
     if coupling is None:
         raise ValueError(
             f"{model.name}: trim needs the air loads on ([aerodynamics] enabled = true)"
         )
-    targets = targets_of(flight)
+    y_target = targets_of(flight).vector()
     steps = round(sim.steps_per_revolution)
     omega = sim.inputs.rotor_speed_rad_s
     lambda_free = -flight.advance_ratio * math.tan(flight.shaft_angle_rad)
     if not np.any(coupling.inflow_states):
         x = steady_inflow((flight.thrust_coefficient, 0.0, 0.0), flight.advance_ratio, lambda_free)
         coupling.set_inflow_states(x)
+    limits = (
+        np.array([INPUT_LIMITS[name][0] for name in _CONTROLS]),
+        np.array([INPUT_LIMITS[name][1] for name in _CONTROLS]),
+    )
     if initial_controls_rad is None:
         total = float(coupling.inflow_states[0]) + lambda_free
-        x0 = initial_controls(model, flight, total, omega)
+        x = initial_controls(model, flight, total, omega)
     else:
-        x0 = np.asarray(initial_controls_rad, dtype=np.float64).reshape(3)
+        x = np.asarray(initial_controls_rad, dtype=np.float64).reshape(3)
+        if not np.all(np.isfinite(x)):
+            raise ValueError(f"initial controls must be finite, got {x}")
+    x = np.clip(x, *limits)
+    J_inv = np.linalg.inv(jacobian_for(model, flight, omega))
     channels = TRIM_CHANNELS if model.absorber is not None else TRIM_CHANNELS[:3]
     recorder = RevolutionRecorder(steps, channels=channels)
     periodic_index = [channels.index(c) for c in PERIODIC_CHANNELS if c in channels]
-    last: dict[str, Any] = {"summary": None, "change": math.inf, "error": None}
+    summary: RevolutionSummary | None = None
+    change = math.inf
+    history: list[TrimStep] = []
     changes: list[float] = []
+    mixing = AndersonMixing() if accelerate else None
+    state = _RevolutionState(sim)
+    message = ""
+    y = np.full(3, math.nan)
 
     def record(out) -> None:
-        summary = recorder.push(out)
-        if summary is not None:
-            last["summary"] = summary
-            last["change"] = _change(periodic_index, recorder)
+        nonlocal summary, change
+        done = recorder.push(out)
+        if done is not None:
+            summary, change = done, _change(periodic_index, recorder)
 
-    def measure(x: np.ndarray) -> np.ndarray:
+    converged = False
+    for revolution in range(1, max_revolutions + 1):
         controls = Inputs(
             collective_rad=float(x[0]),
             lateral_cyclic_rad=float(x[1]),
@@ -311,56 +341,172 @@ def trim_rotor(
             shaft_angle_rad=flight.shaft_angle_rad,
             air_density_kg_m3=flight.air_density_kg_m3,
         )
+        start = state.vector() if mixing is not None else None
         coupling.restart_revolution()
         recorder.restart()
         try:
-            sim.run(steps, lambda k: controls if k == 0 else NO_CHANGE, record)
+            sim.run(steps, _first_step_only(controls, NO_CHANGE), record)
         except StepFailedError as error:
-            last["error"] = str(error)
-            return np.full(3, math.nan)
+            message = f"a step failed: {error}"
+            break
         c_t, _, b1c, b1s = coupling.last_revolution()
-        changes.append(last["change"])
-        return np.array([c_t, b1c, b1s])
-
-    def report(step: TrimStep) -> None:
-        if progress is None:
-            return
-        progress(
-            TrimProgress(
-                revolution=len(changes),
-                controls_deg=tuple(math.degrees(v) for v in step.controls_rad),  # type: ignore[arg-type]
-                thrust_coefficient=step.measured[0],
-                beta_1c_deg=math.degrees(step.measured[1]),
-                beta_1s_deg=math.degrees(step.measured[2]),
-                thrust_error=step.thrust_error,
-                tilt_error_deg=math.degrees(step.tilt_error_rad),
-                change=last["change"],
-            )
-        )
-
-    result = trim(
-        measure,
-        targets,
-        jacobian_for(model, flight, omega),
-        x0,
-        max_revolutions=max_revolutions,
-        progress=report,
-        settled=lambda: last["change"] <= periodic_rtol,
-        control_limits_rad=tuple(  # type: ignore[arg-type]
-            np.array([INPUT_LIMITS[name][i] for name in _CONTROLS]) for i in (0, 1)
-        ),
-    )
-    message = result.message if last["error"] is None else f"a step failed: {last['error']}"
+        y = np.array([c_t, b1c, b1s])
+        step = measured_step(x, y, y_target)
+        history.append(step)
+        changes.append(change)
+        if progress is not None:
+            progress(_progress(len(history), step, change))
+        if not np.all(np.isfinite(y)):
+            message = "the measured response is not finite"
+            break
+        on_target = is_on_target(step)
+        if on_target and change <= periodic_rtol:
+            converged, message = True, f"trimmed in {revolution} revolutions"
+            break
+        x_next = x if on_target else control_update(x, y_target - y, J_inv, limits)
+        if mixing is not None and start is not None and revolution < max_revolutions:
+            if float(np.max(np.abs(x_next - x))) > MIXING_CONTROL_CHANGE_RAD:
+                mixing.reset()  # another periodic state is sought
+            else:
+                proposal = mixing.propose(state.scaled(start), state.scaled(state.vector()))
+                if proposal is not None:
+                    state.set(state.unscaled(proposal))
+        x = x_next
+    if converged:
+        result = trim_result(True, np.asarray(history[-1].controls_rad), y, history, message)
+    elif not history:
+        result = trim_result(False, x, y, history, message)
+    elif message:
+        result = trim_result(False, np.asarray(history[-1].controls_rad), y, history, message)
+    else:
+        result = unconverged(np.asarray(history[-1].controls_rad), y, history, limits)
+        message = result.message
     return TrimmedRotor(
-        converged=result.converged,
+        converged=converged,
         trim=result,
-        summary=last["summary"],
-        change=last["change"],
+        summary=summary,
+        change=change,
         flight=flight,
         wall_time_s=time.perf_counter() - started,
         message=message,
         history_change=tuple(changes),
     )
+
+
+def _first_step_only(first, rest):
+    """``inputs(k)`` for `RotorSimulation.run`: ``first`` at step 0, then ``rest``."""
+    return lambda k: first if k == 0 else rest
+
+
+def _progress(revolution: int, step: TrimStep, change: float) -> TrimProgress:
+    return TrimProgress(
+        revolution=revolution,
+        controls_deg=tuple(math.degrees(v) for v in step.controls_rad),  # type: ignore[arg-type]
+        thrust_coefficient=step.measured[0],
+        beta_1c_deg=math.degrees(step.measured[1]),
+        beta_1s_deg=math.degrees(step.measured[2]),
+        thrust_error=step.thrust_error,
+        tilt_error_deg=math.degrees(step.tilt_error_rad),
+        change=change,
+    )
+
+
+ANDERSON_MEMORY = 6
+"""Revolutions remembered by `AndersonMixing`."""
+MIXING_CONTROL_CHANGE_RAD = math.radians(0.25)
+"""A trim update larger than this (any control) restarts the mixing's memory."""
+
+
+class AndersonMixing:
+    """Anderson acceleration of a fixed-point iteration ``u <- g(u)`` (Anderson 1965, J. ACM
+    12; Walker & Ni 2011, SIAM J. Numer. Anal. 49, "Anderson acceleration for fixed-point
+    iterations"), here one revolution of the trimmed rotor: u is the scaled state at a
+    revolution's start and the controls flown, g the state at its end and the controls Eq. 16
+    chooses. With the residuals ``f = g - u`` of the last m + 1 revolutions,
+
+        gamma = argmin |f_k - dF gamma|_2,      u_{k+1} = g_k - dG gamma,
+
+    (dF, dG the differences of successive f and g). The revolution map of a rotor is close to
+    linear, its slow part a few lightly damped modes (the lag and absorber modes) and the
+    controls: the mixing removes them as GMRES would, from the revolutions flown anyway. A
+    residual that grows tenfold restarts the memory.
+    """
+
+    def __init__(self, memory: int = ANDERSON_MEMORY) -> None:
+        self.memory = check_integer(memory, "memory", minimum=1)
+        self._f: list[np.ndarray] = []
+        self._g: list[np.ndarray] = []
+
+    def reset(self) -> None:
+        """Forget the revolutions remembered."""
+        self._f.clear()
+        self._g.clear()
+
+    def propose(self, u: np.ndarray, g: np.ndarray) -> np.ndarray | None:
+        """The next iterate after ``u -> g``; None: take g itself."""
+        f = g - u
+        if self._f and float(np.linalg.norm(f)) > 10.0 * float(np.linalg.norm(self._f[-1])):
+            self._f.clear()
+            self._g.clear()
+        self._f.append(f)
+        self._g.append(g)
+        if len(self._f) > self.memory + 1:
+            del self._f[0], self._g[0]
+        if len(self._f) < 2:
+            return None
+        dF = np.column_stack([b - a for a, b in zip(self._f[:-1], self._f[1:], strict=True)])
+        dG = np.column_stack([b - a for a, b in zip(self._g[:-1], self._g[1:], strict=True)])
+        gamma, *_ = np.linalg.lstsq(dF, f, rcond=1e-10)
+        return g - dG @ gamma
+
+
+class _RevolutionState:
+    """The state a revolution starts from as one vector, scaled for `AndersonMixing`: the
+    integrator's ``(q, q_dot, q_ddot, a)`` and the Pitt-Peters states and tip-path plane of the
+    inflow coupling. Each entry is scaled by the largest of its kind at the first revolution's
+    end (`solver.periodic`'s weights for the integrator; the inflow states together; the
+    plane by 1 deg). The blade's loads of the last revolution (the other blades' forcing) and
+    the last forcing are not extrapolated: they are those of the revolution just flown."""
+
+    ANGLE_SCALE_RAD = math.radians(1.0)
+
+    def __init__(self, sim: RotorSimulation) -> None:
+        from solver.aero import coupling as c
+
+        self.sim = sim
+        self._dynamic = np.r_[c.X : c.X + 3, c.TPP : c.TPP + 2]
+        self._n_integrator = 4 * sim.system.n_dof
+        self._weights: np.ndarray | None = None
+
+    def vector(self) -> np.ndarray:
+        snap = self.sim.snapshot()
+        assert snap.inflow is not None
+        return np.concatenate([snap.state_vector(), snap.inflow[self._dynamic]])
+
+    def _weights_of(self, z: np.ndarray) -> np.ndarray:
+        from solver.periodic import _weights
+
+        n, m = self.sim.system.n_dof, self._n_integrator
+        w_int = _weights(np.abs(z[:m]).reshape(4, n)[:3], self.sim.system.dofs.kinds)
+        inflow = max(float(np.max(np.abs(z[m : m + 3]))), 1e-6)
+        return np.concatenate([w_int, np.full(3, inflow), np.full(2, self.ANGLE_SCALE_RAD)])
+
+    def scaled(self, z: np.ndarray) -> np.ndarray:
+        if self._weights is None:
+            self._weights = self._weights_of(z)
+        return z / self._weights
+
+    def unscaled(self, u: np.ndarray) -> np.ndarray:
+        assert self._weights is not None
+        return u * self._weights
+
+    def set(self, z: np.ndarray) -> None:
+        snap = self.sim.snapshot()
+        assert snap.inflow is not None
+        inflow = snap.inflow.copy()
+        inflow[self._dynamic] = z[self._n_integrator :]
+        new = snap.with_state_vector(z[: self._n_integrator])
+        self.sim.restore(dataclasses.replace(new, inflow=inflow))
 
 
 def _change(index: list[int], recorder: RevolutionRecorder) -> float:

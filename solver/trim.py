@@ -150,51 +150,81 @@ def trim(
     for revolution in range(1, max_revolutions + 1):
         y = np.asarray(measure(x.copy()), dtype=np.float64).reshape(3)
         error = y_target - y
-        step = TrimStep(
-            tuple(float(v) for v in x),  # type: ignore[arg-type]
-            tuple(float(v) for v in y),  # type: ignore[arg-type]
-            float(abs(error[0])),
-            float(np.max(np.abs(error[1:]))),
-        )
+        step = measured_step(x, y, y_target)
         history.append(step)
         if progress is not None:
             progress(step)
         if not np.all(np.isfinite(y)):
-            return _result(False, x, y, history, "the measured response is not finite")
-        on_target = (
-            step.thrust_error <= THRUST_TOLERANCE and step.tilt_error_rad <= TILT_TOLERANCE_RAD
-        )
+            return trim_result(False, x, y, history, "the measured response is not finite")
+        on_target = is_on_target(step)
         if on_target and (settled is None or settled()):
-            return _result(True, x, y, history, f"trimmed in {revolution} revolutions")
+            return trim_result(True, x, y, history, f"trimmed in {revolution} revolutions")
         if on_target:  # the controls are right; the response is still settling
             dx = np.zeros(3)
             continue
-        dx = J_inv @ error
-        largest = float(np.max(np.abs(dx)))
-        if largest > MAX_CONTROL_STEP_RAD:
-            dx *= MAX_CONTROL_STEP_RAD / largest
-        x = x + dx
-        if control_limits_rad is not None:
-            x = np.clip(x, control_limits_rad[0], control_limits_rad[1])
-    last = history[-1]
-    if last.thrust_error <= THRUST_TOLERANCE and last.tilt_error_rad <= TILT_TOLERANCE_RAD:
-        return _result(
+        x_new = control_update(x, error, J_inv, control_limits_rad)
+        dx, x = x_new - x, x_new
+    return unconverged(x - dx, y, history, control_limits_rad)
+
+
+def measured_step(x: FloatArray, y: FloatArray, y_target: FloatArray) -> TrimStep:
+    """The history entry of a revolution flown at x that measured y."""
+    error = y_target - y
+    return TrimStep(
+        tuple(float(v) for v in x),  # type: ignore[arg-type]
+        tuple(float(v) for v in y),  # type: ignore[arg-type]
+        float(abs(error[0])),
+        float(np.max(np.abs(error[1:]))),
+    )
+
+
+def is_on_target(step: TrimStep) -> bool:
+    """C_T within `THRUST_TOLERANCE` and both tilts within `TILT_TOLERANCE_RAD`."""
+    return step.thrust_error <= THRUST_TOLERANCE and step.tilt_error_rad <= TILT_TOLERANCE_RAD
+
+
+def control_update(
+    x: FloatArray,
+    error: FloatArray,
+    J_inv: FloatArray,
+    limits: tuple[FloatArray, FloatArray] | None = None,
+) -> FloatArray:
+    """Eq. 16: ``x + J^-1 (y - y_n)``, the change limited to `MAX_CONTROL_STEP_RAD` per
+    control, the result within ``limits`` (low, high) if given (rad)."""
+    dx = J_inv @ error
+    largest = float(np.max(np.abs(dx)))
+    if largest > MAX_CONTROL_STEP_RAD:
+        dx *= MAX_CONTROL_STEP_RAD / largest
+    x = x + dx
+    return x if limits is None else np.clip(x, limits[0], limits[1])
+
+
+def unconverged(
+    x: FloatArray,
+    y: FloatArray,
+    history: list[TrimStep],
+    limits: tuple[FloatArray, FloatArray] | None = None,
+) -> TrimResult:
+    """The result of a trim that ran out of revolutions at controls x measuring y."""
+    last, n = history[-1], len(history)
+    if is_on_target(last):
+        return trim_result(
             False,
-            x - dx,
+            x,
             y,
             history,
-            f"on target after {max_revolutions} revolutions, but the response is not yet "
-            "periodic: allow more revolutions",
+            f"on target after {n} revolutions, but the response is not yet periodic: allow "
+            "more revolutions",
         )
-    return _result(
+    return trim_result(
         False,
-        x - dx,
+        x,
         y,
         history,
-        f"not trimmed after {max_revolutions} revolutions: C_T off by {last.thrust_error:.2e} "
+        f"not trimmed after {n} revolutions: C_T off by {last.thrust_error:.2e} "
         f"(tolerance {THRUST_TOLERANCE:.0e}), tilts off by {math.degrees(last.tilt_error_rad):.3f}"
         f" deg (tolerance {math.degrees(TILT_TOLERANCE_RAD):.2f} deg); the target may be out of "
-        "reach of the rotor" + _at_limits(x - dx, control_limits_rad),
+        "reach of the rotor" + _at_limits(x, limits),
     )
 
 
@@ -210,9 +240,10 @@ def _at_limits(x: FloatArray, limits: tuple[FloatArray, FloatArray] | None) -> s
     return f" ({', '.join(at)})" if at else ""
 
 
-def _result(
+def trim_result(
     converged: bool, x: FloatArray, y: FloatArray, history: list[TrimStep], message: str
 ) -> TrimResult:
+    """The `TrimResult` of a loop at controls x (rad) measuring y."""
     return TrimResult(
         converged=converged,
         controls_rad=(float(x[0]), float(x[1]), float(x[2])),

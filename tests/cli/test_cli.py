@@ -127,9 +127,10 @@ def test_presets_lists_the_uniform_blade() -> None:
 
 
 def test_bench_json_shape() -> None:
-    data = json.loads(invoke("bench", "--steps", "3", "--json").output)
-    assert set(data["step_time_us"]) == {"nonrotating", "rotating"}
+    data = json.loads(invoke("bench", "--steps", "3", "--no-trim", "--json").output)
+    assert set(data["step_time_us"]) == {"nonrotating", "rotating", "aeroelastic"}
     assert all(v > 0.0 for v in data["step_time_us"].values())
+    assert data["trim_wall_time_s"] is None  # --no-trim
     assert data["details"]["rotating"]["n_dof"] == data["details"]["nonrotating"]["n_dof"] == 91
     for d in data["details"].values():
         assert d["p10_us"] <= d["median_us"] <= d["max_us"]
