@@ -114,3 +114,29 @@ def test_bad_targets_are_refused() -> None:
         TrimTargets(math.nan)
     with pytest.raises(ValueError, match="beta_1c_rad"):
         TrimTargets(0.006, beta_1c_rad=1.0)
+
+
+def test_anderson_mixing_finds_the_fixed_point_of_a_slow_linear_map() -> None:
+    """`solver.flight.AndersonMixing` on ``u <- A u + b`` with two lightly damped rotations
+    (|eigenvalue| 0.95: the plain iteration needs 360 steps for 1e-8) and a fast rest: it
+    reaches the fixed point ``(I - A)^-1 b`` to 1e-8 in at most 30 steps."""
+    from solver.flight import AndersonMixing
+
+    rng = np.random.default_rng(5)
+    n = 40
+    Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    D = np.diag(rng.uniform(-0.3, 0.3, n))
+    for k, angle in ((0, 2.0), (2, 0.4)):  # two slow rotating modes, radius 0.95
+        c, s = 0.95 * math.cos(angle), 0.95 * math.sin(angle)
+        D[k : k + 2, k : k + 2] = [[c, -s], [s, c]]
+    A = Q @ D @ Q.T
+    b = rng.normal(size=n)
+    exact = np.linalg.solve(np.eye(n) - A, b)
+    mixing, u = AndersonMixing(memory=6), np.zeros(n)
+    for _ in range(30):
+        g = A @ u + b
+        proposal = mixing.propose(u, g)
+        u = g if proposal is None else proposal
+        if np.max(np.abs(u - exact)) <= 1e-8 * np.max(np.abs(exact)):
+            break
+    assert np.max(np.abs(u - exact)) <= 1e-8 * np.max(np.abs(exact))
