@@ -132,7 +132,7 @@ N_GAUSS = 4
 """Gauss points per element of the air loads (the term's own count, not the inertia's)."""
 
 _NO_REFCOUNT: dict[str, Any] = {**JIT, "_nrt": False}
-"""`JIT` without numba's reference counting (`residual`)."""
+"""`JIT` without numba's reference counting (`residual`, `element_residual_tangent`)."""
 
 
 def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
@@ -385,11 +385,12 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     disk[0], disk[1] = thrust, moment
 
 
-@numba.njit(**JIT)
+@numba.njit(**_NO_REFCOUNT)
 def element_residual_tangent(
     f, i, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
 ):  # pragma: no cover - numba
-    """f_loc -= Q_A and X_loc += its tangents (C, K; M = 0) of element e's air loads."""
+    """f_loc -= Q_A and X_loc += its tangents (C, K; M = 0) of element e's air loads
+    (without reference counting, as `residual`)."""
     geometry, inputs = floats_1d(f, i, GEOMETRY), floats_1d(f, i, INPUTS)
     in_wl, in_x = floats_2d(f, i, WEIGHT), floats_2d(f, i, STATION)
     in_J, in_twist = floats_3d(f, i, JACOBIAN), floats_2d(f, i, TWIST)

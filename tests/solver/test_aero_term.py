@@ -26,7 +26,16 @@
    with the table (measured 1.2 %), and within 20 % of the Lock-number damping ``rho a c
    Omega R^4 / 8`` of a constant lift slope (measured 13 % low: the table's slope varies
    with angle and Mach along the span).
-5. Off by default: no preset has the term active, so every structural result is as before;
+5. The term's Gauss points (`aero.N_GAUSS` per element): on the coupled rotor in forward
+   flight (``bench_aero.py``'s case, mu = 0.15, 8 deg, shaft -5 deg, Pitt-Peters inflow)
+   at 8 azimuths of the second revolution, the generalized force and the disk loads of
+   N_GAUSS points against 32 points: within 2e-3 of the largest entry of Q_A (measured
+   8e-4) and 1e-3 of the thrust and its moment (measured 4e-4); 16 points agree with 32 to
+   1e-4 (measured 4e-5 and 2e-5: the reference is converged). Not better: the loads are
+   bilinear in the table's 1-deg cells and Mach columns, kinked at every grid line, so the
+   quadrature converges algebraically (3 points: 2e-3 and 8e-4, 2 points: 9e-3 and 1e-3;
+   `benchmarks/README.md`).
+6. Off by default: no preset has the term active, so every structural result is as before;
    the flight inputs of RotorSimulation reach the term's inputs when it is on, and the inputs
    survive a repack of the terms. The ``[aerodynamics]`` fields by their TOML paths, the root
    cut-out at the Gauss points, bad values refused naming the field.
@@ -301,6 +310,56 @@ def test_flap_velocity_meets_aerodynamic_damping() -> None:
     mach, h = 0.75 * omega * R / SPEED_OF_SOUND_M_S, math.radians(2.0)
     slope = float(airfoil.coefficients(h, mach)[0] - airfoil.coefficients(-h, mach)[0]) / (2 * h)
     assert damping == pytest.approx(1.225 * slope * c * omega * R**4 / 8, rel=0.2)
+
+
+# --------------------------------------------------------------------------------- quadrature
+def _aero_forces_at_gauss_count(
+    system: BladeSystem, states: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]], g: int
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """-Q_A (the term's residual) and the slot DISK at each state, the terms packed again with
+    g Gauss points per element."""
+    n = system.n_dof
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(aero, "N_GAUSS", g)
+        system.structural_damping = system.structural_damping.copy()  # repacks the terms
+    assert system.term_array("aerodynamics", aero.WEIGHT).shape[1] == g
+    out = []
+    for t, q, qd, qdd in states:
+        with_air, without = np.zeros(n), np.zeros(n)
+        system.evaluate(t, q, qd, qdd, with_air, None, None, None)
+        disk = system.term_array("aerodynamics", aero.DISK).copy()
+        system.terms.set_active("aerodynamics", False)
+        system.evaluate(t, q, qd, qdd, without, None, None, None)
+        system.terms.set_active("aerodynamics", True)
+        out.append((with_air - without, disk))
+    return out
+
+
+def test_gauss_points_integrate_the_air_loads_of_forward_flight() -> None:
+    sim = RotorSimulation.from_preset(
+        "stiff-inplane-1rev-absorber", azimuth_step_deg=1.0, changes={"aerodynamics.enabled": True}
+    )
+    flight = Inputs(
+        collective_rad=math.radians(8.0), advance_ratio=0.15, shaft_angle_rad=math.radians(-5.0)
+    )
+    sim.run(360, inputs=flight)
+    states = []
+    for k in range(360):
+        sim.step()
+        if k % 45 == 0:
+            st = sim.state
+            states.append((st.t, st.q.copy(), st.q_dot.copy(), st.q_ddot.copy()))
+    system = sim.system
+    used = _aero_forces_at_gauss_count(system, states, aero.N_GAUSS)
+    fine = _aero_forces_at_gauss_count(system, states, 16)
+    reference = _aero_forces_at_gauss_count(system, states, 32)
+    for (Q, disk), (Q_16, disk_16), (Q_ref, disk_ref) in zip(used, fine, reference, strict=True):
+        size = float(np.max(np.abs(Q_ref)))
+        assert disk_ref[0] > 5000.0  # N: a loaded blade
+        assert float(np.max(np.abs(Q - Q_ref))) <= 2e-3 * size
+        np.testing.assert_allclose(disk, disk_ref, rtol=1e-3)
+        assert float(np.max(np.abs(Q_16 - Q_ref))) <= 1e-4 * size
+        np.testing.assert_allclose(disk_16, disk_ref, rtol=1e-4)
 
 
 # ------------------------------------------------------------------------------ off by default
