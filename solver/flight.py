@@ -39,6 +39,8 @@ from solver.aero.section import SPEED_OF_SOUND_M_S
 from solver.params import BladeModel, Flight
 from solver.revolution import RevolutionRecorder, RevolutionSummary
 from solver.trim import (
+    THRUST_TOLERANCE,
+    TILT_TOLERANCE_RAD,
     TrimResult,
     TrimStep,
     TrimTargets,
@@ -49,7 +51,7 @@ from solver.trim import (
     trim_result,
     unconverged,
 )
-from solver.validation import check_integer
+from solver.validation import check_integer, check_positive
 
 if TYPE_CHECKING:
     from solver.simulation import RotorSimulation
@@ -272,12 +274,16 @@ def trim_rotor(
     max_revolutions: int = DEFAULT_MAX_REVOLUTIONS,
     periodic_rtol: float = PERIODIC_RTOL,
     accelerate: bool = True,
+    thrust_tolerance: float = THRUST_TOLERANCE,
+    tilt_tolerance_rad: float = TILT_TOLERANCE_RAD,
     progress: Callable[[TrimProgress], None] | None = None,
 ) -> TrimmedRotor:
     """Trim ``sim`` (with air loads) to ``flight`` (default: the model's ``[flight]``) and
     return the controls, the history and the periodic loads (module docstring). With
     ``accelerate`` (default) the revolutions are extrapolated by Anderson mixing
-    (`AndersonMixing`); without, the loop is Eq. 16 alone. The simulation is left at the end
+    (`AndersonMixing`); without, the loop is Eq. 16 alone. On target: C_T within
+    ``thrust_tolerance``, both tilts within ``tilt_tolerance_rad`` (the issue's 1e-5 and
+    0.01 deg by default). The simulation is left at the end
     of the last revolution, the controls in force. A step that fails ends the trim
     unconverged with its message; it never raises for a target out of reach."""
     from solver.simulation import INPUT_LIMITS, NO_CHANGE, Inputs, StepFailedError
@@ -288,6 +294,8 @@ def trim_rotor(
     if not isinstance(flight, Flight):
         raise TypeError(f"flight must be a Flight, got {type(flight).__name__}")
     check_integer(max_revolutions, "max_revolutions", minimum=1)
+    check_positive(thrust_tolerance, "thrust_tolerance")
+    check_positive(tilt_tolerance_rad, "tilt_tolerance_rad")
     coupling = sim.inflow
     if coupling is None:
         raise ValueError(
@@ -359,7 +367,7 @@ def trim_rotor(
         if not np.all(np.isfinite(y)):
             message = "the measured response is not finite"
             break
-        on_target = is_on_target(step)
+        on_target = is_on_target(step, thrust_tolerance, tilt_tolerance_rad)
         if on_target and change <= periodic_rtol:
             converged, message = True, f"trimmed in {revolution} revolutions"
             break
@@ -379,7 +387,14 @@ def trim_rotor(
     elif message:
         result = trim_result(False, np.asarray(history[-1].controls_rad), y, history, message)
     else:
-        result = unconverged(np.asarray(history[-1].controls_rad), y, history, limits)
+        result = unconverged(
+            np.asarray(history[-1].controls_rad),
+            y,
+            history,
+            limits,
+            thrust_tolerance,
+            tilt_tolerance_rad,
+        )
         message = result.message
     return TrimmedRotor(
         converged=converged,

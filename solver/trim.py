@@ -137,7 +137,7 @@ def trim(
     J = np.asarray(jacobian, dtype=np.float64)
     if J.shape != (3, 3) or not np.all(np.isfinite(J)):
         raise ValueError(f"jacobian must be a finite (3, 3) matrix, got shape {J.shape}")
-    J_inv = np.linalg.inv(J)
+    J_inv = np.asarray(np.linalg.inv(J), dtype=np.float64)
     x = np.array(initial_controls_rad, dtype=np.float64).reshape(3)
     if not np.all(np.isfinite(x)):
         raise ValueError(f"initial controls must be finite, got {x}")
@@ -178,9 +178,14 @@ def measured_step(x: FloatArray, y: FloatArray, y_target: FloatArray) -> TrimSte
     )
 
 
-def is_on_target(step: TrimStep) -> bool:
-    """C_T within `THRUST_TOLERANCE` and both tilts within `TILT_TOLERANCE_RAD`."""
-    return step.thrust_error <= THRUST_TOLERANCE and step.tilt_error_rad <= TILT_TOLERANCE_RAD
+def is_on_target(
+    step: TrimStep,
+    thrust_tolerance: float = THRUST_TOLERANCE,
+    tilt_tolerance_rad: float = TILT_TOLERANCE_RAD,
+) -> bool:
+    """C_T within ``thrust_tolerance`` and both tilts within ``tilt_tolerance_rad`` (by
+    default `THRUST_TOLERANCE`, `TILT_TOLERANCE_RAD`)."""
+    return step.thrust_error <= thrust_tolerance and step.tilt_error_rad <= tilt_tolerance_rad
 
 
 def control_update(
@@ -204,10 +209,12 @@ def unconverged(
     y: FloatArray,
     history: list[TrimStep],
     limits: tuple[FloatArray, FloatArray] | None = None,
+    thrust_tolerance: float = THRUST_TOLERANCE,
+    tilt_tolerance_rad: float = TILT_TOLERANCE_RAD,
 ) -> TrimResult:
     """The result of a trim that ran out of revolutions at controls x measuring y."""
     last, n = history[-1], len(history)
-    if is_on_target(last):
+    if is_on_target(last, thrust_tolerance, tilt_tolerance_rad):
         return trim_result(
             False,
             x,
@@ -222,8 +229,8 @@ def unconverged(
         y,
         history,
         f"not trimmed after {n} revolutions: C_T off by {last.thrust_error:.2e} "
-        f"(tolerance {THRUST_TOLERANCE:.0e}), tilts off by {math.degrees(last.tilt_error_rad):.3f}"
-        f" deg (tolerance {math.degrees(TILT_TOLERANCE_RAD):.2f} deg); the target may be out of "
+        f"(tolerance {thrust_tolerance:.0e}), tilts off by {math.degrees(last.tilt_error_rad):.3f}"
+        f" deg (tolerance {math.degrees(tilt_tolerance_rad):.3g} deg); the target may be out of "
         "reach of the rotor" + _at_limits(x, limits),
     )
 
