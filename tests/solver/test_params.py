@@ -76,3 +76,17 @@ def test_rpm_and_degrees_are_converted_at_the_edge(tmp_path: Path) -> None:
     model = load_preset(path)
     assert model.rotor.rotor_speed_rad_s == pytest.approx(10.0 * math.pi, rel=1e-15)
     assert model.hinges.precone_rad == pytest.approx(math.radians(2.5), rel=1e-15)
+
+
+def test_section_iv_presets_fly_the_one_flight_state() -> None:
+    """The paper's baseline flight state and our two choices live in `Flight`'s defaults;
+    the Sec. IV presets write the same table out (docs/aeroelastic-rotor.md)."""
+    from solver.params import Flight
+
+    for name in (
+        "stiff-inplane-baseline",
+        "stiff-inplane-1rev-absorber",
+        "stiff-inplane-2rev-absorber",
+    ):
+        assert load_preset(name).flight == Flight()
+    assert Flight().advance_ratio == 0.15 and Flight().thrust_coefficient == 0.006
