@@ -27,7 +27,7 @@ from solver.newmark import State, consistent_initial_acceleration
 from solver.overrides import apply_changes
 from solver.params import Absorber, BladeModel, load_preset
 from solver.settings import StepSettings
-from solver.simulation import RotorSimulation
+from solver.simulation import Outputs, RotorSimulation
 from solver.system import BladeSystem
 
 BENCH_RPM = 300.0
@@ -145,10 +145,15 @@ def time_steps(
     if n_steps < 1 or n_warmup < 0:
         raise ValueError("n_steps must be >= 1 and n_warmup >= 0")
     sim = bench_simulation(model, steps_per_rev=steps_per_rev, newton=newton, stop_test=stop_test)
-    integrator = sim.integrator
     out = sim.step()
     for _ in range(n_warmup):
         sim.step(out=out)
+    return _timed_steps(sim, out, n_steps)
+
+
+def _timed_steps(sim: RotorSimulation, out: Outputs, n_steps: int) -> StepTiming:
+    """Time ``n_steps`` single steps of ``sim`` (outputs into ``out``) and its tangent."""
+    integrator = sim.integrator
     samples = np.empty(n_steps)
     iterations_before = integrator.n_iterations
     factorizations_before = integrator.n_factorizations
@@ -228,32 +233,10 @@ def time_aeroelastic_steps(n_steps: int = 200, warmup_revolutions: int = 2) -> S
         advance_ratio=flight.advance_ratio,
         shaft_angle_rad=flight.shaft_angle_rad,
     )
-    integrator = sim.integrator
     out = sim.step(first)
     for _ in range(360 * warmup_revolutions):
         sim.step(out=out)
-    samples = np.empty(n_steps)
-    iterations_before = integrator.n_iterations
-    factorizations_before = integrator.n_factorizations
-    for k in range(n_steps):
-        start = time.perf_counter()
-        sim.step(out=out)
-        samples[k] = time.perf_counter() - start
-    samples *= 1e6
-    return StepTiming(
-        median_us=float(statistics.median(samples)),
-        mean_us=float(np.mean(samples)),
-        p10_us=float(np.percentile(samples, 10)),
-        p90_us=float(np.percentile(samples, 90)),
-        max_us=float(np.max(samples)),
-        tangent_refresh_us=_tangent_refresh_us(sim),
-        newton_iterations_per_step=(integrator.n_iterations - iterations_before) / n_steps,
-        factorizations_per_step=(integrator.n_factorizations - factorizations_before) / n_steps,
-        n_steps=n_steps,
-        n_dof=sim.system.n_dof,
-        newton=sim.settings.newton,
-        stop_test=sim.settings.stop_test,
-    )
+    return _timed_steps(sim, out, n_steps)
 
 
 def time_trim() -> dict[str, Any]:
