@@ -767,7 +767,8 @@ def compiled_newton(name: str, residual, accept):
     numba's first-class functions and ``overload``: ``benchmarks/README.md``. numba keys a
     cached function on its own source file; the fingerprint (of the two functions' names and
     source files) makes a new cache entry when they change. A change in a kernel they call
-    from another file is not seen (as for any numba caller): clear ``__pycache__`` then.
+    from another file is not seen by numba (as for any caller); `solver._jit` drops the
+    caches when any solver source changed.
     ``name`` must be an identifier, bound once per process.
     """
     if not name.isidentifier():
