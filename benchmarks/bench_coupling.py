@@ -65,10 +65,13 @@ def _loads(sim: RotorSimulation, revolutions: int, converged: bool) -> tuple[dic
         summary = done if done is not None else summary
     per_step = (time.perf_counter() - start) / (revolutions * 360) * 1e6
     assert summary is not None
-    lag = summary.of("root_lag_moment_hub_nm")
-    stroke = summary.of("stroke_m")
-    loads = {"1/rev": lag["amplitude"][0], "2/rev": lag["amplitude"][1]}
-    loads["stroke"] = stroke["peak_to_peak"]
+    h, k = summary.harmonics, summary.channels.index
+    lag, stroke = k("root_lag_moment_hub_nm"), k("stroke_m")
+    loads = {
+        "1/rev": float(h.amplitude[1, lag]),
+        "2/rev": float(h.amplitude[2, lag]),
+        "stroke": float(h.peak_to_peak[stroke]),
+    }
     if converged:
         print(f"  inflow converged in {passes / (revolutions * 360):.2f} passes per step")
     return loads, per_step
