@@ -45,15 +45,20 @@ HEADER = 5
 share their grids (else 0), the offset of the look-up block (0: none, the grids differ)."""
 
 
+MAX_CELLS_PER_POINT = 16
+"""The look-up block has at most this many cells per grid point (`_cell_index`)."""
+
+
 def _cell_index(grid: FloatArray) -> tuple[float, FloatArray]:
     """The uniform cells of the look-up block over ``grid``: ``(1 / h, first)``, h the
-    smallest step of the grid (so a cell holds at most one grid point inside it) and
-    ``first[k]`` the interval `np.searchsorted` gives for the cell's left edge
-    ``grid[0] + k h`` (clamped to 0 .. n - 2)."""
+    smallest step of the grid (so a cell holds at most one grid point inside it), or the
+    span over `MAX_CELLS_PER_POINT` cells a point if that is larger (a grid with a tiny step
+    somewhere: then a cell may hold a few), and ``first[k]`` the interval `np.searchsorted`
+    gives for the cell's left edge ``grid[0] + k h`` (clamped to 0 .. n - 2)."""
     steps = np.diff(grid)
     if grid.size < 2 or np.min(steps) <= 0.0:
         raise ValueError("the grid must increase strictly")
-    h = float(np.min(steps))
+    h = max(float(np.min(steps)), float(grid[-1] - grid[0]) / (MAX_CELLS_PER_POINT * grid.size))
     n_cells = math.ceil((grid[-1] - grid[0]) / h) + 1
     edges = grid[0] + h * np.arange(n_cells)
     first = np.searchsorted(grid, edges, side="right") - 1
@@ -126,7 +131,8 @@ def _locate(packed, grid, n, inv_h, cells, n_cells, x):  # pragma: no cover - nu
     """The interval i of ``x`` in the ``n`` entries of the grid at ``packed[grid:]``, as
     ``searchsorted(grid, x, side="right") - 1`` clamped to 0 .. n - 2: the first interval of
     x's uniform cell (``packed[cells:]``, step ``1 / inv_h``), moved on over the grid points
-    below x and back over those above it (at most one: the cell is no wider than a step)."""
+    below x and back over those above it (at most one when the cell is no wider than the
+    grid's smallest step, `_cell_index`)."""
     k = int((x - packed[grid]) * inv_h)
     k = min(max(k, 0), n_cells - 1)
     i = int(packed[cells + k])

@@ -14,7 +14,8 @@
 5. The look-up block of `pack_airfoil` (uniform cells, the interval computed, not searched)
    finds the interval of `np.searchsorted` at random angles and Mach numbers, on the grid
    points and just beside them, at +-180 deg and outside the Mach grid, on the NACA 0012
-   table and on a grid whose points are not multiples of its smallest step; so cl, cd, cm
+   table and on a grid whose points are not multiples of its smallest step (and whose cells,
+   capped at 16 a grid point, hold several points); so cl, cd, cm
    and their derivatives equal those of `solver.aero.airfoil.Airfoil` (the bracket search)
    to rounding (1e-12 absolute; measured 9e-15). Tables on grids of their own take the
    search; `section_loads_values` is `section_loads` without the derivatives (to the bit).
@@ -103,8 +104,9 @@ def test_no_flow_no_load_and_moment_scaling(packed) -> None:
 
 
 def _odd_grid_airfoil() -> Airfoil:
-    """A table on a grid with points off the multiples of its smallest step (1.3 deg, 0.07)."""
-    alpha = np.array([-180.0, -61.7, -7.3, -6.0, 0.1, 1.4, 11.9, 100.05, 180.0])
+    """A table on a grid with points off the multiples of its smallest step (0.05 deg, 0.07),
+    the angle cells (360 / 176 deg) holding up to three points."""
+    alpha = np.array([-180.0, -61.7, -7.3, -7.25, -6.0, 0.1, 1.4, 1.5, 11.9, 100.05, 180.0])
     mach = np.array([0.13, 0.2, 0.45, 0.52, 0.9])
     rng = np.random.default_rng(7)
     cl = rng.uniform(-1.0, 1.0, (alpha.size, mach.size))
