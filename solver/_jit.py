@@ -15,6 +15,11 @@ from typing import Any
 
 # Annotated as dict[str, Any] so that mypy accepts ``numba.njit(**JIT)``.
 JIT: dict[str, Any] = dict(cache=True, nogil=True, fastmath=False)
+JIT_NO_REFCOUNT: dict[str, Any] = {**JIT, "_nrt": False}
+"""`JIT` without numba's reference counting, for the residual kernels of the hot path: the
+array views they take cost an atomic increment and decrement each (40 % of the aerodynamic
+residual; benchmarks/README.md). Only for kernels that allocate nothing: one that does then
+fails to compile rather than leak. (``_nrt`` is a private numba option; numba is pinned.)"""
 
 _ROOT = Path(__file__).resolve().parent
 

@@ -7,7 +7,7 @@ data, then the terms); the element loop: `solver.terms._elements`.
 
 import numba
 
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.terms import (
     _elements,
     absorber,
@@ -34,7 +34,7 @@ SEGMENTS = (
 )
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(floats, ints, q, qd, qdd, r):  # pragma: no cover - numba
     """r (n,) = the sum of the terms' residuals at (q, q_dot, q_ddot), the inputs at the
     step block of ``floats``."""

@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from solver._inertia_generated import absorber_inertia_kernel, absorber_inertia_residual_kernel
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.structure.element import N_DOF, N_VAR, _shape_matrix
 from solver.terms._packing import (
     STEP_OMEGA,
@@ -117,7 +117,7 @@ def _local(f, i, step, q, qd, qdd):  # pragma: no cover - numba
     _absorber_variables(f, i, q, qd, qdd, local, loc_idx)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r += the absorber mass's inertial force and ``k_a y_a + c_a y_a_dot`` (N, N m)."""
     _local(f, i, step, q, qd, qdd)

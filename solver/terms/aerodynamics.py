@@ -50,7 +50,6 @@ before its last correction, within the step's Newton tolerance).
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numba
 import numpy as np
@@ -61,7 +60,7 @@ from solver._inertia_generated import (
     pitch_axis_kernel,
     section_frame_kernel,
 )
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.aero.airfoil import load_airfoil
 from solver.aero.section import (
     SPEED_OF_SOUND_M_S,
@@ -130,9 +129,6 @@ ELEMENT_TERM = True
 
 N_GAUSS = 4
 """Gauss points per element of the air loads (the term's own count, not the inertia's)."""
-
-_NO_REFCOUNT: dict[str, Any] = {**JIT, "_nrt": False}
-"""`JIT` without numba's reference counting (`residual`, `element_residual_tangent`)."""
 
 
 def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
@@ -318,7 +314,7 @@ def section_force(
             K[j, k] = -(sk + km * g + hessian[j, k])
 
 
-@numba.njit(**_NO_REFCOUNT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r -= Q_A of the air loads on the blade (N, N m).
 
@@ -385,7 +381,7 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     disk[0], disk[1] = thrust, moment
 
 
-@numba.njit(**_NO_REFCOUNT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def element_residual_tangent(
     f, i, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
 ):  # pragma: no cover - numba

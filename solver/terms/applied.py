@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.terms._packing import TermSetup, floats_1d
 
 # The packed data of this term (its slots): pack() fills them, the kernels read them.
@@ -26,7 +26,7 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray]:
     return {FORCE: np.zeros(setup.n_dof)}
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r -= Q_applied."""
     force = floats_1d(f, i, FORCE)

@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.structure.element import (
     N_DOF,
     N_VAR,
@@ -77,7 +77,7 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray]:
     }
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r += f_E of every element (N, N m)."""
     shape, wl = floats_3d(f, i, SHAPE), floats_1d(f, i, WEIGHT_LENGTH)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.terms._packing import TermSetup, floats_1d, ints_1d
 
 # The packed data of this term (its slots): pack() fills them, the kernels read them.
@@ -34,7 +34,7 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
     return {STIFFNESS: stiffness, DAMPING: damping, HINGE_DOFS: index}
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r += k_h angle + c_h rate on the hinge DOFs (N m)."""
     k, c, index = floats_1d(f, i, STIFFNESS), floats_1d(f, i, DAMPING), ints_1d(i, HINGE_DOFS)

@@ -27,7 +27,7 @@ from solver._inertia_generated import (
     section_inertia_residual_kernel,
     section_inertia_residual_kernel_hingeless,
 )
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.structure.element import N_DOF, N_VAR, _shape_matrix
 from solver.structure.quadrature import gauss_legendre
 from solver.terms._packing import (
@@ -108,7 +108,7 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray]:
     }
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r += f_I of the blade mass (N, N m).
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.inertia import point_mass_inertia_kernel
 from solver.structure.element import N_DOF, N_VAR, _shape_matrix
 from solver.terms._packing import (
@@ -121,7 +121,7 @@ def _point_masses(f, i, step, q, qd, qdd, tangents, r, M, C, K):  # pragma: no c
         scatter(loc_idx[:18], f_loc[:18], M_loc, C_loc, K_loc, tangents, r, M, C, K)
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r += the inertial forces of the point masses (N, N m)."""
     X_loc = floats_3d(f, i, X_LOCAL)  # not written without tangents

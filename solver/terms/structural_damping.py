@@ -14,7 +14,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from solver._jit import JIT
+from solver._jit import JIT, JIT_NO_REFCOUNT
 from solver.newmark import _neg_matvec
 from solver.terms._packing import TermSetup, floats_1d, floats_2d, floats_3d, ints_1d
 
@@ -65,7 +65,7 @@ def pack(setup: TermSetup) -> dict[int, np.ndarray] | None:
     }
 
 
-@numba.njit(**JIT)
+@numba.njit(**JIT_NO_REFCOUNT)
 def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
     """r += C_s q_dot."""
     rank, n = ints_1d(i, RANK)[0], r.shape[0]
