@@ -231,3 +231,20 @@ def test_measured_tip_path_plane_is_the_tip_response() -> None:
     assert after.inflow_states == again.inflow_states
     sim.restore(snap)
     assert inflow.revolutions == before
+
+
+def test_air_loads_need_whole_azimuth_steps_and_matching_snapshots() -> None:
+    """With air loads the inflow's ring buffer is over the steps of a revolution: a fixed
+    time step, or an azimuth step that does not divide 360 deg, is refused; a snapshot of
+    the rotor in vacuum does not restore into the one in the air."""
+    air = {"aerodynamics.enabled": True}
+    with pytest.raises(ValueError, match="whole number of steps"):
+        RotorSimulation.from_preset("stiff-inplane-baseline", 7.0, changes=air)
+    with pytest.raises(ValueError, match="whole number of steps"):
+        RotorSimulation.from_preset("stiff-inplane-baseline", changes=air, time_step_s=1e-3)
+    vacuum = RotorSimulation.from_preset("stiff-inplane-baseline", 2.0)
+    in_air = RotorSimulation.from_preset("stiff-inplane-baseline", 2.0, changes=air)
+    with pytest.raises(ValueError, match="inflow state does not fit"):
+        in_air.restore(vacuum.snapshot())
+    assert vacuum.inflow is None
+    assert math.isnan(vacuum.step().thrust_coefficient)
