@@ -221,7 +221,9 @@ def test_measured_tip_path_plane_is_the_tip_response() -> None:
     assert b1s == pytest.approx(2 * np.mean(beta * np.sin(psi)), abs=1e-12)
     assert abs(b1c) > math.radians(0.1)  # the cyclic tilts the plane
     # the plane now orients the induced inflow
-    n = sim.system.aerodynamic_inputs[aero.INPUT_TPP_NORMAL : aero.INPUT_TPP_NORMAL + 3]
+    inputs = sim.system.aerodynamic_inputs
+    assert inputs is not None
+    n = inputs[aero.INPUT_TPP_NORMAL : aero.INPUT_TPP_NORMAL + 3]
     assert np.allclose(n, T_tps(b1c, b1s)[2], atol=1e-15)
     end = sim.snapshot()
     after = sim.run(30)
