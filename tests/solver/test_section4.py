@@ -159,7 +159,7 @@ def test_fig25_26_forward_speed_and_thrust_change_the_1rev_absorber_little(
 
     Paper: little change. Ours: mu 0.15 / 0.20 / 0.25: 0.490 / 0.479 / 0.459 (spread 0.032);
     C_T 0.004 / 0.006 / 0.008: 0.497 / 0.490 / 0.522 (spread 0.032), while the baseline's
-    1/rev moment changes by 9 % and by 3.8 times. Tolerance: every ratio within 0.40-0.60 and
+    1/rev moment changes by 4 % and by 3.8 times. Tolerance: every ratio within 0.40-0.60 and
     each spread below 0.06. mu 0.10-0.14 do not trim with the default loop (the xfail below;
     with a relaxed loop they give 0.495 at mu 0.10: docs/section-iv.md).
     """
