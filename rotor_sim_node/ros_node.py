@@ -1,0 +1,776 @@
+"""The rotor_sim ROS 2 node: one `RotorSimulation` stepped on a timer, inputs and outputs as
+topics. Run it with ``python -m rotor_sim_node.ros_node --ros-args -p name:=value ...``.
+
+The node owns no physics: every step is ``RotorSimulation.step(Inputs(...), out=...)``, the
+start-up trim is ``RotorSimulation.trim()``, the per-revolution harmonics come from
+``solver.revolution.RevolutionRecorder``.
+
+Parameters (``-p name:=value``; read-only ones need a restart)
+---------------------------------------------------------------
+=================  ======  ==========================================================  =========
+name               type    meaning                                                     read-only
+=================  ======  ==========================================================  =========
+preset             string  preset name or TOML path (default stiff-inplane-1rev-absorber) yes
+azimuth_step_deg   double  azimuth step (deg), (0, 30]; with air loads 360/step whole   yes
+air_loads          bool    aerodynamics on (true, default) or the blade in vacuum      yes
+control_mode       string  ``trim``: trim to the preset's [flight] at start (and to a    no
+                           FlightState with trim_enabled), then hold the controls;
+                           ``external``: pitch from ``pitch_controls``. trim needs
+                           air_loads
+real_time_factor   double  1.0 paced to the wall clock, k: k times faster, 0: as fast   no
+                           as possible; [0, 1000]
+publish_every      int     publish the per-step topics every n-th step, n >= 1         no
+duration_s         double  simulated seconds to fly after the start-up trim, then stop  no
+                           (the process exits 0); 0: until stopped
+=================  ======  ==========================================================  =========
+
+Topics (relative names move with ``-r __ns:=/x``; ``/clock`` and ``/diagnostics`` are global)
+--------------------------------------------------------------------------------------------
+=================  ===============================  ============================  ======  =======
+topic              type                             units                         rate    QoS
+=================  ===============================  ============================  ======  =======
+pitch_controls     rotor_sim_msgs/PitchControl      rad (used in external mode)   in      command
+flight_state       rotor_sim_msgs/FlightState       -, rad, rad/s, kg/m^3         in      command
+absorber_command   rotor_sim_msgs/AbsorberCommand   Hz or N/m, -                  in      command
+rotor_loads        rotor_sim_msgs/RotorLoads        N m, N (blade, hub frames)    step/n  stream
+absorber_state     rotor_sim_msgs/AbsorberState     m, m/s, N/m, - (if absorber)  step/n  stream
+blade_deflection   rotor_sim_msgs/BladeDeflection   m, rad at the beam nodes      step/n  stream
+root_wrench        geometry_msgs/WrenchStamped      N, N m, hub frame             step/n  stream
+load_harmonics     rotor_sim_msgs/LoadHarmonics     N m, rad (blade, 1..4/rev)    1/rev   stream
+trim_state         rotor_sim_msgs/TrimState         rad, -                        trim    latched
+/clock             rosgraph_msgs/Clock              simulation time               step/n  stream
+/diagnostics       diagnostic_msgs/DiagnosticArray  us, -, counts                 1 Hz    stream
+=================  ===============================  ============================  ======  =======
+
+Rates: *in* as sent (applied at the next step); *step/n* every ``publish_every``-th azimuth
+step (at 1 deg and 300 rpm, 1800 steps per simulated second); *1/rev* once per completed
+revolution; *trim* one per trim revolution, then the final state (1 Hz: wall clock).
+
+QoS: *command* = reliable, keep last 10, volatile: a command is not lost on a healthy link and a
+late subscriber does not get stale commands. *stream* = reliable, keep last 10, volatile: a
+reliable writer matches both reliable and best-effort readers (``ros2 topic echo``, Foxglove,
+PlotJuggler, rosbag2, a sensor-data subscriber), and keep-last never blocks the step (a
+slow reader loses the oldest samples). The sensor-data profile (best effort) was not chosen
+for the publishers because a reliable subscriber (the default of most tools) would not match
+it. *latched* = reliable, keep last 1, transient local: a late subscriber gets the last trim.
+
+Every header is stamped with the simulation time (s since the start of the simulation). The
+root wrench's torque is RotorLoads' hub-frame moment vector (torque.x = torsion, torque.y =
+-flap (flap is about -y), torque.z = lag); its force is the blade-frame root force turned into
+the hub frame by the same rotation.
+
+Bad input: a message with a NaN, infinite, out-of-range or inconsistent field is refused
+(`solver.simulation.Inputs` validation, or the simulation's own check at the step), counted
+in /diagnostics with the field and reason of the last one, logged (throttled), and the node
+steps on with the last good inputs. A step that fails (``StepFailedError``) leaves the state as
+it was: the node drops the new inputs of that step if any and steps again with the previous
+ones; without new inputs it reports the failure in /diagnostics (ERROR) and tries again at the
+next tick. Retrying with smaller steps is not possible with the current RotorSimulation API
+(the azimuth step is fixed at construction, and the inflow coupling assumes a whole number
+of steps per revolution): /diagnostics says so.
+"""
+
+from __future__ import annotations
+
+import os
+
+# The solver's matrices are about 100 x 100: one BLAS thread (a multithreaded BLAS only adds
+# hand-offs). Set before numpy is imported by anything below.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+from rosgraph_msgs.msg import Clock as ClockMsg
+from rotor_sim_msgs.msg import (
+    AbsorberCommand,
+    AbsorberState,
+    BladeDeflection,
+    FlightState,
+    LoadHarmonics,
+    PitchControl,
+    RotorLoads,
+    TrimState,
+)
+
+from rotor_sim_node import conversions as cv
+from solver.flight import solidity
+from solver.kinematics import T_fr, T_lf, T_pl
+from solver.loads import hinge_angles
+from solver.params import Flight, load_preset
+from solver.revolution import RevolutionRecorder
+from solver.simulation import (
+    NO_CHANGE,
+    InputError,
+    Inputs,
+    Outputs,
+    RotorSimulation,
+    StepFailedError,
+)
+
+try:  # diagnostic_msgs is a separate wheel (ros-jazzy-diagnostic-msgs)
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+except ImportError:  # pragma: no cover - depends on the environment
+    DiagnosticArray = DiagnosticStatus = KeyValue = None
+
+try:
+    from threadpoolctl import threadpool_limits
+except ImportError:  # the environment variable above does it
+    threadpool_limits = None
+
+NODE_NAME = "rotor_sim"
+CONTROL_MODES = ("trim", "external")
+TICK_S = 0.005
+"""Stepping timer period (s, steady clock)."""
+TICK_BUDGET_S = 0.02
+"""Longest a tick steps before it returns to the executor (s), so that commands get in."""
+OVERRUN_LAG_S = 0.02
+"""A paced run behind the wall clock by more than this (s) after a tick is an overrun: the
+node counts it and re-anchors its schedule (it does not race to catch up)."""
+LOG_THROTTLE_S = 2.0
+SMALLER_STEP_NOTE = (
+    "retry with smaller steps not possible: RotorSimulation's azimuth step is fixed at "
+    "construction (needs a step(..., substeps=2) or a settable step that keeps the inflow "
+    "coupling's whole steps per revolution)"
+)
+
+COMMAND_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+STREAM_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=10,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+LATCHED_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+
+@dataclass
+class _Window:
+    """Statistics over one diagnostics period."""
+
+    wall_start: float
+    sim_start: float
+    steps: int = 0
+    step_time_sum_s: float = 0.0
+    step_time_max_s: float = 0.0
+    iterations_sum: int = 0
+    iterations_max: int = 0
+
+
+@dataclass
+class _Counters:
+    steps: int = 0
+    overruns: int = 0
+    rejected: dict[str, int] = field(
+        default_factory=lambda: {"pitch_controls": 0, "flight_state": 0, "absorber_command": 0}
+    )
+    ignored_pitch: int = 0
+    failed_steps: int = 0
+    last_rejection: str = ""
+    last_failure: str = ""
+    stalled: bool = False
+    trim_message: str = ""
+    trim_converged: bool | None = None
+
+
+def _descriptor(
+    description: str,
+    kind: int,
+    *,
+    read_only: bool = False,
+    floating: tuple[float, float] | None = None,
+    integer: tuple[int, int] | None = None,
+    constraints: str = "",
+) -> ParameterDescriptor:
+    d = ParameterDescriptor(
+        description=description,
+        type=kind,
+        read_only=read_only,
+        additional_constraints=constraints,
+    )
+    if floating is not None:
+        d.floating_point_range = [
+            FloatingPointRange(from_value=floating[0], to_value=floating[1], step=0.0)
+        ]
+    if integer is not None:
+        d.integer_range = [IntegerRange(from_value=integer[0], to_value=integer[1], step=1)]
+    return d
+
+
+PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
+    "preset": (
+        "stiff-inplane-1rev-absorber",
+        _descriptor(
+            "Preset name (rotor-sim presets) or path to a TOML file",
+            ParameterType.PARAMETER_STRING,
+            read_only=True,
+        ),
+    ),
+    "air_loads": (
+        True,
+        _descriptor(
+            "Aerodynamic loads and Pitt-Peters inflow on (false: the blade in vacuum)",
+            ParameterType.PARAMETER_BOOL,
+            read_only=True,
+        ),
+    ),
+    "azimuth_step_deg": (
+        1.0,
+        _descriptor(
+            "Azimuth step (deg)",
+            ParameterType.PARAMETER_DOUBLE,
+            read_only=True,
+            floating=(0.0, 30.0),
+            constraints="> 0; with air loads 360 / step a whole number",
+        ),
+    ),
+    "control_mode": (
+        "trim",
+        _descriptor(
+            "trim: trim to the flight state at start, then hold; external: pitch from the "
+            "pitch_controls topic",
+            ParameterType.PARAMETER_STRING,
+            constraints="trim or external; trim needs air_loads",
+        ),
+    ),
+    "real_time_factor": (
+        1.0,
+        _descriptor(
+            "1.0: paced to the wall clock; k: k times faster; 0: as fast as possible",
+            ParameterType.PARAMETER_DOUBLE,
+            floating=(0.0, 1000.0),
+        ),
+    ),
+    "publish_every": (
+        1,
+        _descriptor(
+            "Publish the per-step topics every n-th step",
+            ParameterType.PARAMETER_INTEGER,
+            integer=(1, 1_000_000),
+        ),
+    ),
+    "duration_s": (
+        0.0,
+        _descriptor(
+            "Simulated seconds to fly after the start-up trim, then stop; 0: until stopped",
+            ParameterType.PARAMETER_DOUBLE,
+            floating=(0.0, 1.0e9),
+        ),
+    ),
+}
+
+
+def _whole_steps(azimuth_step_deg: float) -> bool:
+    steps = 360.0 / azimuth_step_deg
+    return abs(steps - round(steps)) <= 1e-9 * steps
+
+
+class RotorSimNode(Node):
+    """The rotor_sim node (module docstring). Keyword arguments go to `rclpy.node.Node`
+    (``context``, ``cli_args``, ``parameter_overrides``, ``namespace``).
+
+    Raises `rclpy.exceptions.InvalidParameterValueException` for a parameter refused at
+    start, ValueError for a combination that does not fit (e.g. trim without air loads).
+    """
+
+    def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
+        super().__init__(node_name, **kwargs)
+        self._ready = False
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+        for name, (default, descriptor) in PARAMETERS.items():
+            self.declare_parameter(name, default, descriptor)
+        p = {name: self.get_parameter(name).value for name in PARAMETERS}
+        reason = self._combination_problem(p)
+        if reason:
+            raise ValueError(reason)
+        self._mode: str = p["control_mode"]
+        self._rtf: float = p["real_time_factor"]
+        self._publish_every: int = p["publish_every"]
+        self._duration_s: float = p["duration_s"]
+
+        if threadpool_limits is not None:  # pragma: no cover - not installed here
+            threadpool_limits(limits=1)
+        changes = {"aerodynamics.enabled": bool(p["air_loads"])}
+        self.sim = RotorSimulation.from_preset(
+            p["preset"], float(p["azimuth_step_deg"]), changes=changes
+        )
+        model = self.sim.model
+        self._solidity = solidity(model)
+        self._flight: Flight = model.flight
+        self._has_absorber = model.absorber is not None
+        self._recorder = RevolutionRecorder.for_azimuth_step(
+            float(p["azimuth_step_deg"]), channels=cv.HARMONIC_CHANNELS
+        )
+        self._out: Outputs | None = None
+        self._pending: dict[str, float] = {}
+        self._pending_trim: Flight | None = None
+        self.counters = _Counters()
+        self.finished = False
+
+        self._messages = {
+            "rotor_loads": RotorLoads(),
+            "absorber_state": AbsorberState(),
+            "blade_deflection": BladeDeflection(),
+            "root_wrench": WrenchStamped(),
+            "load_harmonics": LoadHarmonics(),
+            "trim_state": TrimState(),
+            "clock": ClockMsg(),
+        }
+        self._pub_loads = self.create_publisher(RotorLoads, "rotor_loads", STREAM_QOS)
+        self._pub_absorber = self.create_publisher(AbsorberState, "absorber_state", STREAM_QOS)
+        self._pub_deflection = self.create_publisher(
+            BladeDeflection, "blade_deflection", STREAM_QOS
+        )
+        self._pub_wrench = self.create_publisher(WrenchStamped, "root_wrench", STREAM_QOS)
+        self._pub_harmonics = self.create_publisher(LoadHarmonics, "load_harmonics", STREAM_QOS)
+        self._pub_trim = self.create_publisher(TrimState, "trim_state", LATCHED_QOS)
+        self._pub_clock = self.create_publisher(ClockMsg, "/clock", STREAM_QOS)
+        self._pub_diagnostics = (
+            None
+            if DiagnosticArray is None
+            else self.create_publisher(DiagnosticArray, "/diagnostics", STREAM_QOS)
+        )
+        if self._pub_diagnostics is None:  # pragma: no cover - depends on the environment
+            self.get_logger().warning(
+                "diagnostic_msgs is not installed (pip install ros-jazzy-diagnostic-msgs): "
+                "/diagnostics is not published"
+            )
+        self.create_subscription(PitchControl, "pitch_controls", self._on_pitch, COMMAND_QOS)
+        self.create_subscription(FlightState, "flight_state", self._on_flight, COMMAND_QOS)
+        self.create_subscription(
+            AbsorberCommand, "absorber_command", self._on_absorber, COMMAND_QOS
+        )
+
+        if self._mode == "trim":
+            self._trim(self._flight)
+        self._run_start_s = self.sim.time_s
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._anchor()
+        self._window = _Window(time.monotonic(), self.sim.time_s)
+        self._ready = True
+        self._step_timer = self.create_timer(TICK_S, self._tick, clock=steady)
+        self._diagnostics_timer = self.create_timer(1.0, self._publish_diagnostics, clock=steady)
+        self.get_logger().info(
+            f"stepping {model.name} at {p['azimuth_step_deg']:g} deg "
+            f"(dt {1e3 * self.sim.dt:.3f} ms), air loads {'on' if p['air_loads'] else 'off'}, "
+            f"control_mode {self._mode}, real_time_factor {self._rtf:g}"
+        )
+
+    # --- parameters ------------------------------------------------------------------------
+    def _value(self, name: str, changed: dict[str, Any]) -> Any:
+        if name in changed:
+            return changed[name]
+        if self.has_parameter(name):
+            return self.get_parameter(name).value
+        return PARAMETERS[name][0]
+
+    def _problem(self, name: str, value: Any) -> str:
+        """Why ``value`` is refused for parameter ``name`` ('' if fine)."""
+        if name == "preset":
+            if not isinstance(value, str) or not value:
+                return "preset: give a preset name or a TOML path"
+            try:
+                load_preset(value)
+            except Exception as error:  # a bad name or file: say why
+                return f"preset: {error}"
+        elif name == "azimuth_step_deg":
+            if not (isinstance(value, float) and math.isfinite(value) and 0.0 < value <= 30.0):
+                return f"azimuth_step_deg: must be in (0, 30] deg, got {value!r}"
+        elif name == "control_mode":
+            if value not in CONTROL_MODES:
+                return f"control_mode: must be 'trim' or 'external', got {value!r}"
+        elif name == "real_time_factor":
+            if not (isinstance(value, float) and math.isfinite(value) and value >= 0.0):
+                return f"real_time_factor: must be >= 0 (0: as fast as possible), got {value!r}"
+        elif name == "publish_every":
+            if not (isinstance(value, int) and value >= 1):
+                return f"publish_every: must be an integer >= 1, got {value!r}"
+        elif name == "duration_s":
+            if not (isinstance(value, float) and math.isfinite(value) and value >= 0.0):
+                return f"duration_s: must be >= 0 (0: until stopped), got {value!r}"
+        return ""
+
+    def _combination_problem(self, p: dict[str, Any]) -> str:
+        if p["control_mode"] == "trim" and not p["air_loads"]:
+            return "control_mode: trim needs the air loads on (air_loads is false); use external"
+        if p["air_loads"] and not _whole_steps(float(p["azimuth_step_deg"])):
+            return (
+                f"azimuth_step_deg: with air loads 360 deg must be a whole number of steps, "
+                f"got {p['azimuth_step_deg']!r}"
+            )
+        return ""
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        changed = {param.name: param.value for param in parameters}
+        for name, value in changed.items():
+            if name not in PARAMETERS:
+                continue
+            reason = self._problem(name, value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        if self._ready:  # at start, __init__ checks the combination once all are declared
+            p = {n: self._value(n, changed) for n in PARAMETERS}
+            reason = self._combination_problem(p)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, parameters: list[Parameter]) -> None:
+        if not self._ready:
+            return
+        for param in parameters:
+            if param.name == "control_mode" and param.value != self._mode:
+                self._mode = param.value
+                if self._mode == "trim":
+                    self._pending_trim = self._flight
+            elif param.name == "real_time_factor":
+                self._rtf = float(param.value)
+                self._anchor()
+            elif param.name == "publish_every":
+                self._publish_every = int(param.value)
+            elif param.name == "duration_s":
+                self._duration_s = float(param.value)
+                if self.finished and not self._done():
+                    self.finished = False
+                    self._anchor()
+
+    # --- inputs ----------------------------------------------------------------------------
+    def _reject(self, topic: str, error: InputError) -> None:
+        self.counters.rejected[topic] += 1
+        self.counters.last_rejection = f"{topic}: {error}"
+        self.get_logger().warning(
+            f"refused a {topic} message ({error}); stepping on with the last good inputs",
+            throttle_duration_sec=LOG_THROTTLE_S,
+        )
+
+    def _on_pitch(self, msg: PitchControl) -> None:
+        try:
+            given = cv.pitch_inputs(msg).given()
+        except InputError as error:
+            self._reject("pitch_controls", error)
+            return
+        if self._mode != "external":
+            self.counters.ignored_pitch += 1
+            self.get_logger().warning(
+                "pitch_controls ignored: control_mode is trim (set control_mode external)",
+                throttle_duration_sec=LOG_THROTTLE_S,
+            )
+            return
+        self._pending.update(given)
+
+    def _on_flight(self, msg: FlightState) -> None:
+        try:
+            given = cv.flight_inputs(msg).given()
+            flight = cv.flight_targets(msg) if msg.trim_enabled else None
+        except InputError as error:
+            self._reject("flight_state", error)
+            return
+        self._pending.update(given)
+        if flight is not None:
+            self._flight = flight
+            if self._mode == "trim":
+                self._pending_trim = flight
+
+    def _on_absorber(self, msg: AbsorberCommand) -> None:
+        try:
+            if not self._has_absorber:
+                raise InputError(
+                    "tuning_mode", int(msg.tuning_mode), f"{self.sim.model.name} has no absorber"
+                )
+            given = cv.absorber_inputs(msg).given()
+        except InputError as error:
+            self._reject("absorber_command", error)
+            return
+        for name in ("absorber_natural_frequency_hz", "absorber_stiffness_n_m"):
+            self._pending.pop(name, None)
+        self._pending.update(given)
+
+    # --- stepping --------------------------------------------------------------------------
+    def _anchor(self) -> None:
+        self._anchor_wall = time.monotonic()
+        self._anchor_sim = self.sim.time_s
+
+    def _done(self) -> bool:
+        return self._duration_s > 0.0 and (
+            self.sim.time_s - self._run_start_s >= self._duration_s - 0.5 * self.sim.dt
+        )
+
+    def _trim(self, flight: Flight) -> None:
+        """Trim to ``flight`` (the air loads on), publishing TrimState every revolution."""
+        msg = self._messages["trim_state"]
+        targets = flight
+
+        def progress(p: Any) -> None:
+            c0, c1, c2 = (math.radians(v) for v in p.controls_deg)
+            controls = (c0, c1, c2)
+            measured = (
+                p.thrust_coefficient,
+                math.radians(p.beta_1c_deg),
+                math.radians(p.beta_1s_deg),
+            )
+            cv.fill_trim_state(
+                msg, self.sim.time_s, controls, measured, targets, self._solidity,
+                p.revolution, False,
+            )  # fmt: skip
+            self._pub_trim.publish(msg)
+
+        self.get_logger().info(
+            f"trimming to mu {flight.advance_ratio:g}, C_T {flight.thrust_coefficient:g}, "
+            f"beta_1c {math.degrees(flight.beta_1c_rad):g} deg, "
+            f"beta_1s {math.degrees(flight.beta_1s_rad):g} deg"
+        )
+        result = self.sim.trim(flight, progress=progress)
+        t = result.trim
+        cv.fill_trim_state(
+            msg, self.sim.time_s, t.controls_rad, t.measured, flight, self._solidity,
+            t.revolutions, result.converged,
+        )  # fmt: skip
+        self._pub_trim.publish(msg)
+        self.counters.trim_converged = result.converged
+        self.counters.trim_message = result.message
+        theta = ", ".join(f"{math.degrees(v):.3f}" for v in t.controls_rad)
+        if result.converged:
+            self.get_logger().info(f"{result.message}: controls ({theta}) deg, holding them")
+        else:
+            self.get_logger().warning(
+                f"NOT trimmed: {result.message}; holding controls ({theta}) deg"
+            )
+        self._recorder.restart()
+
+    def _step_once(self) -> bool:
+        """One step with the pending inputs; False if it failed (nothing changed)."""
+        inputs = NO_CHANGE
+        pending = self._pending
+        if pending:
+            try:
+                inputs = Inputs(**pending)
+            except InputError as error:  # pragma: no cover - each message was checked
+                self._reject("flight_state", error)
+                pending.clear()
+        started = time.perf_counter()
+        try:
+            out = self.sim.step(inputs, out=self._out)
+        except InputError as error:  # the simulation's own checks (tip speed, absorber)
+            topic = (
+                "flight_state"
+                if error.field.startswith(("rotor", "advance"))
+                else (
+                    "absorber_command" if error.field.startswith("absorber") else "pitch_controls"
+                )
+            )
+            self._reject(topic, error)
+            pending.clear()
+            return False
+        except StepFailedError as error:
+            c = self.counters
+            c.failed_steps += 1
+            c.last_failure = f"{error}; {SMALLER_STEP_NOTE}"
+            if inputs is not NO_CHANGE:
+                c.last_failure += "; dropped the new inputs of that step"
+                pending.clear()
+            else:
+                c.stalled = True
+            self.get_logger().error(
+                f"step failed: {c.last_failure}", throttle_duration_sec=LOG_THROTTLE_S
+            )
+            return False
+        elapsed = time.perf_counter() - started
+        pending.clear()
+        self._out = out
+        c = self.counters
+        c.stalled = False
+        c.steps += 1
+        w = self._window
+        w.steps += 1
+        w.step_time_sum_s += elapsed
+        w.step_time_max_s = max(w.step_time_max_s, elapsed)
+        w.iterations_sum += out.newton_iterations
+        w.iterations_max = max(w.iterations_max, out.newton_iterations)
+        summary = self._recorder.push(out)
+        if summary is not None:
+            self._pub_harmonics.publish(
+                cv.fill_load_harmonics(self._messages["load_harmonics"], summary)
+            )
+        if c.steps % self._publish_every == 0:
+            self._publish(out)
+        return True
+
+    def _blade_to_hub(self) -> np.ndarray:
+        system = self.sim.system
+        beta, zeta, theta = hinge_angles(system, self.sim.state.q, self.sim.time_s)
+        return T_fr(beta).T @ T_lf(zeta).T @ T_pl(theta).T
+
+    def _publish(self, out: Outputs) -> None:
+        m = self._messages
+        self._pub_loads.publish(cv.fill_rotor_loads(m["rotor_loads"], out))
+        if self._has_absorber:
+            self._pub_absorber.publish(cv.fill_absorber_state(m["absorber_state"], out))
+        self._pub_deflection.publish(cv.fill_blade_deflection(m["blade_deflection"], out))
+        self._pub_wrench.publish(cv.fill_root_wrench(m["root_wrench"], out, self._blade_to_hub()))
+        clock = m["clock"]
+        sec, nanosec = divmod(round(out.time_s * 1e9), 1_000_000_000)
+        clock.clock.sec, clock.clock.nanosec = int(sec), int(nanosec)
+        self._pub_clock.publish(clock)
+
+    def _tick(self) -> None:
+        if self.finished:
+            return
+        if self._pending_trim is not None:
+            flight, self._pending_trim = self._pending_trim, None
+            if self._pending:
+                self._step_once()  # the flight condition of the message first
+            self._trim(flight)
+            self._anchor()
+        now = time.monotonic()
+        end = now + TICK_BUDGET_S
+        rtf = self._rtf
+        target = self._anchor_sim + rtf * (now - self._anchor_wall) if rtf > 0 else math.inf
+        half = 0.5 * self.sim.dt
+        while self.sim.time_s + half <= target:
+            if self._done():
+                self._finish()
+                return
+            if not self._step_once() and self.counters.stalled:
+                break
+            if time.monotonic() >= end:
+                break
+        if self._done():
+            self._finish()
+            return
+        if rtf > 0:
+            behind_s = (target - self.sim.time_s) / rtf
+            if behind_s > OVERRUN_LAG_S:
+                self.counters.overruns += 1
+                self._anchor()
+
+    def _finish(self) -> None:
+        self.finished = True
+        self.get_logger().info(
+            f"flew {self.sim.time_s - self._run_start_s:.3f} s of simulated time "
+            f"(duration_s {self._duration_s:g}); stopped"
+        )
+        self._publish_diagnostics()
+
+    # --- diagnostics -----------------------------------------------------------------------
+    def diagnostics_values(self) -> dict[str, str]:
+        """The /diagnostics key-value pairs over the window since the last publication."""
+        w, c = self._window, self.counters
+        wall = max(time.monotonic() - w.wall_start, 1e-9)
+        n = max(w.steps, 1)
+        values = {
+            "simulation_time_s": f"{self.sim.time_s:.6f}",
+            "steps": str(c.steps),
+            "step_time_mean_us": f"{1e6 * w.step_time_sum_s / n:.1f}",
+            "step_time_max_us": f"{1e6 * w.step_time_max_s:.1f}",
+            "achieved_real_time_factor": f"{(self.sim.time_s - w.sim_start) / wall:.3f}",
+            "real_time_factor_requested": f"{self._rtf:g}",
+            "overruns": str(c.overruns),
+            "newton_iterations_mean": f"{w.iterations_sum / n:.2f}",
+            "newton_iterations_max": str(w.iterations_max),
+            "rejected_inputs": str(sum(c.rejected.values())),
+            **{f"rejected_{topic}": str(k) for topic, k in c.rejected.items()},
+            "last_rejected_input": c.last_rejection,
+            "ignored_pitch_controls": str(c.ignored_pitch),
+            "failed_steps": str(c.failed_steps),
+            "last_failed_step": c.last_failure,
+            "control_mode": self._mode,
+            "trim": c.trim_message,
+            "finished": str(self.finished).lower(),
+        }
+        return values
+
+    def _publish_diagnostics(self) -> None:
+        values = self.diagnostics_values()
+        self._window = _Window(time.monotonic(), self.sim.time_s)
+        if self._pub_diagnostics is None:  # pragma: no cover
+            return
+        c = self.counters
+        status = DiagnosticStatus()
+        status.name = f"{self.get_name()}: stepping"
+        status.hardware_id = self.sim.model.name
+        if c.stalled:
+            status.level = DiagnosticStatus.ERROR
+            status.message = "step failing; the simulation is not advancing"
+        elif c.trim_converged is False:
+            status.level = DiagnosticStatus.WARN
+            status.message = f"not trimmed: {c.trim_message}"
+        elif c.failed_steps or sum(c.rejected.values()) or c.overruns:
+            status.level = DiagnosticStatus.WARN
+            status.message = (
+                f"{sum(c.rejected.values())} inputs refused, {c.failed_steps} failed steps, "
+                f"{c.overruns} overruns"
+            )
+        else:
+            status.level = DiagnosticStatus.OK
+            status.message = "finished" if self.finished else "stepping"
+        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        array_msg = DiagnosticArray()
+        cv.set_stamp(array_msg.header, self.sim.time_s)
+        array_msg.status = [status]
+        self._pub_diagnostics.publish(array_msg)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the node until SIGINT/SIGTERM (exit 0) or the end of ``duration_s`` (exit 0); a
+    parameter refused at start exits 2 with the reason."""
+    from rclpy.exceptions import InvalidParameterValueException
+
+    args = sys.argv if argv is None else argv
+    rclpy.init(args=args)
+    try:
+        node = RotorSimNode()
+    except (InvalidParameterValueException, ValueError) as error:
+        print(f"rotor-sim-node: {error}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not node.finished:
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
