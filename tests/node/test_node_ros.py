@@ -29,8 +29,6 @@ from tests.node.ros_helpers import spin_until
 
 pytestmark = pytest.mark.ros
 
-diagnostic_msgs = pytest.importorskip("diagnostic_msgs.msg")
-
 from geometry_msgs.msg import WrenchStamped  # noqa: E402
 from rotor_sim_msgs.msg import LoadHarmonics, PitchControl, RotorLoads, TrimState  # noqa: E402
 
@@ -156,6 +154,8 @@ def test_inconsistent_parameters_at_start_refused(
 def test_nan_and_out_of_range_messages_refused_while_the_node_keeps_publishing(
     ros_context: Context, executor: SingleThreadedExecutor, client: Node
 ) -> None:
+    # diagnostic_msgs: the ros-jazzy-diagnostic-msgs wheel (not yet in pyproject.toml)
+    diagnostic_msgs = pytest.importorskip("diagnostic_msgs.msg")
     sim_node = make_node(ros_context, publish_every=5)
     executor.add_node(sim_node)
     loads: list[RotorLoads] = []
