@@ -21,15 +21,22 @@ from solver.params import (
     available_presets,
     load_preset,
 )
-from solver.validation import check_non_negative, check_positive
+from solver.validation import check_non_negative, check_positive, check_real
 
 RPM = 2.0 * math.pi / 60.0
 """rad/s per rpm."""
 
 
-def _check_number(value: float | None, name: str, *, positive: bool = False) -> None:
-    """An optional option: None, or a finite number > 0 (``positive``) or >= 0."""
-    if value is not None:
+def _check_number(
+    value: float | None, name: str, *, positive: bool = False, signed: bool = False
+) -> None:
+    """An optional option: None, or a finite number > 0 (``positive``), any sign
+    (``signed``) or >= 0."""
+    if value is None:
+        return
+    if signed:
+        check_real(value, name)
+    else:
         (check_positive if positive else check_non_negative)(value, name)
 
 
@@ -339,15 +346,15 @@ def trim_command(
         "air_density_kg_m3": "--air-density",
     }
     given = {k: v for k, v in options.items() if v is not None}
-    for key, value in given.items():
-        _check_number(value, names[key])
+    for key, value in given.items():  # finite here; the ranges are Flight's
+        _check_number(value, names[key], signed=True)
     try:
         flight = dataclasses.replace(model.flight, **given)
     except ParameterError as error:
         field = str(error).split(":")[0]
         raise ParameterError(f"{names.get(field, field)}: {error}") from None
     if absorber_chord_offset is not None:
-        _check_number(absorber_chord_offset, "--absorber-chord-offset")
+        _check_number(absorber_chord_offset, "--absorber-chord-offset", signed=True)
         if model.absorber is None:
             raise ParameterError(
                 f"--absorber-chord-offset: the preset {model.name!r} has no absorber"

@@ -119,23 +119,13 @@ def flap_frequency_per_rev(model: BladeModel, rotor_speed_rad_s: float) -> float
     return float(flap[0].per_rev)
 
 
-def inflow_per_thrust(flight: Flight) -> float:
-    """dlambda_0 / dC_T (-) of the steady momentum inflow ``lambda_0 = C_T / (2 V_T)``,
-    ``V_T = sqrt(mu^2 + lambda^2)``, at the target thrust: ``1 / (2 V_T (1 + lambda_0 lambda /
-    V_T^2))`` (1 / (4 lambda_0) in hover)."""
-    mu = flight.advance_ratio
-    lambda_free = -mu * math.tan(flight.shaft_angle_rad)
-    lambda_0 = float(steady_inflow((flight.thrust_coefficient, 0.0, 0.0), mu, lambda_free)[0])
-    inflow = lambda_0 + lambda_free
-    v_total = math.hypot(mu, inflow)
-    if v_total <= 0.0:
-        return 0.0
-    return 1.0 / (2.0 * v_total * (1.0 + lambda_0 * inflow / v_total**2))
-
-
 def jacobian_for(model: BladeModel, flight: Flight, rotor_speed_rad_s: float) -> np.ndarray:
-    """The approximate Jacobian of Eq. 17 (`solver.trim.approximate_jacobian`) for this rotor,
-    with the momentum inflow's response to thrust."""
+    """The approximate Jacobian of Eq. 17 (`solver.trim.approximate_jacobian`) for this rotor:
+    the thrust row of Eq. 19 as it stands (no inflow feedback: within the one revolution a
+    measurement spans, the rotor's thrust answers a collective change by more than Eq. 19
+    says, 0.129 against 0.102 per rad measured, because the inflow catches up only over a
+    quarter revolution; dividing by the steady momentum feedback, 0.061, made Eq. 16
+    overshoot and swing at low speed)."""
     a = lift_slope(model, rotor_speed_rad_s)
     gamma = (
         flight.air_density_kg_m3 * a * model.rotor.chord_m * model.rotor.radius_m**4
@@ -146,7 +136,6 @@ def jacobian_for(model: BladeModel, flight: Flight, rotor_speed_rad_s: float) ->
         a,
         flap_frequency_per_rev(model, rotor_speed_rad_s),
         gamma,
-        inflow_per_thrust(flight),
     )
 
 

@@ -9,9 +9,8 @@ measured over the last revolution, with the approximate Jacobian of Eq. 17 in cl
 ("the precision of the Jacobian matrix only influences the number of iterations"):
 
 - thrust (Eq. 18-19): ``dC_T/dtheta_0 = (sigma a / 6)(1 + 3 mu^2 / 2)``, ``dC_T/dtheta_1c = 0``,
-  ``dC_T/dtheta_1s = sigma a mu / 4``, divided by ``1 + (sigma a / 4) dlambda/dC_T`` when the
-  inflow's response to thrust is given (momentum theory: more thrust, more inflow, less
-  angle of attack; 0 reproduces Eq. 19);
+  ``dC_T/dtheta_1s = sigma a mu / 4`` (no inflow feedback: a revolution's measurement sees
+  the thrust before the inflow has caught up, `solver.flight.jacobian_for`);
 - tip-path plane, from the flapping of a blade with flap frequency ``nu_beta`` (per rev) and
   Lock number ``gamma``: ``beta'' + (gamma / 8) beta' + nu^2 beta = (gamma / 8) theta`` driven
   at 1/rev lags the pitch by ``90 deg - delta``, ``tan(delta) = 8 (nu^2 - 1) / gamma``, with the
@@ -72,21 +71,16 @@ def approximate_jacobian(
     lift_slope: float = 2.0 * math.pi,
     flap_frequency_per_rev: float = 1.0,
     lock_number: float = 8.0,
-    inflow_per_thrust: float = 0.0,
 ) -> FloatArray:
     """J = d(C_T, beta_1c, beta_1s) / d(theta_0, theta_1c, theta_1s) (3, 3) (module
-    docstring): ``mu`` (-), ``sigma`` (-), ``a`` (1/rad), ``nu_beta`` (per rev), ``gamma``,
-    ``dlambda / dC_T`` (-)."""
+    docstring): ``mu`` (-), ``sigma`` (-), ``a`` (1/rad), ``nu_beta`` (per rev), ``gamma``."""
     mu = check_real(advance_ratio, "advance_ratio", minimum=0.0, maximum=1.0)
     sigma = check_positive(solidity, "solidity")
     a = check_positive(lift_slope, "lift_slope")
     nu = check_positive(flap_frequency_per_rev, "flap_frequency_per_rev")
     gamma = check_positive(lock_number, "lock_number")
-    feedback = 1.0 + sigma * a / 4.0 * check_real(
-        inflow_per_thrust, "inflow_per_thrust", minimum=0.0
-    )
     J = np.zeros((3, 3))
-    J[0] = np.array([sigma * a / 6.0 * (1.0 + 1.5 * mu * mu), 0.0, sigma * a * mu / 4.0]) / feedback
+    J[0] = (sigma * a / 6.0 * (1.0 + 1.5 * mu * mu), 0.0, sigma * a * mu / 4.0)
     delta = math.atan(8.0 * (nu * nu - 1.0) / gamma)
     gain, c, s = math.cos(delta), math.cos(delta), math.sin(delta)
     J[1:, 1:] = gain * np.array([[s, -c], [c, s]])

@@ -107,3 +107,17 @@ def test_the_baseline_blade_trims_to_the_paper_baseline(tmp_path: Path) -> None:
     harmonics = data["root_lag_moment_harmonics"]
     assert harmonics["1"] > harmonics["2"] > 0.0
     assert Path(data["saved_state"]).exists()
+
+
+def test_negative_tilts_shaft_angles_and_chord_offsets_are_accepted() -> None:
+    """Signed options are checked for finiteness only (their ranges by `Flight` and the
+    absorber): the preset's own shaft angle, -1 deg, is a valid option value."""
+    result = invoke(
+        "trim", "stiff-inplane-1rev-absorber", "--shaft-angle-deg", "-1", "--beta1c-deg", "-2",
+        "--absorber-chord-offset", "-0.01", "--azimuth-step-deg", "4", "--max-revolutions", "1",
+        "--json",
+    )  # fmt: skip
+    assert result.exit_code == 1, result.output  # one revolution: not trimmed, not refused
+    data = json.loads(result.output)
+    assert data["flight"]["shaft_angle_deg"] == pytest.approx(-1.0)
+    assert data["flight"]["beta1c_target_deg"] == pytest.approx(-2.0)

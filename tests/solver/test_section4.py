@@ -13,9 +13,11 @@ ratio is the absorber blade's n/rev root lag moment over the baseline blade's at
 flight state (Sec. IV-A). A module-scoped cache runs each distinct trim once (about 45 trims,
 about 1 s each).
 
-Two flight states with the 1/rev absorber at 1 % damping do not trim with the default loop
-(mu 0.10, beta_1s = -2 deg: the collective and the tilts swing by the 2 deg step limit every
-revolution): they are strict xfails at the end, so that a fix of the trim loop shows up here.
+Two flight states with the 1/rev absorber at 1 % damping (mu 0.10, beta_1s = -2 deg) did not
+trim with the first trim loop (its Jacobian's thrust row divided by a momentum-inflow
+feedback swung the collective by the 2 deg step limit every revolution); they are in the
+sweeps now, and `test_the_1rev_absorber_trims_at_low_speed_and_negative_lateral_tilt` keeps
+them trimming.
 """
 
 from __future__ import annotations
@@ -120,8 +122,7 @@ def test_fig23_moving_the_absorber_forward_slightly_lowers_the_moment(rotor: Tri
     Paper: a slight decrease. Ours, initial offset 0 / +0.01 / +0.02 m (0 / 2.5 / 5 % chord
     ahead of the pitch axis): 1863.8 / 1816.6 / 1758.0 N m (-2.5 %, -3.2 %). Asserted: strictly
     decreasing, by less than 10 % over the 5 % chord ("slightly"; ours -5.7 %). Offsets
-    behind the pitch axis: -0.01 m gives 1906.9 N m but needs 120 revolutions; -0.02 m and
-    beyond do not trim with the default loop (docs/section-iv.md).
+    behind the pitch axis are amplified by the centrifugal force (docs/section-iv.md).
     """
     moments = [
         rotor.trimmed(ABSORBER_1REV, absorber_chord_offset=y, **ONE_PERCENT).harmonic(1)
@@ -160,8 +161,7 @@ def test_fig25_26_forward_speed_and_thrust_change_the_1rev_absorber_little(
     Paper: little change. Ours: mu 0.15 / 0.20 / 0.25: 0.490 / 0.479 / 0.459 (spread 0.032);
     C_T 0.004 / 0.006 / 0.008: 0.497 / 0.490 / 0.522 (spread 0.032), while the baseline's
     1/rev moment changes by 4 % and by 3.8 times. Tolerance: every ratio within 0.40-0.60 and
-    each spread below 0.06. mu 0.10-0.14 do not trim with the default loop (the xfail below;
-    with a relaxed loop they give 0.495 at mu 0.10: docs/section-iv.md).
+    each spread below 0.06 (mu 0.10, 0.495, is checked at the end).
     """
     for cases in (SPEEDS, THRUSTS):
         spread, ratios = _ratio_spread(rotor, cases)
@@ -179,7 +179,7 @@ def test_fig27_the_trim_state_changes_the_1rev_absorber_strongly(rotor: TrimCach
     0.579: spread 0.33, ten times that of forward speed or thrust. Asserted: the spread is at
     least three times the larger of those two, and at beta_1c = +2 deg (the largest baseline
     load, 9.3 kN m, 2.4 times the default state's) the ratio is within 0.40-0.60 as at the
-    default state. beta_1s = -2 deg does not trim with the default loop (xfail below).
+    default state (beta_1s = -2 deg is checked at the end).
     """
     spread, ratios = _ratio_spread(rotor, TRIM_STATES)
     calm = max(_ratio_spread(rotor, SPEEDS)[0], _ratio_spread(rotor, THRUSTS)[0])
@@ -286,21 +286,15 @@ def test_sec4d_the_tip_moment_is_the_absorbers_centrifugal_moment(
     )
 
 
-# ------------------------------------------------------------------- known trim failures
-@pytest.mark.xfail(
-    strict=True,
-    reason="the default trim loop swings the controls by its 2 deg step limit every revolution "
-    "(Eq. 16 with solver.flight.jacobian_for overshoots: its momentum-inflow feedback makes "
-    "dC_T/dtheta_0 too small for one revolution); docs/section-iv.md",
-)
+# ------------------------------------------------------------------- states that once failed
 @pytest.mark.parametrize(
     "case", [{"advance_ratio": 0.10}, {"beta1s_deg": -2.0}], ids=["mu-0.10", "beta1s--2"]
 )
 def test_the_1rev_absorber_trims_at_low_speed_and_negative_lateral_tilt(
     case: dict[str, float],
 ) -> None:
-    """Figs. 25, 27 at the states the default loop does not reach: mu 0.10 and beta_1s = -2
-    deg with the 1/rev absorber at 1 %. With the Jacobian's inflow feedback left out they trim
-    in 26 and 31 revolutions (ratio 0.495 and 0.342), so 60 revolutions are ample once fixed."""
+    """Figs. 25, 27 at the states the first trim loop did not reach: mu 0.10 and beta_1s = -2
+    deg with the 1/rev absorber at 1 %; with Eq. 19's thrust row (no inflow feedback) they
+    trim in 26 and 31 revolutions, so 60 are ample."""
     result = run_case(ABSORBER_1REV, ONE_PERCENT | case, max_revolutions=60)
     assert result.converged, result.message

@@ -1,11 +1,10 @@
 """Wind-tunnel trim (`solver.trim`, Eq. 16-19) on plants whose answer is known.
 
-1. The approximate Jacobian: the thrust row is Eq. 19 written out (and divided by the
-   momentum-theory inflow feedback when given); the flapping block is the articulated
-   rotor's (beta_1c = -theta_1s, beta_1s = theta_1c) at nu_beta = 1 and, for a stiffer blade,
-   the 1/rev response of ``beta'' + (gamma / 8) beta' + nu^2 beta = (gamma / 8) theta``
-   computed here as a complex gain (1e-15); the collective's column is that of ``theta_1s =
-   (8 / 3) mu theta_0``.
+1. The approximate Jacobian: the thrust row is Eq. 19 written out; the flapping block is the
+   articulated rotor's (beta_1c = -theta_1s, beta_1s = theta_1c) at nu_beta = 1 and, for a
+   stiffer blade, the 1/rev response of
+   ``beta'' + (gamma / 8) beta' + nu^2 beta = (gamma / 8) theta`` computed here as a complex
+   gain (1e-15); the collective's column is that of ``theta_1s = (8 / 3) mu theta_0``.
 2. Eq. 16 with the exact Jacobian on a linear plant meets the targets after one update (two
    revolutions) from a start within one step limit of the solution.
 3. With the approximate Jacobian on a plant that differs from it (gains 30 % off, the flap
@@ -50,8 +49,6 @@ def test_jacobian_closed_forms() -> None:
     for column, theta in ((0, 1.0), (1, -1j)):  # theta_1c cos psi, theta_1s sin psi
         beta = gain * theta  # beta(psi) = Re(beta e^{i psi}) = b1c cos psi + b1s sin psi
         np.testing.assert_allclose(stiff[1:, 1 + column], [beta.real, -beta.imag], atol=1e-15)
-    damped = approximate_jacobian(MU, SIGMA, A, inflow_per_thrust=3.0)
-    np.testing.assert_allclose(damped[0], J[0] / (1 + SIGMA * A / 4 * 3.0), rtol=1e-15)
 
 
 def _linear_plant(J: np.ndarray, offset: np.ndarray):
