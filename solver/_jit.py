@@ -3,9 +3,10 @@
 numba keys a cached kernel on its own source file only: a kernel that inlines or calls one
 from another file (the generated sum of the force terms, the compiled Newton iterations)
 would keep running the old callee after that file changed. So at first import the caches
-under ``solver/`` are dropped whenever any ``solver/**/*.py`` differs from the sources they
-were compiled from (a hash of them all in ``solver/__pycache__/numba-sources.sha1``): an
-edit costs one full recompile, never a stale kernel.
+under ``solver/`` are dropped whenever any ``solver/**/*.py`` that mentions numba (every
+file with a kernel imports it) differs from the sources they were compiled from (a hash of
+them in ``solver/__pycache__/numba-sources.sha1``): an edit of a kernel file costs one full
+recompile, never a stale kernel; an edit of pure Python costs nothing.
 """
 
 import hashlib
@@ -27,8 +28,10 @@ _ROOT = Path(__file__).resolve().parent
 def _sources_digest() -> str:
     digest = hashlib.sha1(usedforsecurity=False)
     for path in sorted(_ROOT.rglob("*.py")):
-        digest.update(str(path.relative_to(_ROOT)).encode())
-        digest.update(path.read_bytes())
+        source = path.read_bytes()
+        if b"numba" in source:
+            digest.update(str(path.relative_to(_ROOT)).encode())
+            digest.update(source)
     return digest.hexdigest()
 
 
