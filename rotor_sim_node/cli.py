@@ -272,9 +272,9 @@ def trim_cli(
             bar.update(
                 task,
                 description=(
-                    f"rev {p.revolution}: controls ({theta}) deg, C_T {p.thrust_coefficient:.6f},"
-                    f" tilts ({p.beta_1c_deg:.3f}, {p.beta_1s_deg:.3f}) deg,"
-                    f" periodic change {p.change:.1e}"
+                    f"rev {p.revolution}: C_T {p.thrust_coefficient:.6f}, tilts"
+                    f" ({p.beta_1c_deg:.3f}, {p.beta_1s_deg:.3f}) deg, change {p.change:.0e},"
+                    f" controls ({theta}) deg"
                 ),
             )
 
