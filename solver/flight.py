@@ -1,15 +1,17 @@
 """The aeroelastic rotor trimmed in the wind tunnel and its periodic loads (paper Sec. II-F,
 II-G): what `RotorSimulation.trim` and ``rotor-sim trim`` run.
 
-The loop (`solver.trim.trim`, Eq. 16-19): fly one revolution at the controls, measure the
-rotor's ``C_T`` and the tip-path plane ``(beta_1c, beta_1s)`` of the blade's tip response over
-it (`solver.aero.coupling`), update the controls by the approximate Jacobian, until the
-targets are met (``C_T`` within 1e-5, both tilts within 0.01 deg) **and** the response is
-periodic. Periodic: the n/rev harmonics (n = 0..4) of the root and tip moments and of the
-absorber stroke change, from one revolution to the next, by at most ``periodic_rtol``
-(1e-3 by default) of each channel's largest harmonic (`solver.revolution`); a trimmed
-revolution that is not yet periodic is flown again at the same controls. The loads reported
-are those of the last revolution.
+The loop (Eq. 16-19, its pieces in `solver.trim`): fly one revolution at the controls,
+measure the rotor's ``C_T`` and the tip-path plane ``(beta_1c, beta_1s)`` of the blade's tip
+response over it (`solver.aero.coupling`), update the controls by the approximate Jacobian,
+and extrapolate the state the next revolution starts from by Anderson mixing of the
+revolutions flown (`AndersonMixing`: the lightly damped lag and absorber modes would
+otherwise take a hundred revolutions to settle), until the targets are met (``C_T`` within
+1e-5, both tilts within 0.01 deg) **and** the response is periodic. Periodic: the n/rev
+harmonics (n = 0..4) of the root and tip moments and of the absorber stroke change, from one
+revolution to the next, by at most ``periodic_rtol`` (1e-3 by default) of each channel's
+largest harmonic (`solver.revolution`); a trimmed revolution that is not yet periodic is
+flown again at the same controls. The loads reported are those of the last revolution.
 
 Starting point: the state of the simulation (a fresh one is at rest in its static
 equilibrium; a restored trimmed snapshot warm-starts), the inflow at the steady Pitt-Peters
