@@ -333,6 +333,100 @@ def trim_cli(
         raise typer.Exit(1)
 
 
+@app.command("sweep")
+def sweep_cli(
+    preset: PresetArg,
+    analysis: Annotated[str, typer.Option(help="modes, shake or trim.")],
+    vary: Annotated[
+        list[str],
+        typer.Option(
+            metavar="FIELD=START:STOP:STEP|FIELD=v1,v2",
+            help="A varied preset field (TOML path) or analysis option (repeatable: a grid).",
+        ),
+    ],
+    out: Annotated[Path | None, typer.Option(help="Write the table (.csv or .parquet).")] = None,
+    plot: Annotated[
+        Path | None, typer.Option(help="Plot the outputs against the first varied field.")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Dask scheduler address; default: a LocalCluster.")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="LocalCluster workers (default 2; 0: serial, no Dask).")
+    ] = None,
+    force_amplitude: Annotated[float | None, typer.Option(help="shake: force (N).")] = None,
+    force_frequency: Annotated[float | None, typer.Option(help="shake: frequency (Hz).")] = None,
+    absorber_mass: AbsorberMassOpt = None,
+    absorber_frequency: AbsorberFrequencyOpt = None,
+    absorber_damping: AbsorberDampingOpt = None,
+    absorber_station: AbsorberStationOpt = None,
+    absorber_chord_offset: Annotated[
+        float | None, typer.Option(help="trim: absorber chordwise position (m, + to the LE).")
+    ] = None,
+    advance_ratio: Annotated[float | None, typer.Option(help="trim: mu (-).")] = None,
+    thrust_coefficient: Annotated[float | None, typer.Option(help="trim: C_T (-).")] = None,
+    beta1c_deg: Annotated[float | None, typer.Option(help="trim: beta_1c (deg).")] = None,
+    beta1s_deg: Annotated[float | None, typer.Option(help="trim: beta_1s (deg).")] = None,
+    shaft_angle_deg: Annotated[float | None, typer.Option(help="trim: shaft (deg).")] = None,
+    rpm: Annotated[float | None, typer.Option(help="modes: rotor speed (rpm).")] = None,
+    set_: SetOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """A grid of preset fields and analysis options, each point a modes, shake or trim run,
+    on Dask (a LocalCluster by default); a failed point is reported in its row."""
+    from rich.progress import Progress
+
+    from solver.sweep import parse_vary, run_sweep, write_table
+    from solver.sweep import plot as plot_rows
+
+    given = {
+        "force_amplitude": force_amplitude, "force_frequency": force_frequency,
+        "absorber_mass": absorber_mass, "absorber_frequency": absorber_frequency,
+        "absorber_damping": absorber_damping, "absorber_station": absorber_station,
+        "absorber_chord_offset": absorber_chord_offset, "advance_ratio": advance_ratio,
+        "thrust_coefficient": thrust_coefficient, "beta1c_deg": beta1c_deg,
+        "beta1s_deg": beta1s_deg, "shaft_angle_deg": shaft_angle_deg, "rpm": rpm,
+    }  # fmt: skip
+    options = {k: v for k, v in given.items() if v is not None}
+
+    def sweep(**kwargs: Any) -> dict[str, Any]:
+        varies = [parse_vary(text) for text in vary]
+        with Progress(transient=True, disable=as_json) as bar:
+            task = bar.add_task(f"{analysis} sweep", total=None)
+            rows = run_sweep(
+                **kwargs,
+                varies=varies,
+                progress=lambda done, total: bar.update(task, completed=done, total=total),
+            )
+        data: dict[str, Any] = {"rows": rows, "failed": sum(1 for r in rows if r["error"])}
+        if out is not None:
+            data["out"] = str(write_table(rows, out))
+        if plot is not None:
+            data["plot"] = str(plot_rows(rows, varies[0].field, plot))
+        return data
+
+    data = _run(
+        sweep,
+        preset=preset,
+        analysis=analysis,
+        options=options,
+        changes=_changes(set_),
+        scheduler=scheduler,
+        workers=workers,
+    )
+
+    def render(d: dict[str, Any]) -> None:
+        typer.echo(f"{len(d['rows'])} points, {d['failed']} failed")
+        for row in d["rows"]:
+            if row["error"]:
+                typer.echo(f"failed: {row['error']}", err=True)
+        for key in ("out", "plot"):
+            if d.get(key):
+                typer.echo(f"wrote {d[key]}")
+
+    _emit(data, as_json, render)
+
+
 @app.command("bench")
 def bench_cli(
     steps: Annotated[int, typer.Option(help="Timed steps per case.")] = 200,

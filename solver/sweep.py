@@ -1,0 +1,295 @@
+"""Parametric sweeps: a grid of preset fields and analysis options, each point one call of a
+command function (`solver.commands`), run on Dask (``rotor-sim sweep``; the paper's Figs. 9-32
+are such sweeps).
+
+A varied field is either an option of the analysis function, by its name
+(``advance_ratio``, ``absorber_frequency``, ``force_frequency``...), or a preset field by its
+TOML path as ``--set`` takes it (``absorber.natural_frequency_hz``, ``flight.advance_ratio``).
+The grid is the Cartesian product of the varied fields, the first varying slowest. Each point
+returns one row: every varied value and fixed option under its own name, then the outputs of
+the analysis flattened (``root_lag_moment_harmonics.1``; for modes ``modes.1L.frequency_hz``,
+by label), and ``error`` (empty, or the message
+of a point that failed: one failed point does not stop the sweep).
+
+The points run on a Dask cluster: a `distributed.LocalCluster` of ``workers`` single-threaded
+processes by default (nothing to set up), or an existing scheduler by its address
+(``dask scheduler`` / ``dask worker ADDRESS`` on other machines). Rows come back in grid order
+whatever order the points finish in, so a serial and a distributed sweep give the same table.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import tomllib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from solver.params import ParameterError
+
+ANALYSES = ("modes", "shake", "trim")
+ALIASES = {
+    "absorber.natural_frequency_hz": "absorber_frequency",
+    "absorber.mass_kg": "absorber_mass",
+    "absorber.damping_ratio": "absorber_damping",
+    "absorber.station_m": "absorber_station",
+    "absorber.initial_offset_m": "absorber_chord_offset",
+    "flight.advance_ratio": "advance_ratio",
+    "flight.thrust_coefficient": "thrust_coefficient",
+    "flight.beta_1c_deg": "beta1c_deg",
+    "flight.beta_1s_deg": "beta1s_deg",
+    "flight.shaft_angle_deg": "shaft_angle_deg",
+    "flight.air_density_kg_m3": "air_density",
+}
+"""Preset paths that are also analysis options: varied as the option when the analysis has
+it (so ``absorber.natural_frequency_hz`` sweeps a shake's absorber on a preset without one)."""
+
+
+@dataclass(frozen=True)
+class Vary:
+    """One varied field: its name (an analysis option or a preset path) and its values."""
+
+    field: str
+    values: tuple[Any, ...]
+
+
+def parse_vary(text: str) -> Vary:
+    """``FIELD=START:STOP:STEP`` (STOP included when the steps land on it, to 1e-9 of a step)
+    or ``FIELD=v1,v2,...`` (each value read as TOML: ``7.07``, ``true``, ``"free"``)."""
+    field, sep, raw = text.partition("=")
+    field, raw = field.strip(), raw.strip()
+    if not sep or not field or not raw:
+        raise ParameterError(f"--vary {text!r}: expected FIELD=START:STOP:STEP or FIELD=v1,v2")
+    if ":" in raw:
+        parts = raw.split(":")
+        try:
+            start, stop, step = (float(p) for p in parts)
+        except ValueError:
+            raise ParameterError(
+                f"--vary {text!r}: START:STOP:STEP must be three numbers"
+            ) from None
+        if len(parts) != 3 or not all(math.isfinite(v) for v in (start, stop, step)):
+            raise ParameterError(f"--vary {text!r}: START:STOP:STEP must be finite numbers")
+        if step <= 0.0 or stop < start:
+            raise ParameterError(f"--vary {text!r}: need STEP > 0 and STOP >= START")
+        count = math.floor((stop - start) / step + 1e-9) + 1
+        if count > 100_000:
+            raise ParameterError(f"--vary {text!r}: {count} points are too many")
+        return Vary(field, tuple(round(start + k * step, 12) for k in range(count)))
+    values = []
+    for item in raw.split(","):
+        try:
+            values.append(tomllib.loads(f"v = {item.strip()}")["v"])
+        except tomllib.TOMLDecodeError:
+            values.append(item.strip())  # a bare word: a string
+    return Vary(field, tuple(values))
+
+
+def grid(varies: Sequence[Vary]) -> list[dict[str, Any]]:
+    """The points of the Cartesian product, the first field varying slowest."""
+    names = [v.field for v in varies]
+    if len(set(names)) != len(names):
+        raise ParameterError(f"--vary: a field is varied twice in {names}")
+    return [
+        dict(zip(names, combo, strict=True))
+        for combo in itertools.product(*(v.values for v in varies))
+    ]
+
+
+def _command(analysis: str) -> Callable[..., dict[str, Any]]:
+    from solver import commands
+
+    table: dict[str, Callable[..., dict[str, Any]]] = {
+        "modes": commands.modes_command,
+        "shake": commands.shake_command,
+        "trim": commands.trim_command,
+    }
+    if analysis not in table:
+        raise ParameterError(f"--analysis: one of {', '.join(ANALYSES)}, got {analysis!r}")
+    return table[analysis]
+
+
+def option_names(analysis: str) -> set[str]:
+    """The options a point of ``analysis`` takes by name (its command function's keywords,
+    less the preset, the changes and the callbacks)."""
+    import inspect
+
+    skip = {"preset", "changes", "progress", "status", "save_state", "output"}
+    return set(inspect.signature(_command(analysis)).parameters) - skip
+
+
+MODE_COLUMNS = ("frequency_hz", "per_rev", "damping_ratio", "stable")
+"""What a modes sweep reports of every mode (`solver.commands.modes_command`)."""
+
+
+def run_point(
+    analysis: str, preset: str, point: Mapping[str, Any], options: Mapping[str, Any],
+    changes: Mapping[str, Any],
+) -> dict[str, Any]:  # fmt: skip
+    """One point: the row of inputs and flattened outputs; a failure in the ``error`` column."""
+    names = option_names(analysis)
+    kwargs = dict(options)
+    point_changes = dict(changes)
+    for field, value in point.items():
+        option = field if field in names else ALIASES.get(field)
+        if option in names:
+            kwargs[option] = value
+        else:
+            point_changes[field] = value
+    row: dict[str, Any] = {**point, **options}
+    try:
+        data = _command(analysis)(preset, changes=point_changes, **kwargs)
+    except Exception as error:  # a failed point is reported in its row
+        row["error"] = f"{type(error).__name__}: {error}"
+        return row
+    if analysis == "modes":  # one column per mode and quantity, by label: 1L.frequency_hz
+        by_label: dict[str, Any] = {}
+        for mode in data.pop("modes"):
+            label, k = mode["label"], 2
+            while label in by_label:
+                label, k = f"{mode['label']}{k}", k + 1
+            by_label[label] = {key: mode[key] for key in MODE_COLUMNS}
+        data["modes"] = by_label
+    row.update(flatten(data, skip=("history", "details", "notes", "warnings")))
+    row["error"] = ""
+    return row
+
+
+def flatten(data: Mapping[str, Any], prefix: str = "", skip: Sequence[str] = ()) -> dict[str, Any]:
+    """Nested dicts as ``a.b`` columns; lists and the ``skip`` keys left out."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if key in skip:
+            continue
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(flatten(value, f"{name}.", skip))
+        elif not isinstance(value, list | tuple):
+            out[name] = value
+    return out
+
+
+def run_sweep(
+    preset: str,
+    analysis: str,
+    varies: Sequence[Vary],
+    *,
+    options: Mapping[str, Any] | None = None,
+    changes: Mapping[str, Any] | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> list[dict[str, Any]]:
+    """The rows of the sweep, in grid order (module docstring). ``workers = 0`` runs the
+    points in this process, one after the other (the reference a cluster must reproduce);
+    otherwise on Dask: ``scheduler`` an address, else a LocalCluster of ``workers`` (default
+    2) processes. ``progress(done, total)`` after every point. Ctrl-C cancels the points
+    not finished and returns those that are."""
+    options = dict(options or {})
+    changes = dict(changes or {})
+    names = option_names(analysis)
+    unknown = [k for k in options if k not in names]
+    if unknown:
+        raise ParameterError(f"options {unknown} do not apply to --analysis {analysis}")
+    points = grid(varies)
+    if not points:
+        raise ParameterError("--vary: the grid has no points")
+    total = len(points)
+    rows: list[dict[str, Any] | None] = [None] * total
+    if workers == 0:
+        for k, point in enumerate(points):
+            rows[k] = run_point(analysis, preset, point, options, changes)
+            if progress is not None:
+                progress(k + 1, total)
+        return [r for r in rows if r is not None]
+    return _run_on_dask(preset, analysis, points, options, changes, scheduler, workers, progress)
+
+
+def _run_on_dask(preset, analysis, points, options, changes, scheduler, workers, progress):
+    from distributed import Client, LocalCluster, as_completed
+
+    total = len(points)
+    rows: list[dict[str, Any] | None] = [None] * total
+    cluster = None
+    if scheduler is None:
+        n = 2 if workers is None else int(workers)
+        if n < 1:
+            raise ParameterError(f"--workers: must be >= 0, got {workers}")
+        cluster = LocalCluster(
+            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+            env={"OPENBLAS_NUM_THREADS": "1"},
+        )  # fmt: skip
+    client = Client(scheduler if cluster is None else cluster)
+    try:
+        futures = [
+            client.submit(run_point, analysis, preset, point, options, changes, pure=False)
+            for point in points
+        ]
+        index = {f.key: k for k, f in enumerate(futures)}
+        done = 0
+        try:
+            for future in as_completed(futures):
+                rows[index[future.key]] = future.result()
+                done += 1
+                if progress is not None:
+                    progress(done, total)
+        except KeyboardInterrupt:
+            client.cancel([f for f in futures if not f.done()])
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return [r for r in rows if r is not None]
+
+
+def write_table(rows: Sequence[Mapping[str, Any]], path: str | Path) -> Path:
+    """The rows as CSV or Parquet, by the file's extension (``.csv``, ``.parquet``); every
+    column that any row has, in the order first seen."""
+    path = Path(path)
+    columns: list[str] = []
+    for row in rows:
+        columns.extend(k for k in row if k not in columns)
+    if path.suffix == ".csv":
+        with path.open("w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=columns)
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: row.get(k, "") for k in columns})
+    elif path.suffix == ".parquet":
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        pq.write_table(pa.Table.from_pylist([{k: r.get(k) for k in columns} for r in rows]), path)
+    else:
+        raise ParameterError(f"--out {path}: the extension must be .csv or .parquet")
+    return path
+
+
+def plot(rows: Sequence[Mapping[str, Any]], x_field: str, path: str | Path) -> Path:
+    """Every numeric output against the first varied field, one panel each, to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    good = [r for r in rows if not r.get("error")]
+    outputs = [
+        k for k in (good[0] if good else {})
+        if k != x_field and isinstance(good[0][k], int | float) and not isinstance(good[0][k], bool)
+        and len({r.get(k) for r in good}) > 1
+    ]  # fmt: skip
+    n = max(len(outputs), 1)
+    fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
+    xs = [r[x_field] for r in good]
+    for ax, key in zip(axes[:, 0], outputs, strict=False):
+        ax.plot(xs, [r[key] for r in good], "o-")
+        ax.set_ylabel(key, fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel(x_field)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
