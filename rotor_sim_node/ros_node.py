@@ -22,6 +22,8 @@ real_time_factor   double  1.0 paced to the wall clock, k: k times faster, 0: as
 publish_every      int     publish the per-step topics every n-th step, n >= 1         no
 duration_s         double  simulated seconds to fly after the start-up trim, then stop  no
                            (the process exits 0); 0: until stopped
+recording          string  MCAP file to record to (its directory must exist or be       yes
+                           creatable); empty: no recording
 =================  ======  ==========================================================  =========
 
 Topics (relative names move with ``-r __ns:=/x``; ``/clock`` and ``/diagnostics`` are global)
@@ -68,6 +70,31 @@ ones; without new inputs it reports the failure in /diagnostics (ERROR) and trie
 next tick. Retrying with smaller steps is not possible with the current RotorSimulation API
 (the azimuth step is fixed at construction, and the inflow coupling assumes a whole number
 of steps per revolution): /diagnostics says so.
+
+Recording (``recording:=run.mcap``)
+-----------------------------------
+An MCAP file in rosbag2's format (profile ``ros2``, ``ros2msg`` schemas as rosbag2 writes
+them, CDR; `rotor_sim_node.mcap_recorder`) with every topic the node publishes (the outputs
+above, ``/clock``, ``/diagnostics``, ``trim_state`` including the start-up trim) and the
+inputs it accepted, each on its resolved topic name (``/rotor_loads``, ``/x/rotor_loads`` under
+``-r __ns:=/x``). Every record's log time (and publish time) is the simulation time in ns:
+for an output, its header stamp (``/clock``: its clock); for an input, the simulation time at
+which it was received (it applies from the next step). Inputs: a message is recorded as
+received when the node accepts it; refused messages (NaN, out of range, inconsistent, a pitch
+command in trim mode) are not recorded, they are counted in /diagnostics. (A message that
+passes the checks at reception but is then refused by the simulation's own check at the step,
+e.g. the tip speed, is in the recording and counted as refused.) So the recording holds the
+inputs that drove the run, in order, for replay.
+
+The step does not wait for the file: each output is serialized once and published as those
+bytes; the same bytes are batched and handed, once per tick, through a queue and a feeder
+thread to a writer process (`rotor_sim_node.recording`) that builds the MCAP file and flushes
+it every 0.5 s (wall clock), each flush leaving a complete MCAP file without summary. If the
+node is killed (SIGKILL) the writer process still gets all but the last tick's batch, writes
+the summary and exits; if both are killed, the file reads (rosbags' AnyReader, mcap) up to the
+last flush. SIGINT, SIGTERM and the end of ``duration_s`` close it with its summary (the end
+of ``duration_s`` closes it: raising ``duration_s`` afterwards flies on unrecorded).
+/diagnostics reports the file, the messages recorded, the queue and a writer error if any.
 """
 
 from __future__ import annotations
@@ -99,12 +126,14 @@ from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
     QoSProfile,
     ReliabilityPolicy,
 )
+from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock as ClockMsg
 from rotor_sim_msgs.msg import (
     AbsorberCommand,
@@ -118,6 +147,8 @@ from rotor_sim_msgs.msg import (
 )
 
 from rotor_sim_node import conversions as cv
+from rotor_sim_node.interfaces import type_name_of
+from rotor_sim_node.recording import BackgroundRecorder, recording_path_problem
 from solver.flight import solidity
 from solver.kinematics import T_fr, T_lf, T_pl
 from solver.loads import hinge_angles
@@ -291,7 +322,21 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
             floating=(0.0, 1.0e9),
         ),
     ),
+    "recording": (
+        "",
+        _descriptor(
+            "MCAP file to record the node's topics to (rosbag2 format); empty: no recording",
+            ParameterType.PARAMETER_STRING,
+            read_only=True,
+            constraints="a file path whose directory exists or can be created",
+        ),
+    ),
 }
+
+
+def _ns(time_s: float) -> int:
+    """Simulation time in ns, as `conversions.set_stamp` stamps it."""
+    return round(time_s * 1e9)
 
 
 def _whole_steps(azimuth_step_deg: float) -> bool:
@@ -341,6 +386,8 @@ class RotorSimNode(Node):
         self._pending_trim: Flight | None = None
         self.counters = _Counters()
         self.finished = False
+        self.recording: BackgroundRecorder | None = None
+        self._topic_types: dict[int, tuple[str, str]] = {}
 
         self._messages = {
             "rotor_loads": RotorLoads(),
@@ -370,14 +417,22 @@ class RotorSimNode(Node):
                 "diagnostic_msgs is not installed (pip install ros-jazzy-diagnostic-msgs): "
                 "/diagnostics is not published"
             )
-        self.create_subscription(PitchControl, "pitch_controls", self._on_pitch, COMMAND_QOS)
-        self.create_subscription(FlightState, "flight_state", self._on_flight, COMMAND_QOS)
-        self.create_subscription(
+        self._sub_pitch = self.create_subscription(
+            PitchControl, "pitch_controls", self._on_pitch, COMMAND_QOS
+        )
+        self._sub_flight = self.create_subscription(
+            FlightState, "flight_state", self._on_flight, COMMAND_QOS
+        )
+        self._sub_absorber = self.create_subscription(
             AbsorberCommand, "absorber_command", self._on_absorber, COMMAND_QOS
         )
+        if p["recording"]:
+            self._start_recording(p["recording"])
 
         if self._mode == "trim":
             self._trim(self._flight)
+            if self.recording is not None:
+                self.recording.hand_over()
         self._run_start_s = self.sim.time_s
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._anchor()
@@ -389,7 +444,52 @@ class RotorSimNode(Node):
             f"stepping {model.name} at {p['azimuth_step_deg']:g} deg "
             f"(dt {1e3 * self.sim.dt:.3f} ms), air loads {'on' if p['air_loads'] else 'off'}, "
             f"control_mode {self._mode}, real_time_factor {self._rtf:g}"
+            + (f", recording to {self.recording.path}" if self.recording else "")
         )
+
+    # --- recording -------------------------------------------------------------------------
+    def _start_recording(self, path: str) -> None:
+        try:
+            self.recording = BackgroundRecorder(path)
+        except OSError as error:
+            raise ValueError(f"recording: cannot write {path!r}: {error}") from error
+        for publisher in self.publishers:
+            self._topic_types[id(publisher)] = (
+                publisher.topic_name,
+                type_name_of(publisher.msg_type),
+            )
+
+    def _send(self, publisher: Publisher, msg: Any, time_s: float) -> None:
+        """Publish ``msg``; when recording, serialize it once, publish the bytes and queue them
+        for the file stamped with ``time_s`` (simulation time, s)."""
+        recording = self.recording
+        if recording is None or recording.closed:
+            publisher.publish(msg)
+            return
+        data = serialize_message(msg)
+        publisher.publish(data)
+        topic, type_name = self._topic_types[id(publisher)]
+        recording.put_serialized(topic, type_name, data, _ns(time_s))
+
+    def _record_input(self, subscription: Any, msg: Any) -> None:
+        recording = self.recording
+        if recording is not None and not recording.closed:
+            recording.put_message(subscription.topic_name, msg, _ns(self.sim.time_s))
+
+    def close_recording(self) -> None:
+        """Write the rest of the recording and its summary (idempotent)."""
+        recording = self.recording
+        if recording is None or recording.closed:
+            return
+        recording.close()
+        if recording.error:
+            self.get_logger().error(f"recording {recording.path}: {recording.error}")
+        else:
+            self.get_logger().info(f"recorded {recording.written} messages to {recording.path}")
+
+    def destroy_node(self) -> None:
+        self.close_recording()
+        super().destroy_node()
 
     # --- parameters ------------------------------------------------------------------------
     def _value(self, name: str, changed: dict[str, Any]) -> Any:
@@ -423,6 +523,8 @@ class RotorSimNode(Node):
         elif name == "duration_s":
             if not (isinstance(value, float) and math.isfinite(value) and value >= 0.0):
                 return f"duration_s: must be >= 0 (0: until stopped), got {value!r}"
+        elif name == "recording":
+            return recording_path_problem(value)
         return ""
 
     def _combination_problem(self, p: dict[str, Any]) -> str:
@@ -492,6 +594,7 @@ class RotorSimNode(Node):
             )
             return
         self._pending.update(given)
+        self._record_input(self._sub_pitch, msg)
 
     def _on_flight(self, msg: FlightState) -> None:
         try:
@@ -501,6 +604,7 @@ class RotorSimNode(Node):
             self._reject("flight_state", error)
             return
         self._pending.update(given)
+        self._record_input(self._sub_flight, msg)
         if flight is not None:
             self._flight = flight
             if self._mode == "trim":
@@ -519,6 +623,7 @@ class RotorSimNode(Node):
         for name in ("absorber_natural_frequency_hz", "absorber_stiffness_n_m"):
             self._pending.pop(name, None)
         self._pending.update(given)
+        self._record_input(self._sub_absorber, msg)
 
     # --- stepping --------------------------------------------------------------------------
     def _anchor(self) -> None:
@@ -547,7 +652,7 @@ class RotorSimNode(Node):
                 msg, self.sim.time_s, controls, measured, targets, self._solidity,
                 p.revolution, False,
             )  # fmt: skip
-            self._pub_trim.publish(msg)
+            self._send(self._pub_trim, msg, self.sim.time_s)
 
         self.get_logger().info(
             f"trimming to mu {flight.advance_ratio:g}, C_T {flight.thrust_coefficient:g}, "
@@ -560,7 +665,7 @@ class RotorSimNode(Node):
             msg, self.sim.time_s, t.controls_rad, t.measured, flight, self._solidity,
             t.revolutions, result.converged,
         )  # fmt: skip
-        self._pub_trim.publish(msg)
+        self._send(self._pub_trim, msg, self.sim.time_s)
         self.counters.trim_converged = result.converged
         self.counters.trim_message = result.message
         theta = ", ".join(f"{math.degrees(v):.3f}" for v in t.controls_rad)
@@ -623,9 +728,8 @@ class RotorSimNode(Node):
         w.iterations_max = max(w.iterations_max, out.newton_iterations)
         summary = self._recorder.push(out)
         if summary is not None:
-            self._pub_harmonics.publish(
-                cv.fill_load_harmonics(self._messages["load_harmonics"], summary)
-            )
+            harmonics = cv.fill_load_harmonics(self._messages["load_harmonics"], summary)
+            self._send(self._pub_harmonics, harmonics, summary.end_time_s)
         if c.steps % self._publish_every == 0:
             self._publish(out)
         return True
@@ -636,18 +740,26 @@ class RotorSimNode(Node):
         return T_fr(beta).T @ T_lf(zeta).T @ T_pl(theta).T
 
     def _publish(self, out: Outputs) -> None:
-        m = self._messages
-        self._pub_loads.publish(cv.fill_rotor_loads(m["rotor_loads"], out))
+        m, send, t = self._messages, self._send, out.time_s
+        send(self._pub_loads, cv.fill_rotor_loads(m["rotor_loads"], out), t)
         if self._has_absorber:
-            self._pub_absorber.publish(cv.fill_absorber_state(m["absorber_state"], out))
-        self._pub_deflection.publish(cv.fill_blade_deflection(m["blade_deflection"], out))
-        self._pub_wrench.publish(cv.fill_root_wrench(m["root_wrench"], out, self._blade_to_hub()))
+            send(self._pub_absorber, cv.fill_absorber_state(m["absorber_state"], out), t)
+        send(self._pub_deflection, cv.fill_blade_deflection(m["blade_deflection"], out), t)
+        wrench = cv.fill_root_wrench(m["root_wrench"], out, self._blade_to_hub())
+        send(self._pub_wrench, wrench, t)
         clock = m["clock"]
-        sec, nanosec = divmod(round(out.time_s * 1e9), 1_000_000_000)
+        sec, nanosec = divmod(round(t * 1e9), 1_000_000_000)
         clock.clock.sec, clock.clock.nanosec = int(sec), int(nanosec)
-        self._pub_clock.publish(clock)
+        send(self._pub_clock, clock, t)
 
     def _tick(self) -> None:
+        try:
+            self._tick_steps()
+        finally:
+            if self.recording is not None:
+                self.recording.hand_over()  # one batch per tick to the writer
+
+    def _tick_steps(self) -> None:
         if self.finished:
             return
         if self._pending_trim is not None:
@@ -685,6 +797,7 @@ class RotorSimNode(Node):
             f"(duration_s {self._duration_s:g}); stopped"
         )
         self._publish_diagnostics()
+        self.close_recording()
 
     # --- diagnostics -----------------------------------------------------------------------
     def diagnostics_values(self) -> dict[str, str]:
@@ -712,6 +825,14 @@ class RotorSimNode(Node):
             "trim": c.trim_message,
             "finished": str(self.finished).lower(),
         }
+        recording = self.recording
+        if recording is not None:
+            values["recording_file"] = str(recording.path)
+            values["recording_messages"] = str(recording.given)
+            values["recording_messages_sent_to_writer"] = str(recording.sent)
+            values["recording_queue"] = str(recording.backlog)
+            values["recording_closed"] = str(recording.closed).lower()
+            values["recording_error"] = recording.error
         return values
 
     def _publish_diagnostics(self) -> None:
@@ -729,6 +850,9 @@ class RotorSimNode(Node):
         elif c.trim_converged is False:
             status.level = DiagnosticStatus.WARN
             status.message = f"not trimmed: {c.trim_message}"
+        elif self.recording is not None and self.recording.error:
+            status.level = DiagnosticStatus.WARN
+            status.message = f"recording failed: {self.recording.error}"
         elif c.failed_steps or sum(c.rejected.values()) or c.overruns:
             status.level = DiagnosticStatus.WARN
             status.message = (
@@ -742,7 +866,9 @@ class RotorSimNode(Node):
         array_msg = DiagnosticArray()
         cv.set_stamp(array_msg.header, self.sim.time_s)
         array_msg.status = [status]
-        self._pub_diagnostics.publish(array_msg)
+        self._send(self._pub_diagnostics, array_msg, self.sim.time_s)
+        if self.recording is not None:
+            self.recording.hand_over()
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,299 @@
+"""The node's MCAP recording, off the stepping thread and out of its process.
+
+Hot path: the node serializes each message it publishes once
+(``rclpy.serialization.serialize_message``), publishes those bytes (``Publisher.publish`` takes
+serialized messages) and gives the same bytes to :class:`BackgroundRecorder`, which frames
+them into a batch (a few hundred ns a message). Once per tick the batch goes to a queue; a
+feeder thread writes the queue into a pipe (``os.write`` releases the GIL) to a writer process
+(``python -m rotor_sim_node.recording``), which builds the MCAP file
+(`rotor_sim_node.mcap_recorder.McapRecorder`: chunks, compression, indexes) on the other core.
+So recording costs the step a queue put per tick and no GIL time for the MCAP encoding
+(measured in a thread of the node's own process, the encoding slowed the step by 20-35 %).
+
+Crash safety: the writer process flushes every ``flush_interval_s`` (wall clock); each flush
+leaves the file a complete MCAP file without summary (see `rotor_sim_node.mcap_recorder`). If
+the node is killed (SIGKILL), the writer reads the end of the pipe, writes what it got and
+the summary, and exits: the file loses only the node's last unsent batch (one tick, <= 20 ms).
+If both are killed at once (the process group), the file reads up to the writer's last flush.
+The writer ignores SIGINT and SIGTERM (a Ctrl-C reaches the whole process group): it stops when
+the pipe closes, so the node's clean shutdown still gets its last messages in.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import select
+import signal
+import struct
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from rclpy.serialization import serialize_message
+
+from rotor_sim_node.interfaces import type_name_of
+
+FLUSH_INTERVAL_S = 0.5
+WRITER_MODULE = "rotor_sim_node.recording"
+"""Wall-clock seconds between flushes of the recording to the file."""
+
+# Frames on the pipe: a kind byte, then
+#   CHANNEL: u16 channel id, u16 topic length, u16 type length, topic, type (utf-8)
+#   MESSAGE: u16 channel id, u64 log time (ns), u32 data length, data
+_CHANNEL = 1
+_MESSAGE = 2
+_CHANNEL_HEAD = struct.Struct("<BHHH")
+_MESSAGE_HEAD = struct.Struct("<BHQI")
+_STOP = object()
+
+
+def recording_path_problem(value: Any) -> str:
+    """Why ``value`` cannot be the ``recording`` parameter ('' if fine: empty, or a file path
+    whose directory exists and is writable, or can be created)."""
+    if not isinstance(value, str):
+        return f"recording: must be a file path (string), got {value!r}"
+    if not value:
+        return ""
+    path = Path(value).expanduser()
+    if path.is_dir() or value.endswith(("/", os.sep)):
+        return f"recording: {value!r} is a directory; give a file path such as run.mcap"
+    if path.exists() and not os.access(path, os.W_OK):
+        return f"recording: {value!r} exists and is not writable"
+    parent = path.absolute().parent
+    ancestor = parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        return (
+            f"recording: cannot create the directory {str(parent)!r}: {str(ancestor)!r} is a file"
+        )
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        what = "write to" if ancestor == parent else "create the directory"
+        return f"recording: cannot {what} {str(parent)!r}: {str(ancestor)!r} is not writable"
+    return ""
+
+
+class BackgroundRecorder:
+    """An MCAP recording written by a writer process (module docstring).
+
+    The producer (one thread) adds messages with :meth:`put_serialized` and :meth:`put_message`
+    and hands each batch over with :meth:`hand_over` (once per tick; a full batch goes by
+    itself).
+
+    Parameters
+    ----------
+    path : str or Path
+        The MCAP file; its directory is created if missing.
+    flush_interval_s : float
+        Wall-clock seconds between flushes.
+
+    Raises OSError if the file cannot be created (the writer process says why).
+    """
+
+    BATCH = 512
+    """Messages in a batch at most (handed over when full)."""
+
+    def __init__(self, path: str | Path, *, flush_interval_s: float = FLUSH_INTERVAL_S) -> None:
+        self.path = Path(path).expanduser().absolute()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        package_root = str(Path(__file__).resolve().parents[1])
+        env = dict(os.environ)
+        env["PYTHONPATH"] = os.pathsep.join(
+            p for p in (package_root, env.get("PYTHONPATH", "")) if p
+        )
+        self._process = subprocess.Popen(
+            [sys.executable, "-m", WRITER_MODULE, str(self.path), str(flush_interval_s)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            env=env,
+        )
+        assert self._process.stdin is not None and self._process.stdout is not None
+        ready = self._process.stdout.readline().decode(errors="replace").strip()
+        if ready != "ok":
+            self._process.stdin.close()
+            self._process.stdout.close()
+            self._process.wait(10)
+            raise OSError(ready or f"the writer process exited with {self._process.returncode}")
+        self._pipe = self._process.stdin.fileno()
+        self._channels: dict[str, int] = {}
+        self._frames: list[bytes] = []
+        self._count = 0
+        self._queue: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self.sent = 0
+        """Messages handed to the writer process (the pipe) so far."""
+        self.given = 0
+        """Messages given to the recorder so far."""
+        self.written: int | None = None
+        """Messages in the file, as the writer process reports it when it is done."""
+        self.error: str = ""
+        """Why the recording failed, if it did (then nothing more is written)."""
+        self.closed = False
+        self._feeder = threading.Thread(
+            target=self._feed, name=f"mcap-feeder {self.path.name}", daemon=True
+        )
+        self._feeder.start()
+
+    # --- the producer's side (the stepping thread) -----------------------------------------
+    def put_serialized(self, topic: str, type_name: str, data: bytes, log_time_ns: int) -> None:
+        """Add a serialized message (CDR bytes) for ``topic``, stamped ``log_time_ns``."""
+        channel = self._channels.get(topic)
+        if channel is None:
+            channel = self._channel(topic, type_name)
+        self._frames.append(_MESSAGE_HEAD.pack(_MESSAGE, channel, log_time_ns, len(data)) + data)
+        self._count += 1
+        if self._count >= self.BATCH:
+            self.hand_over()
+
+    def put_message(self, topic: str, message: Any, log_time_ns: int) -> None:
+        """Add a message object (serialized here: meant for the rare inputs)."""
+        self.put_serialized(topic, type_name_of(message), serialize_message(message), log_time_ns)
+
+    def _channel(self, topic: str, type_name: str) -> int:
+        channel = len(self._channels) + 1
+        self._channels[topic] = channel
+        t, n = topic.encode(), type_name.encode()
+        self._frames.append(_CHANNEL_HEAD.pack(_CHANNEL, channel, len(t), len(n)) + t + n)
+        return channel
+
+    def hand_over(self) -> None:
+        """Queue the batch for the feeder thread."""
+        if self._frames:
+            self._queue.put((b"".join(self._frames), self._count))
+            self.given += self._count
+            self._frames, self._count = [], 0
+
+    @property
+    def backlog(self) -> int:
+        """Messages given and not yet in the pipe."""
+        return self.given + self._count - self.sent
+
+    def close(self, timeout_s: float = 30.0) -> None:
+        """Send what is left, close the pipe and wait for the writer process to write the
+        summary and exit."""
+        if self.closed:
+            return
+        self.hand_over()
+        self.closed = True
+        self._queue.put(_STOP)
+        self._feeder.join(timeout_s)
+        try:
+            self._process.wait(timeout_s)
+        except subprocess.TimeoutExpired:  # pragma: no cover - a stuck disk
+            self.error = self.error or f"the writer process did not finish in {timeout_s} s"
+            return
+        assert self._process.stdout is not None
+        with self._process.stdout:
+            report = self._process.stdout.read().decode(errors="replace").split()
+        if self._process.returncode == 0 and report[:1] == ["written"]:
+            self.written = int(report[1])
+        elif not self.error:
+            self.error = (
+                f"the writer process exited with {self._process.returncode}: {' '.join(report)}"
+            )
+
+    # --- the feeder thread -----------------------------------------------------------------
+    def _feed(self) -> None:
+        try:
+            while True:
+                item = self._queue.get()
+                if item is _STOP:
+                    break
+                data, count = item
+                if self.error:
+                    continue
+                view, done = memoryview(data), 0
+                try:
+                    while done < len(data):
+                        done += os.write(self._pipe, view[done:])
+                    self.sent += count
+                except OSError as error:  # the writer process is gone
+                    self.error = f"writing to the writer process: {error}"
+        finally:
+            try:
+                assert self._process.stdin is not None
+                self._process.stdin.close()
+            except OSError:
+                pass
+
+
+# --- the writer process ---------------------------------------------------------------------
+def _writer_main(argv: list[str]) -> int:
+    """``python -m rotor_sim_node.recording PATH FLUSH_INTERVAL_S``: frames on stdin to the
+    MCAP file PATH; says ``ok`` (or the error) on stdout once the file is open, ``written N``
+    at the end."""
+    from rotor_sim_node.mcap_recorder import McapRecorder
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # stop at the end of the pipe, not before
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    path, interval = argv[0], float(argv[1])
+    out = sys.stdout
+    try:
+        recorder = McapRecorder(path)
+    except OSError as error:
+        out.write(f"cannot create {path}: {error.strerror or error}\n")
+        out.flush()
+        return 1
+    out.write("ok\n")
+    out.flush()
+    fd = sys.stdin.fileno()
+    buffer = bytearray()
+    channels: dict[int, tuple[str, str]] = {}
+    written = 0
+    next_flush = time.monotonic() + interval
+    eof = False
+    try:
+        while not eof:
+            timeout = max(0.0, next_flush - time.monotonic())
+            readable, _, _ = select.select([fd], [], [], timeout)
+            if readable:
+                chunk = os.read(fd, 1 << 20)
+                if chunk:
+                    buffer += chunk
+                else:
+                    eof = True
+            pos, end = 0, len(buffer)
+            while pos < end:
+                kind = buffer[pos]
+                if kind == _MESSAGE:
+                    if pos + _MESSAGE_HEAD.size > end:
+                        break
+                    _, channel, log_time, size = _MESSAGE_HEAD.unpack_from(buffer, pos)
+                    start = pos + _MESSAGE_HEAD.size
+                    if start + size > end:
+                        break
+                    topic, type_name = channels[channel]
+                    recorder.write_serialized(
+                        topic, type_name, bytes(buffer[start : start + size]), log_time
+                    )
+                    written += 1
+                    pos = start + size
+                elif kind == _CHANNEL:
+                    if pos + _CHANNEL_HEAD.size > end:
+                        break
+                    _, channel, nt, nn = _CHANNEL_HEAD.unpack_from(buffer, pos)
+                    start = pos + _CHANNEL_HEAD.size
+                    if start + nt + nn > end:
+                        break
+                    topic = bytes(buffer[start : start + nt]).decode()
+                    type_name = bytes(buffer[start + nt : start + nt + nn]).decode()
+                    channels[channel] = (topic, type_name)
+                    pos = start + nt + nn
+                else:
+                    raise ValueError(f"bad frame kind {kind} at {pos}")
+            del buffer[:pos]
+            if time.monotonic() >= next_flush:
+                recorder.flush()
+                next_flush = time.monotonic() + interval
+    finally:
+        recorder.finish()
+    out.write(f"written {written}\n")
+    out.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_writer_main(sys.argv[1:]))
