@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from solver.loads import LOAD_NAMES
 from solver.params import Flight
 from solver.simulation import InputError, Inputs, Outputs
 
@@ -104,18 +105,7 @@ def absorber_inputs(msg: Any) -> Inputs:
 
 
 # --- outputs ---------------------------------------------------------------------------------
-_LOAD_FIELDS = (
-    "root_lag_moment_blade_nm",
-    "root_flap_moment_blade_nm",
-    "root_torsion_moment_blade_nm",
-    "root_lag_moment_hub_nm",
-    "root_flap_moment_hub_nm",
-    "root_torsion_moment_hub_nm",
-    "tip_lag_moment_nm",
-    "root_axial_force_n",
-    "root_lag_shear_n",
-    "root_flap_shear_n",
-)
+_LOAD_FIELDS = LOAD_NAMES  # the fields of RotorLoads.msg and of Outputs alike
 
 
 def fill_rotor_loads(msg: Any, out: Outputs) -> Any:
