@@ -18,6 +18,7 @@ find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
+find_package(service_msgs REQUIRED)  # services (srv/) depend on it; found here to fix it below
 
 # The wheels' exported *__rosidl_generator_py targets carry an include directory from the
 # machine the wheels were built on (/opt/python/...), which CMake rejects as a non-existent
@@ -32,9 +33,13 @@ endforeach()
 file(GLOB _msg_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg")
 list(SORT _msg_files)
+file(GLOB _srv_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
+  "${CMAKE_CURRENT_SOURCE_DIR}/srv/*.srv")
+list(SORT _srv_files)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   ${_msg_files}
+  ${_srv_files}
   DEPENDENCIES builtin_interfaces std_msgs
 )
 
