@@ -24,6 +24,8 @@ duration_s         double  simulated seconds to fly after the start-up trim, the
                            (the process exits 0); 0: until stopped
 recording          string  MCAP file to record to (its directory must exist or be       yes
                            creatable); empty: no recording
+lockstep           bool    true: no stepping on the timer, only through the ``advance``  yes
+                           service (below); false (default): the timer steps
 =================  ======  ==========================================================  =========
 
 Topics (relative names move with ``-r __ns:=/x``; ``/clock`` and ``/diagnostics`` are global)
@@ -95,6 +97,43 @@ the summary and exits; if both are killed, the file reads (rosbags' AnyReader, m
 last flush. SIGINT, SIGTERM and the end of ``duration_s`` close it with its summary (the end
 of ``duration_s`` closes it: raising ``duration_s`` afterwards flies on unrecorded).
 /diagnostics reports the file, the messages recorded, the queue and a writer error if any.
+
+Lockstep (``lockstep:=true``)
+-----------------------------
+For deterministic co-simulation the node steps only when asked: the service ``advance``
+(``rotor_sim_msgs/srv/Advance``, relative name: ``/x/advance`` under ``-r __ns:=/x``) takes
+``steps`` azimuth steps (1 to ``Advance.Request.MAX_STEPS``) and answers when they are done
+with the simulation time, the step count and the last RotorLoads and AbsorberState. The inputs
+in force are those received before the request: before stepping, the node takes every command
+already delivered to its subscriptions (pitch_controls, flight_state, absorber_command; a
+FlightState with trim_enabled in trim mode trims first), and nothing that arrives during the
+request applies until the next one. The per-step topics, /clock and the recording go on as
+usual (``publish_every`` applies); ``real_time_factor`` is ignored. A request of 0 or more than
+MAX_STEPS steps, or one made while the node does not run in lockstep or has finished
+(``duration_s``), is refused (``success`` false, ``message`` says why, no step taken); a
+request cut short by the end of ``duration_s`` or by failing steps answers ``success`` false
+with the steps it took. The same commands and requests, in the same order, to a fresh node
+give identical responses. A minimal client (the node started with ``-p lockstep:=true``)::
+
+    import rclpy
+    from rclpy.node import Node
+    from rotor_sim_msgs.msg import PitchControl
+    from rotor_sim_msgs.srv import Advance
+
+    rclpy.init()
+    node = Node("cosim_client")
+    pitch = node.create_publisher(PitchControl, "pitch_controls", 10)
+    advance = node.create_client(Advance, "advance")
+    advance.wait_for_service()
+    pitch.publish(PitchControl(collective_rad=0.1))  # in force for the next request
+    future = advance.call_async(Advance.Request(steps=90))
+    rclpy.spin_until_future_complete(node, future)
+    reply = future.result()
+    print(reply.success, reply.time_s, reply.loads.root_flap_moment_hub_nm)
+    rclpy.shutdown()
+
+(Publish a command only once the node's subscription matched it, e.g. wait until
+``pitch.get_subscription_count() > 0``, or it may be lost.)
 """
 
 from __future__ import annotations
@@ -145,6 +184,7 @@ from rotor_sim_msgs.msg import (
     RotorLoads,
     TrimState,
 )
+from rotor_sim_msgs.srv import Advance
 
 from rotor_sim_node import conversions as cv
 from rotor_sim_node.interfaces import type_name_of
@@ -331,7 +371,18 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
             constraints="a file path whose directory exists or can be created",
         ),
     ),
+    "lockstep": (
+        False,
+        _descriptor(
+            "true: step only through the advance service (rotor_sim_msgs/srv/Advance), not "
+            "on the timer; false: step on the timer",
+            ParameterType.PARAMETER_BOOL,
+            read_only=True,
+        ),
+    ),
 }
+MAX_FAILED_IN_A_ROW = 3
+"""An advance request stops after this many failed steps in a row."""
 
 
 def _ns(time_s: float) -> int:
@@ -367,6 +418,7 @@ class RotorSimNode(Node):
         self._rtf: float = p["real_time_factor"]
         self._publish_every: int = p["publish_every"]
         self._duration_s: float = p["duration_s"]
+        self._lockstep: bool = bool(p["lockstep"])
 
         if threadpool_limits is not None:  # pragma: no cover - not installed here
             threadpool_limits(limits=1)
@@ -438,12 +490,20 @@ class RotorSimNode(Node):
         self._anchor()
         self._window = _Window(time.monotonic(), self.sim.time_s)
         self._ready = True
-        self._step_timer = self.create_timer(TICK_S, self._tick, clock=steady)
+        self._advance_service = self.create_service(Advance, "advance", self._on_advance)
+        self._step_timer = (
+            None if self._lockstep else self.create_timer(TICK_S, self._tick, clock=steady)
+        )
         self._diagnostics_timer = self.create_timer(1.0, self._publish_diagnostics, clock=steady)
         self.get_logger().info(
             f"stepping {model.name} at {p['azimuth_step_deg']:g} deg "
             f"(dt {1e3 * self.sim.dt:.3f} ms), air loads {'on' if p['air_loads'] else 'off'}, "
-            f"control_mode {self._mode}, real_time_factor {self._rtf:g}"
+            f"control_mode {self._mode}, "
+            + (
+                "lockstep (advance service)"
+                if self._lockstep
+                else f"real_time_factor {self._rtf:g}"
+            )
             + (f", recording to {self.recording.path}" if self.recording else "")
         )
 
@@ -789,6 +849,77 @@ class RotorSimNode(Node):
             if behind_s > OVERRUN_LAG_S:
                 self.counters.overruns += 1
                 self._anchor()
+
+    # --- lockstep --------------------------------------------------------------------------
+    def _take_delivered_commands(self) -> None:
+        """Run the callbacks of every command already delivered to the subscriptions (the
+        executor may not have taken them yet), so that they are in force for the request."""
+        for sub in (self._sub_pitch, self._sub_flight, self._sub_absorber):
+            while True:
+                with sub.handle:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                if taken is None:
+                    break
+                sub.callback(taken[0])
+
+    def _on_advance(self, request: Any, response: Any) -> Any:
+        """The ``advance`` service (lockstep): take ``request.steps`` steps, then answer."""
+        try:
+            response.success, response.message = self._advance(int(request.steps))
+        finally:
+            if self.recording is not None:
+                self.recording.hand_over()
+        response.time_s = self.sim.time_s
+        response.step_count = self.counters.steps
+        out = self._out
+        if out is not None:
+            cv.fill_rotor_loads(response.loads, out)
+            if self._has_absorber:
+                cv.fill_absorber_state(response.absorber, out)
+        return response
+
+    def _advance(self, steps: int) -> tuple[bool, str]:
+        limit = Advance.Request.MAX_STEPS
+        if not 1 <= steps <= limit:
+            reason = f"steps must be in [1, {limit}], got {steps}; no step taken"
+        elif not self._lockstep:
+            reason = "lockstep is false: the node steps on its timer; no step taken"
+        elif self.finished:
+            reason = f"finished (duration_s {self._duration_s:g} s flown); no step taken"
+        else:
+            reason = ""
+        if reason:
+            self.get_logger().warning(
+                f"advance refused: {reason}", throttle_duration_sec=LOG_THROTTLE_S
+            )
+            return False, reason
+        self._take_delivered_commands()
+        if self._pending_trim is not None:
+            flight, self._pending_trim = self._pending_trim, None
+            if self._pending:
+                self._step_once()  # the flight condition of the message first
+            self._trim(flight)
+        taken = failed = 0
+        while taken < steps:
+            if self._done():
+                self._finish()
+                return False, (
+                    f"stopped after {taken} of {steps} steps: duration_s "
+                    f"{self._duration_s:g} s flown"
+                )
+            if self._step_once():
+                taken += 1
+                failed = 0
+                continue
+            failed += 1
+            if self.counters.stalled or failed >= MAX_FAILED_IN_A_ROW:
+                return False, (
+                    f"stopped after {taken} of {steps} steps: step failed "
+                    f"({self.counters.last_failure or self.counters.last_rejection})"
+                )
+        if self._done():
+            self._finish()
+        return True, ""
 
     def _finish(self) -> None:
         self.finished = True
