@@ -30,7 +30,7 @@ import dataclasses
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -192,7 +192,6 @@ class TrimmedRotor:
     flight: Flight
     wall_time_s: float
     message: str = ""
-    history_change: tuple[float, ...] = field(default=(), repr=False)
 
     def to_json(self) -> dict[str, Any]:
         """The ``rotor-sim trim --json`` object (N m, m, deg; NaN as None)."""
@@ -318,7 +317,6 @@ def trim_rotor(
     summary: RevolutionSummary | None = None
     change = math.inf
     history: list[TrimStep] = []
-    changes: list[float] = []
     mixing = AndersonMixing() if accelerate else None
     state = _RevolutionState(sim)
     message = ""
@@ -352,7 +350,6 @@ def trim_rotor(
         y = np.array([c_t, b1c, b1s])
         step = measured_step(x, y, y_target)
         history.append(step)
-        changes.append(change)
         if progress is not None:
             progress(_progress(len(history), step, change))
         if not np.all(np.isfinite(y)):
@@ -395,7 +392,6 @@ def trim_rotor(
         flight=flight,
         wall_time_s=time.perf_counter() - started,
         message=message,
-        history_change=tuple(changes),
     )
 
 

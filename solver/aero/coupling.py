@@ -152,14 +152,33 @@ def free_stream_in_plane(mu, shaft_angle, beta_1c, beta_1s):  # pragma: no cover
     return math.hypot(vx, vy), vz
 
 
+def work_array() -> FloatArray:
+    """The work array of `advance` (10, 3): the apparent mass M (rows 0-2), then room for
+    L^-1 (3-5), the trapezoidal matrix (6-8) and its right-hand side (9)."""
+    work = np.zeros((10, 3))
+    work[0:3] = APPARENT_MASS
+    return work
+
+
 @numba.njit(**JIT)
-def advance(state, params, inputs, disk, step, q, deflections, mass):  # pragma: no cover - numba
+def write_plane_normal(inputs, beta_1c, beta_1s):  # pragma: no cover - numba
+    """The tip-path plane's downward normal ``T_tps^T e_3`` (its third row) into the
+    aerodynamic ``inputs`` (`solver.terms.aerodynamics.INPUT_TPP_NORMAL`)."""
+    normal = aero.INPUT_TPP_NORMAL
+    inputs[normal] = -math.sin(beta_1c)
+    inputs[normal + 1] = math.cos(beta_1c) * math.sin(beta_1s)
+    inputs[normal + 2] = math.cos(beta_1c) * math.cos(beta_1s)
+
+
+@numba.njit(**JIT)
+def advance(state, params, inputs, disk, step, q, deflections, work):  # pragma: no cover - numba
     """After an accepted step: store the blade's loads (``disk``), advance the inflow states
     (module docstring) into ``state`` and the aerodynamic ``inputs``, add the tip's flap
     angle to the revolution's sums. Returns True when the step completes a revolution (then
     the revolution's C_T and tip-path plane are in ``state`` and the plane in ``inputs``).
     ``step`` is the packed step block at the step's end, ``deflections`` (4, n_nodes) the
-    nodal deflections of the accepted state, ``mass`` the apparent mass M (3, 3)."""
+    nodal deflections of the accepted state, ``work`` the array of `work_array` (nothing is
+    allocated here: it runs after every step)."""
     n_blades, n_bins = int(params[P_N_BLADES]), int(params[P_N_BINS])
     dpsi, radius = params[P_DPSI], params[P_RADIUS]
     psi, omega = step[STEP_AZIMUTH], step[STEP_OMEGA]
@@ -194,10 +213,8 @@ def advance(state, params, inputs, disk, step, q, deflections, mass):  # pragma:
         inputs[aero.INPUT_ADVANCE_RATIO], inputs[aero.INPUT_SHAFT_ANGLE], state[TPP], state[TPP + 1]
     )
     x = state[X : X + 3]
-    Linv = np.empty((3, 3))
+    mass, Linv, A, rhs = work[0:3], work[3:6], work[6:9], work[9]
     inverse_gain(x, mu_tpp, lambda_free, Linv)
-    A = np.empty((3, 3))
-    rhs = np.empty(3)
     forcing = (f0, f1, f2)
     for i in range(3):
         s = 0.5 * (state[F_PREVIOUS + i] + forcing[i])
@@ -211,14 +228,17 @@ def advance(state, params, inputs, disk, step, q, deflections, mass):  # pragma:
     inputs[aero.INPUT_LAMBDA_1S] = x[1]
     inputs[aero.INPUT_LAMBDA_1C] = x[2]
     # the tip's flap angle
-    angles = np.zeros(3)
-    for h in range(3):
-        index = int(params[P_HINGE + h])
-        if index >= 0:
-            angles[h] = q[index]
+    i_beta, i_zeta, i_theta = (
+        int(params[P_HINGE]),
+        int(params[P_HINGE + 1]),
+        int(params[P_HINGE + 2]),
+    )
+    beta_h = q[i_beta] if i_beta >= 0 else 0.0
+    zeta_h = q[i_zeta] if i_zeta >= 0 else 0.0
+    theta_h = q[i_theta] if i_theta >= 0 else 0.0
     n_nodes = deflections.shape[1]
     z_tip = tip_height(
-        angles[0] + params[P_PRECONE], angles[1], angles[2] + step[STEP_PITCH], params[P_X_TIP],
+        beta_h + params[P_PRECONE], zeta_h, theta_h + step[STEP_PITCH], params[P_X_TIP],
         deflections[0, n_nodes - 1], deflections[1, n_nodes - 1], deflections[2, n_nodes - 1],
         params[P_D_FL], params[P_D_LP],
     )  # fmt: skip
@@ -240,10 +260,7 @@ def advance(state, params, inputs, disk, step, q, deflections, mass):  # pragma:
         state[i] = 0.0
     b1c, b1s = state[LAST_BETA_1C], state[LAST_BETA_1S]
     state[TPP], state[TPP + 1] = b1c, b1s
-    normal = aero.INPUT_TPP_NORMAL  # third row of T_tps
-    inputs[normal] = -math.sin(b1c)
-    inputs[normal + 1] = math.cos(b1c) * math.sin(b1s)
-    inputs[normal + 2] = math.cos(b1c) * math.cos(b1s)
+    write_plane_normal(inputs, b1c, b1s)
     return True
 
 
@@ -276,7 +293,7 @@ class InflowCoupling:
         p[P_D_FL], p[P_D_LP], p[P_PRECONE] = hinges.d_fl_m, hinges.d_lp_m, hinges.precone_rad
         p[P_HINGE : P_HINGE + 3] = system.dofs.hinge_index
         self.state = np.zeros(HEADER + 2 * n)
-        self._mass = APPARENT_MASS.copy()
+        self._work = work_array()
 
     def _bind(self) -> None:
         """Views of the packed terms' arrays (again after a repack)."""
@@ -293,7 +310,7 @@ class InflowCoupling:
         if self._system.terms is not self._terms:
             self._bind()
         s = self
-        done = advance(s.state, s.params, s._inputs, s._disk, s._step, q, deflections, s._mass)
+        done = advance(s.state, s.params, s._inputs, s._disk, s._step, q, deflections, s._work)
         return bool(done)
 
     @property
@@ -348,10 +365,4 @@ class InflowCoupling:
             self._bind()
         s, inputs = self.state, self._inputs
         inputs[aero.INPUT_LAMBDA_0 : aero.INPUT_LAMBDA_1C + 1] = s[X : X + 3]
-        b1c, b1s = s[TPP], s[TPP + 1]
-        normal = aero.INPUT_TPP_NORMAL
-        inputs[normal : normal + 3] = (
-            -math.sin(b1c),
-            math.cos(b1c) * math.sin(b1s),
-            math.cos(b1c) * math.cos(b1s),
-        )
+        write_plane_normal(inputs, float(s[TPP]), float(s[TPP + 1]))

@@ -37,7 +37,7 @@ from scipy.integrate import solve_ivp
 
 from solver.aero import coupling
 from solver.aero.airfoil import load_airfoil
-from solver.aero.inflow import APPARENT_MASS, gain_matrix, inflow_rates, steady_inflow
+from solver.aero.inflow import gain_matrix, inflow_rates, steady_inflow
 from solver.aero.section import SPEED_OF_SOUND_M_S
 from solver.kinematics import T_tps, position
 from solver.params import StructuralDamping, load_preset
@@ -107,7 +107,7 @@ def test_the_n_blade_forcing_of_a_periodic_blade_is_the_rotor_sum() -> None:
             M0 + M1s * math.sin(psi) + M1c * math.cos(psi),
         )
         step[STEP_AZIMUTH] = psi
-        coupling.advance(state, params, inputs, disk, step, q, deflections, APPARENT_MASS)
+        coupling.advance(state, params, inputs, disk, step, q, deflections, coupling.work_array())
         forcing = state[coupling.F_PREVIOUS : coupling.F_PREVIOUS + 3]
         if k == 1:  # axisymmetric start: the other blades carry the current loads
             assert forcing[0] == pytest.approx(4 * disk[0] / norm, rel=1e-12)
@@ -126,7 +126,7 @@ def _march(n_bins: int, revolutions: float, forcing_thrust: float) -> np.ndarray
     dpsi = params[coupling.P_DPSI]
     for k in range(1, round(revolutions * n_bins) + 1):
         step[STEP_AZIMUTH] = k * dpsi
-        coupling.advance(state, params, inputs, disk, step, q, deflections, APPARENT_MASS)
+        coupling.advance(state, params, inputs, disk, step, q, deflections, coupling.work_array())
     return state[coupling.X : coupling.X + 3].copy()
 
 
