@@ -146,6 +146,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import math
+import signal
 import sys
 import time
 from dataclasses import dataclass, field
@@ -173,6 +174,7 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 from rclpy.serialization import serialize_message
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 from rotor_sim_msgs.msg import (
     AbsorberCommand,
@@ -1008,7 +1010,12 @@ def main(argv: list[str] | None = None) -> int:
     from rclpy.exceptions import InvalidParameterValueException
 
     args = sys.argv if argv is None else argv
-    rclpy.init(args=args)
+    # rclpy's own handlers shut the context down from inside the signal, so a step in
+    # progress would publish on a dead context; ours only ask the loop below to stop.
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop_requested: list[int] = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda received, _frame: stop_requested.append(received))
     try:
         node = RotorSimNode()
     except (InvalidParameterValueException, ValueError) as error:
@@ -1018,7 +1025,7 @@ def main(argv: list[str] | None = None) -> int:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
-        while rclpy.ok() and not node.finished:
+        while rclpy.ok() and not node.finished and not stop_requested:
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
