@@ -211,3 +211,69 @@ def fill_trim_state(
     msg.iteration = int(iteration)
     msg.converged = bool(converged)
     return msg
+
+
+class OutputMessages:
+    """The node's output messages, one reused object per topic, filled from a session's
+    results: what the node publishes and what ``replay --resimulate`` compares with a
+    recording come from here alike. Topic keys are the node's relative names; ``clock`` is
+    published as ``/clock``."""
+
+    def __init__(self, has_absorber: bool, solidity: float) -> None:
+        from geometry_msgs.msg import WrenchStamped
+        from rosgraph_msgs.msg import Clock
+        from rotor_sim_msgs.msg import (
+            AbsorberState,
+            BladeDeflection,
+            LoadHarmonics,
+            RotorLoads,
+            TrimState,
+        )
+
+        self.has_absorber = has_absorber
+        self.solidity = solidity
+        self.rotor_loads = RotorLoads()
+        self.absorber_state = AbsorberState()
+        self.blade_deflection = BladeDeflection()
+        self.root_wrench = WrenchStamped()
+        self.clock = Clock()
+        self.load_harmonics = LoadHarmonics()
+        self.trim_state = TrimState()
+
+    def per_step(self, out: Outputs, blade_to_hub: np.ndarray) -> list[tuple[str, Any]]:
+        """The per-step topics of ``out`` (``blade_to_hub``: the rotation at its state)."""
+        messages = [("rotor_loads", fill_rotor_loads(self.rotor_loads, out))]
+        if self.has_absorber:
+            messages.append(("absorber_state", fill_absorber_state(self.absorber_state, out)))
+        messages.append(("blade_deflection", fill_blade_deflection(self.blade_deflection, out)))
+        messages.append(("root_wrench", fill_root_wrench(self.root_wrench, out, blade_to_hub)))
+        sec, nanosec = divmod(round(out.time_s * 1e9), 1_000_000_000)
+        self.clock.clock.sec, self.clock.clock.nanosec = int(sec), int(nanosec)
+        messages.append(("clock", self.clock))
+        return messages
+
+    def harmonics(self, summary: Any) -> Any:
+        """LoadHarmonics of a completed revolution (stamped at its end)."""
+        return fill_load_harmonics(self.load_harmonics, summary)
+
+    def trim_progress(self, time_s: float, progress: Any, targets: Flight) -> Any:
+        """TrimState of a trim revolution (`solver.flight.TrimProgress`, degrees inside)."""
+        c0, c1, c2 = (math.radians(v) for v in progress.controls_deg)
+        controls = (c0, c1, c2)
+        measured = (
+            progress.thrust_coefficient,
+            math.radians(progress.beta_1c_deg),
+            math.radians(progress.beta_1s_deg),
+        )
+        return fill_trim_state(
+            self.trim_state, time_s, controls, measured, targets, self.solidity,
+            progress.revolution, False,
+        )  # fmt: skip
+
+    def trim_result(self, time_s: float, result: Any, targets: Flight) -> Any:
+        """The final TrimState of a `solver.flight.TrimmedRotor`."""
+        t = result.trim
+        return fill_trim_state(
+            self.trim_state, time_s, t.controls_rad, t.measured, targets, self.solidity,
+            t.revolutions, result.converged,
+        )  # fmt: skip

@@ -149,10 +149,9 @@ import math
 import signal
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
 import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import (
@@ -189,20 +188,13 @@ from rotor_sim_msgs.msg import (
 from rotor_sim_msgs.srv import Advance
 
 from rotor_sim_node import conversions as cv
+from rotor_sim_node.flight_session import CONTROL_MODES, FlightSession, StepResult, whole_steps
 from rotor_sim_node.interfaces import type_name_of
 from rotor_sim_node.recording import BackgroundRecorder, recording_path_problem
-from solver.flight import solidity
-from solver.kinematics import T_fr, T_lf, T_pl
-from solver.loads import hinge_angles
+from solver.overrides import apply_changes
 from solver.params import Flight, load_preset
-from solver.revolution import RevolutionRecorder
 from solver.simulation import (
-    NO_CHANGE,
-    InputError,
-    Inputs,
     Outputs,
-    RotorSimulation,
-    StepFailedError,
 )
 
 try:  # diagnostic_msgs is a separate wheel (ros-jazzy-diagnostic-msgs)
@@ -216,7 +208,6 @@ except ImportError:  # the environment variable above does it
     threadpool_limits = None
 
 NODE_NAME = "rotor_sim"
-CONTROL_MODES = ("trim", "external")
 TICK_S = 0.005
 """Stepping timer period (s, steady clock)."""
 TICK_BUDGET_S = 0.02
@@ -225,11 +216,6 @@ OVERRUN_LAG_S = 0.02
 """A paced run behind the wall clock by more than this (s) after a tick is an overrun: the
 node counts it and re-anchors its schedule (it does not race to catch up)."""
 LOG_THROTTLE_S = 2.0
-SMALLER_STEP_NOTE = (
-    "retry with smaller steps not possible: RotorSimulation's azimuth step is fixed at "
-    "construction (needs a step(..., substeps=2) or a settable step that keeps the inflow "
-    "coupling's whole steps per revolution)"
-)
 
 COMMAND_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
@@ -262,22 +248,6 @@ class _Window:
     step_time_max_s: float = 0.0
     iterations_sum: int = 0
     iterations_max: int = 0
-
-
-@dataclass
-class _Counters:
-    steps: int = 0
-    overruns: int = 0
-    rejected: dict[str, int] = field(
-        default_factory=lambda: {"pitch_controls": 0, "flight_state": 0, "absorber_command": 0}
-    )
-    ignored_pitch: int = 0
-    failed_steps: int = 0
-    last_rejection: str = ""
-    last_failure: str = ""
-    stalled: bool = False
-    trim_message: str = ""
-    trim_converged: bool | None = None
 
 
 def _descriptor(
@@ -392,11 +362,6 @@ def _ns(time_s: float) -> int:
     return round(time_s * 1e9)
 
 
-def _whole_steps(azimuth_step_deg: float) -> bool:
-    steps = 360.0 / azimuth_step_deg
-    return abs(steps - round(steps)) <= 1e-9 * steps
-
-
 class RotorSimNode(Node):
     """The rotor_sim node (module docstring). Keyword arguments go to `rclpy.node.Node`
     (``context``, ``cli_args``, ``parameter_overrides``, ``namespace``).
@@ -416,7 +381,6 @@ class RotorSimNode(Node):
         reason = self._combination_problem(p)
         if reason:
             raise ValueError(reason)
-        self._mode: str = p["control_mode"]
         self._rtf: float = p["real_time_factor"]
         self._publish_every: int = p["publish_every"]
         self._duration_s: float = p["duration_s"]
@@ -424,34 +388,17 @@ class RotorSimNode(Node):
 
         if threadpool_limits is not None:  # pragma: no cover - not installed here
             threadpool_limits(limits=1)
-        changes = {"aerodynamics.enabled": bool(p["air_loads"])}
-        self.sim = RotorSimulation.from_preset(
-            p["preset"], float(p["azimuth_step_deg"]), changes=changes
+        model = apply_changes(
+            load_preset(p["preset"]), {"aerodynamics.enabled": bool(p["air_loads"])}
         )
-        model = self.sim.model
-        self._solidity = solidity(model)
-        self._flight: Flight = model.flight
-        self._has_absorber = model.absorber is not None
-        self._recorder = RevolutionRecorder.for_azimuth_step(
-            float(p["azimuth_step_deg"]), channels=cv.HARMONIC_CHANNELS
-        )
-        self._out: Outputs | None = None
-        self._pending: dict[str, float] = {}
-        self._pending_trim: Flight | None = None
-        self.counters = _Counters()
+        self.session = FlightSession(model, float(p["azimuth_step_deg"]), p["control_mode"])
+        self.sim = self.session.sim
+        self.counters = self.session.counters
         self.finished = False
         self.recording: BackgroundRecorder | None = None
         self._topic_types: dict[int, tuple[str, str]] = {}
 
-        self._messages = {
-            "rotor_loads": RotorLoads(),
-            "absorber_state": AbsorberState(),
-            "blade_deflection": BladeDeflection(),
-            "root_wrench": WrenchStamped(),
-            "load_harmonics": LoadHarmonics(),
-            "trim_state": TrimState(),
-            "clock": ClockMsg(),
-        }
+        self._output_messages = cv.OutputMessages(self.session.has_absorber, self.session.solidity)
         self._pub_loads = self.create_publisher(RotorLoads, "rotor_loads", STREAM_QOS)
         self._pub_absorber = self.create_publisher(AbsorberState, "absorber_state", STREAM_QOS)
         self._pub_deflection = self.create_publisher(
@@ -461,6 +408,13 @@ class RotorSimNode(Node):
         self._pub_harmonics = self.create_publisher(LoadHarmonics, "load_harmonics", STREAM_QOS)
         self._pub_trim = self.create_publisher(TrimState, "trim_state", LATCHED_QOS)
         self._pub_clock = self.create_publisher(ClockMsg, "/clock", STREAM_QOS)
+        self._step_publishers = {
+            "rotor_loads": self._pub_loads,
+            "absorber_state": self._pub_absorber,
+            "blade_deflection": self._pub_deflection,
+            "root_wrench": self._pub_wrench,
+            "clock": self._pub_clock,
+        }
         self._pub_diagnostics = (
             None
             if DiagnosticArray is None
@@ -483,8 +437,8 @@ class RotorSimNode(Node):
         if p["recording"]:
             self._start_recording(p["recording"])
 
-        if self._mode == "trim":
-            self._trim(self._flight)
+        if self.session.mode == "trim":
+            self._trim(self.session.flight)
             if self.recording is not None:
                 self.recording.hand_over()
         self._run_start_s = self.sim.time_s
@@ -500,7 +454,7 @@ class RotorSimNode(Node):
         self.get_logger().info(
             f"stepping {model.name} at {p['azimuth_step_deg']:g} deg "
             f"(dt {1e3 * self.sim.dt:.3f} ms), air loads {'on' if p['air_loads'] else 'off'}, "
-            f"control_mode {self._mode}, "
+            f"control_mode {self.session.mode}, "
             + (
                 "lockstep (advance service)"
                 if self._lockstep
@@ -592,7 +546,7 @@ class RotorSimNode(Node):
     def _combination_problem(self, p: dict[str, Any]) -> str:
         if p["control_mode"] == "trim" and not p["air_loads"]:
             return "control_mode: trim needs the air loads on (air_loads is false); use external"
-        if p["air_loads"] and not _whole_steps(float(p["azimuth_step_deg"])):
+        if p["air_loads"] and not whole_steps(float(p["azimuth_step_deg"])):
             return (
                 f"azimuth_step_deg: with air loads 360 deg must be a whole number of steps, "
                 f"got {p['azimuth_step_deg']!r}"
@@ -618,10 +572,8 @@ class RotorSimNode(Node):
         if not self._ready:
             return
         for param in parameters:
-            if param.name == "control_mode" and param.value != self._mode:
-                self._mode = param.value
-                if self._mode == "trim":
-                    self._pending_trim = self._flight
+            if param.name == "control_mode":
+                self.session.set_control_mode(param.value)
             elif param.name == "real_time_factor":
                 self._rtf = float(param.value)
                 self._anchor()
@@ -634,58 +586,22 @@ class RotorSimNode(Node):
                     self._anchor()
 
     # --- inputs ----------------------------------------------------------------------------
-    def _reject(self, topic: str, error: InputError) -> None:
-        self.counters.rejected[topic] += 1
-        self.counters.last_rejection = f"{topic}: {error}"
-        self.get_logger().warning(
-            f"refused a {topic} message ({error}); stepping on with the last good inputs",
-            throttle_duration_sec=LOG_THROTTLE_S,
-        )
+    def _take(self, subscription: Any, topic: str, msg: Any) -> None:
+        """A command from ``topic``: taken by the session (and recorded) or refused (logged)."""
+        problem = self.session.take(topic, msg)
+        if problem:
+            self.get_logger().warning(problem, throttle_duration_sec=LOG_THROTTLE_S)
+        else:
+            self._record_input(subscription, msg)
 
     def _on_pitch(self, msg: PitchControl) -> None:
-        try:
-            given = cv.pitch_inputs(msg).given()
-        except InputError as error:
-            self._reject("pitch_controls", error)
-            return
-        if self._mode != "external":
-            self.counters.ignored_pitch += 1
-            self.get_logger().warning(
-                "pitch_controls ignored: control_mode is trim (set control_mode external)",
-                throttle_duration_sec=LOG_THROTTLE_S,
-            )
-            return
-        self._pending.update(given)
-        self._record_input(self._sub_pitch, msg)
+        self._take(self._sub_pitch, "pitch_controls", msg)
 
     def _on_flight(self, msg: FlightState) -> None:
-        try:
-            given = cv.flight_inputs(msg).given()
-            flight = cv.flight_targets(msg) if msg.trim_enabled else None
-        except InputError as error:
-            self._reject("flight_state", error)
-            return
-        self._pending.update(given)
-        self._record_input(self._sub_flight, msg)
-        if flight is not None:
-            self._flight = flight
-            if self._mode == "trim":
-                self._pending_trim = flight
+        self._take(self._sub_flight, "flight_state", msg)
 
     def _on_absorber(self, msg: AbsorberCommand) -> None:
-        try:
-            if not self._has_absorber:
-                raise InputError(
-                    "tuning_mode", int(msg.tuning_mode), f"{self.sim.model.name} has no absorber"
-                )
-            given = cv.absorber_inputs(msg).given()
-        except InputError as error:
-            self._reject("absorber_command", error)
-            return
-        for name in ("absorber_natural_frequency_hz", "absorber_stiffness_n_m"):
-            self._pending.pop(name, None)
-        self._pending.update(given)
-        self._record_input(self._sub_absorber, msg)
+        self._take(self._sub_absorber, "absorber_command", msg)
 
     # --- stepping --------------------------------------------------------------------------
     def _anchor(self) -> None:
@@ -697,122 +613,77 @@ class RotorSimNode(Node):
             self.sim.time_s - self._run_start_s >= self._duration_s - 0.5 * self.sim.dt
         )
 
-    def _trim(self, flight: Flight) -> None:
-        """Trim to ``flight`` (the air loads on), publishing TrimState every revolution."""
-        msg = self._messages["trim_state"]
-        targets = flight
+    def _trim(self, flight: Flight, requested: bool = False) -> None:
+        """Trim to ``flight`` (the air loads on), publishing TrimState every revolution;
+        ``requested``: the trim the session has pending (after one step with the pending
+        commands)."""
+        messages = self._output_messages
 
         def progress(p: Any) -> None:
-            c0, c1, c2 = (math.radians(v) for v in p.controls_deg)
-            controls = (c0, c1, c2)
-            measured = (
-                p.thrust_coefficient,
-                math.radians(p.beta_1c_deg),
-                math.radians(p.beta_1s_deg),
-            )
-            cv.fill_trim_state(
-                msg, self.sim.time_s, controls, measured, targets, self._solidity,
-                p.revolution, False,
-            )  # fmt: skip
-            self._send(self._pub_trim, msg, self.sim.time_s)
+            time_s = self.sim.time_s
+            self._send(self._pub_trim, messages.trim_progress(time_s, p, flight), time_s)
 
         self.get_logger().info(
             f"trimming to mu {flight.advance_ratio:g}, C_T {flight.thrust_coefficient:g}, "
             f"beta_1c {math.degrees(flight.beta_1c_rad):g} deg, "
             f"beta_1s {math.degrees(flight.beta_1s_rad):g} deg"
         )
-        result = self.sim.trim(flight, progress=progress)
-        t = result.trim
-        cv.fill_trim_state(
-            msg, self.sim.time_s, t.controls_rad, t.measured, flight, self._solidity,
-            t.revolutions, result.converged,
-        )  # fmt: skip
-        self._send(self._pub_trim, msg, self.sim.time_s)
-        self.counters.trim_converged = result.converged
-        self.counters.trim_message = result.message
-        theta = ", ".join(f"{math.degrees(v):.3f}" for v in t.controls_rad)
+        session = self.session
+        result = (
+            session.run_requested_trim(self._handle_step, progress)
+            if requested
+            else session.trim(flight, progress)
+        )
+        assert result is not None
+        time_s = self.sim.time_s
+        self._send(self._pub_trim, messages.trim_result(time_s, result, flight), time_s)
+        theta = ", ".join(f"{math.degrees(v):.3f}" for v in result.trim.controls_rad)
         if result.converged:
             self.get_logger().info(f"{result.message}: controls ({theta}) deg, holding them")
         else:
             self.get_logger().warning(
                 f"NOT trimmed: {result.message}; holding controls ({theta}) deg"
             )
-        self._recorder.restart()
+
+    def _run_requested_trim(self) -> None:
+        flight = self.session.pending_trim
+        assert flight is not None
+        self._trim(flight, requested=True)
 
     def _step_once(self) -> bool:
         """One step with the pending inputs; False if it failed (nothing changed)."""
-        inputs = NO_CHANGE
-        pending = self._pending
-        if pending:
-            try:
-                inputs = Inputs(**pending)
-            except InputError as error:  # pragma: no cover - each message was checked
-                self._reject("flight_state", error)
-                pending.clear()
         started = time.perf_counter()
-        try:
-            out = self.sim.step(inputs, out=self._out)
-        except InputError as error:  # the simulation's own checks (tip speed, absorber)
-            topic = (
-                "flight_state"
-                if error.field.startswith(("rotor", "advance"))
-                else (
-                    "absorber_command" if error.field.startswith("absorber") else "pitch_controls"
-                )
-            )
-            self._reject(topic, error)
-            pending.clear()
-            return False
-        except StepFailedError as error:
-            c = self.counters
-            c.failed_steps += 1
-            c.last_failure = f"{error}; {SMALLER_STEP_NOTE}"
-            if inputs is not NO_CHANGE:
-                c.last_failure += "; dropped the new inputs of that step"
-                pending.clear()
-            else:
-                c.stalled = True
-            self.get_logger().error(
-                f"step failed: {c.last_failure}", throttle_duration_sec=LOG_THROTTLE_S
-            )
-            return False
+        result = self.session.step()
         elapsed = time.perf_counter() - started
-        pending.clear()
-        self._out = out
-        c = self.counters
-        c.stalled = False
-        c.steps += 1
+        self._handle_step(result, elapsed)
+        return result.out is not None
+
+    def _handle_step(self, result: StepResult, elapsed_s: float = 0.0) -> None:
+        """Log, time and publish one step's result."""
+        out = result.out
+        if out is None:
+            log = self.get_logger()
+            (log.error if self.counters.failed_steps else log.warning)(
+                result.problem, throttle_duration_sec=LOG_THROTTLE_S
+            )
+            return
         w = self._window
         w.steps += 1
-        w.step_time_sum_s += elapsed
-        w.step_time_max_s = max(w.step_time_max_s, elapsed)
+        w.step_time_sum_s += elapsed_s
+        w.step_time_max_s = max(w.step_time_max_s, elapsed_s)
         w.iterations_sum += out.newton_iterations
         w.iterations_max = max(w.iterations_max, out.newton_iterations)
-        summary = self._recorder.push(out)
+        summary = result.summary
         if summary is not None:
-            harmonics = cv.fill_load_harmonics(self._messages["load_harmonics"], summary)
+            harmonics = self._output_messages.harmonics(summary)
             self._send(self._pub_harmonics, harmonics, summary.end_time_s)
-        if c.steps % self._publish_every == 0:
+        if self.counters.steps % self._publish_every == 0:
             self._publish(out)
-        return True
-
-    def _blade_to_hub(self) -> np.ndarray:
-        system = self.sim.system
-        beta, zeta, theta = hinge_angles(system, self.sim.state.q, self.sim.time_s)
-        return T_fr(beta).T @ T_lf(zeta).T @ T_pl(theta).T
 
     def _publish(self, out: Outputs) -> None:
-        m, send, t = self._messages, self._send, out.time_s
-        send(self._pub_loads, cv.fill_rotor_loads(m["rotor_loads"], out), t)
-        if self._has_absorber:
-            send(self._pub_absorber, cv.fill_absorber_state(m["absorber_state"], out), t)
-        send(self._pub_deflection, cv.fill_blade_deflection(m["blade_deflection"], out), t)
-        wrench = cv.fill_root_wrench(m["root_wrench"], out, self._blade_to_hub())
-        send(self._pub_wrench, wrench, t)
-        clock = m["clock"]
-        sec, nanosec = divmod(round(t * 1e9), 1_000_000_000)
-        clock.clock.sec, clock.clock.nanosec = int(sec), int(nanosec)
-        send(self._pub_clock, clock, t)
+        t = out.time_s
+        for topic, msg in self._output_messages.per_step(out, self.session.blade_to_hub()):
+            self._send(self._step_publishers[topic], msg, t)
 
     def _tick(self) -> None:
         try:
@@ -824,11 +695,8 @@ class RotorSimNode(Node):
     def _tick_steps(self) -> None:
         if self.finished:
             return
-        if self._pending_trim is not None:
-            flight, self._pending_trim = self._pending_trim, None
-            if self._pending:
-                self._step_once()  # the flight condition of the message first
-            self._trim(flight)
+        if self.session.pending_trim is not None:
+            self._run_requested_trim()
             self._anchor()
         now = time.monotonic()
         end = now + TICK_BUDGET_S
@@ -873,10 +741,10 @@ class RotorSimNode(Node):
                 self.recording.hand_over()
         response.time_s = self.sim.time_s
         response.step_count = self.counters.steps
-        out = self._out
+        out = self.session.last_outputs
         if out is not None:
             cv.fill_rotor_loads(response.loads, out)
-            if self._has_absorber:
+            if self.session.has_absorber:
                 cv.fill_absorber_state(response.absorber, out)
         return response
 
@@ -896,11 +764,8 @@ class RotorSimNode(Node):
             )
             return False, reason
         self._take_delivered_commands()
-        if self._pending_trim is not None:
-            flight, self._pending_trim = self._pending_trim, None
-            if self._pending:
-                self._step_once()  # the flight condition of the message first
-            self._trim(flight)
+        if self.session.pending_trim is not None:
+            self._run_requested_trim()
         taken = failed = 0
         while taken < steps:
             if self._done():
@@ -954,7 +819,7 @@ class RotorSimNode(Node):
             "ignored_pitch_controls": str(c.ignored_pitch),
             "failed_steps": str(c.failed_steps),
             "last_failed_step": c.last_failure,
-            "control_mode": self._mode,
+            "control_mode": self.session.mode,
             "trim": c.trim_message,
             "finished": str(self.finished).lower(),
         }

@@ -1,0 +1,272 @@
+"""The node's simulation side without ROS: inputs as they arrive, trims, steps, revolutions.
+
+The ROS node (`rotor_sim_node.ros_node`) and ``rotor-sim replay --resimulate``
+(`rotor_sim_node.resimulate`) drive the same `FlightSession`, so the inputs of a recording,
+handed over in their recorded order at their recorded simulation times, reproduce its outputs
+bit for bit. Everything that decides what the solver sees lives here: which command is
+accepted or refused (and why), when a requested trim runs, what a failed step drops. The node
+adds the clocks, the messages and the logs.
+
+Timing contract: a command taken at simulation time t (after the step that ended at t) is in
+force from the step that starts at t. A trim requested by a FlightState (``trim_enabled``, in
+trim mode) or by switching to trim mode runs before the next step, after one step with the
+commands pending at that moment (the flight condition of the message first).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from rotor_sim_node import conversions as cv
+from solver.flight import TrimmedRotor, solidity
+from solver.kinematics import T_fr, T_lf, T_pl
+from solver.loads import hinge_angles
+from solver.params import BladeModel, Flight
+from solver.revolution import RevolutionRecorder, RevolutionSummary
+from solver.simulation import (
+    NO_CHANGE,
+    InputError,
+    Inputs,
+    Outputs,
+    RotorSimulation,
+    StepFailedError,
+)
+
+CONTROL_MODES = ("trim", "external")
+INPUT_TOPICS = ("pitch_controls", "flight_state", "absorber_command")
+SMALLER_STEP_NOTE = (
+    "retry with smaller steps not possible: RotorSimulation's azimuth step is fixed at "
+    "construction (needs a step(..., substeps=2) or a settable step that keeps the inflow "
+    "coupling's whole steps per revolution)"
+)
+
+
+@dataclass
+class Counters:
+    """What happened to the inputs and steps so far (reported in /diagnostics)."""
+
+    steps: int = 0
+    overruns: int = 0
+    """Paced runs behind the wall clock (counted by the node)."""
+    rejected: dict[str, int] = field(default_factory=lambda: dict.fromkeys(INPUT_TOPICS, 0))
+    ignored_pitch: int = 0
+    failed_steps: int = 0
+    last_rejection: str = ""
+    last_failure: str = ""
+    stalled: bool = False
+    trim_message: str = ""
+    trim_converged: bool | None = None
+
+
+@dataclass
+class StepResult:
+    """One step's outcome: ``out`` (None if the step was refused or failed: the state is as
+    before), the revolution it completed (if any), and ``problem`` for the log ('' if none)."""
+
+    out: Outputs | None
+    summary: RevolutionSummary | None = None
+    problem: str = ""
+
+
+def whole_steps(azimuth_step_deg: float) -> bool:
+    """True if 360 deg is a whole number of ``azimuth_step_deg`` steps (to 1e-9)."""
+    steps = 360.0 / azimuth_step_deg
+    return abs(steps - round(steps)) <= 1e-9 * steps
+
+
+class FlightSession:
+    """A `RotorSimulation` with the node's input rules (module docstring).
+
+    Parameters
+    ----------
+    model : BladeModel
+        The rotor (a preset with its changes; ``aerodynamics_enabled`` decides the air loads).
+    azimuth_step_deg : float
+        Azimuth step (deg); with air loads 360 / step must be whole.
+    control_mode : str
+        ``trim`` (the controls come from trims) or ``external`` (from PitchControl).
+
+    Raises ValueError for a control mode or combination that does not fit (trim without air
+    loads, a step that does not divide the revolution with air loads).
+    """
+
+    def __init__(self, model: BladeModel, azimuth_step_deg: float, control_mode: str) -> None:
+        if control_mode not in CONTROL_MODES:
+            raise ValueError(f"control_mode: must be 'trim' or 'external', got {control_mode!r}")
+        if control_mode == "trim" and not model.aerodynamics_enabled:
+            raise ValueError(
+                "control_mode: trim needs the air loads on (air_loads is false); use external"
+            )
+        if model.aerodynamics_enabled and not whole_steps(azimuth_step_deg):
+            raise ValueError(
+                f"azimuth_step_deg: with air loads 360 deg must be a whole number of steps, "
+                f"got {azimuth_step_deg!r}"
+            )
+        self.model = model
+        self.azimuth_step_deg = float(azimuth_step_deg)
+        self.sim = RotorSimulation(model, self.azimuth_step_deg)
+        self.mode = control_mode
+        self.flight: Flight = model.flight
+        """The trim targets: the preset's [flight], then the last FlightState with
+        ``trim_enabled``."""
+        self.solidity = solidity(model)
+        self.has_absorber = model.absorber is not None
+        self.recorder = RevolutionRecorder.for_azimuth_step(
+            self.azimuth_step_deg, channels=cv.HARMONIC_CHANNELS
+        )
+        self.counters = Counters()
+        self.pending: dict[str, float] = {}
+        """Input fields taken since the last step (`solver.simulation.Inputs` names)."""
+        self.pending_trim: Flight | None = None
+        self._out: Outputs | None = None
+
+    @property
+    def last_outputs(self) -> Outputs | None:
+        """The outputs of the last step taken (None before the first)."""
+        return self._out
+
+    # --- inputs ----------------------------------------------------------------------------
+    def refuse(self, topic: str, error: InputError) -> str:
+        """Count a refused ``topic`` message; returns the log line."""
+        self.counters.rejected[topic] += 1
+        self.counters.last_rejection = f"{topic}: {error}"
+        return f"refused a {topic} message ({error}); stepping on with the last good inputs"
+
+    def take_pitch(self, msg: Any) -> str:
+        """A PitchControl; '' if taken, else why not (refused, or ignored in trim mode)."""
+        try:
+            given = cv.pitch_inputs(msg).given()
+        except InputError as error:
+            return self.refuse("pitch_controls", error)
+        if self.mode != "external":
+            self.counters.ignored_pitch += 1
+            return "pitch_controls ignored: control_mode is trim (set control_mode external)"
+        self.pending.update(given)
+        return ""
+
+    def take_flight(self, msg: Any) -> str:
+        """A FlightState; '' if taken (with ``trim_enabled`` its targets become the trim's and,
+        in trim mode, a trim is requested), else why it was refused."""
+        try:
+            given = cv.flight_inputs(msg).given()
+            flight = cv.flight_targets(msg) if msg.trim_enabled else None
+        except InputError as error:
+            return self.refuse("flight_state", error)
+        self.pending.update(given)
+        if flight is not None:
+            self.flight = flight
+            if self.mode == "trim":
+                self.pending_trim = flight
+        return ""
+
+    def take_absorber(self, msg: Any) -> str:
+        """An AbsorberCommand; '' if taken, else why it was refused."""
+        try:
+            if not self.has_absorber:
+                raise InputError(
+                    "tuning_mode", int(msg.tuning_mode), f"{self.model.name} has no absorber"
+                )
+            given = cv.absorber_inputs(msg).given()
+        except InputError as error:
+            return self.refuse("absorber_command", error)
+        for name in ("absorber_natural_frequency_hz", "absorber_stiffness_n_m"):
+            self.pending.pop(name, None)
+        self.pending.update(given)
+        return ""
+
+    def take(self, topic: str, msg: Any) -> str:
+        """A command by its topic's relative name (one of `INPUT_TOPICS`)."""
+        if topic == "pitch_controls":
+            return self.take_pitch(msg)
+        if topic == "flight_state":
+            return self.take_flight(msg)
+        if topic == "absorber_command":
+            return self.take_absorber(msg)
+        raise ValueError(f"not an input topic: {topic!r} (one of {', '.join(INPUT_TOPICS)})")
+
+    def set_control_mode(self, mode: str) -> None:
+        """Switch trim/external; switching to trim requests a trim to `flight`."""
+        if mode not in CONTROL_MODES:
+            raise ValueError(f"control_mode: must be 'trim' or 'external', got {mode!r}")
+        if mode == "trim" and not self.model.aerodynamics_enabled:
+            raise ValueError("control_mode: trim needs the air loads on")
+        if mode != self.mode:
+            self.mode = mode
+            if mode == "trim":
+                self.pending_trim = self.flight
+
+    # --- trims and steps -------------------------------------------------------------------
+    def trim(self, flight: Flight, progress: Callable[[Any], None] | None = None) -> TrimmedRotor:
+        """Trim to ``flight`` (`RotorSimulation.trim`), then restart the revolution recorder."""
+        result = self.sim.trim(flight, progress=progress)
+        self.counters.trim_converged = result.converged
+        self.counters.trim_message = result.message
+        self.recorder.restart()
+        return result
+
+    def run_requested_trim(
+        self,
+        on_step: Callable[[StepResult], None],
+        progress: Callable[[Any], None] | None = None,
+    ) -> TrimmedRotor | None:
+        """Run the trim requested since the last step, if any: first one step with the
+        pending commands (given to ``on_step``), then the trim. Returns the trim or None."""
+        flight = self.pending_trim
+        if flight is None:
+            return None
+        self.pending_trim = None
+        if self.pending:
+            on_step(self.step())
+        return self.trim(flight, progress)
+
+    def step(self) -> StepResult:
+        """One step with the pending commands. A command the simulation refuses at the step
+        (e.g. the tip speed) is dropped with the rest of that step's commands; a step that
+        fails (`StepFailedError`) leaves the state as it was and drops the new commands; with
+        none to drop the session is ``stalled`` until a step succeeds."""
+        pending = self.pending
+        inputs = NO_CHANGE
+        c = self.counters
+        if pending:
+            try:
+                inputs = Inputs(**pending)
+            except InputError as error:  # pragma: no cover - each message was checked
+                pending.clear()
+                return StepResult(None, problem=self.refuse("flight_state", error))
+        try:
+            out = self.sim.step(inputs, out=self._out)
+        except InputError as error:  # the simulation's own checks (tip speed, absorber)
+            pending.clear()
+            return StepResult(None, problem=self.refuse(_topic_of(error.field), error))
+        except StepFailedError as error:
+            c.failed_steps += 1
+            c.last_failure = f"{error}; {SMALLER_STEP_NOTE}"
+            if inputs is not NO_CHANGE:
+                c.last_failure += "; dropped the new inputs of that step"
+                pending.clear()
+            else:
+                c.stalled = True
+            return StepResult(None, problem=f"step failed: {c.last_failure}")
+        pending.clear()
+        self._out = out
+        c.stalled = False
+        c.steps += 1
+        return StepResult(out, self.recorder.push(out))
+
+    def blade_to_hub(self) -> np.ndarray:
+        """Rotation (3, 3) from the blade (pitch) frame to the hub frame at the state."""
+        beta, zeta, theta = hinge_angles(self.sim.system, self.sim.state.q, self.sim.time_s)
+        return T_fr(beta).T @ T_lf(zeta).T @ T_pl(theta).T
+
+
+def _topic_of(field_name: str) -> str:
+    """The input topic whose message carries the `Inputs` field ``field_name``."""
+    if field_name.startswith(("rotor", "advance", "shaft", "air")):
+        return "flight_state"
+    if field_name.startswith("absorber"):
+        return "absorber_command"
+    return "pitch_controls"
