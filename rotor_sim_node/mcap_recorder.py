@@ -136,6 +136,10 @@ class McapRecorder:
         self._sequence: dict[str, int] = {}
         self._finished = False
 
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        """A metadata record ``name`` with the text pairs ``data`` (e.g. the run's description)."""
+        self._writer.add_metadata(name, dict(data))
+
     def _channel(self, topic: str, type_name: str) -> int:
         known = self._channels.get(topic)
         if known is not None:

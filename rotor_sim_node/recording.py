@@ -21,6 +21,7 @@ the pipe closes, so the node's clean shutdown still gets its last messages in.
 
 from __future__ import annotations
 
+import json
 import os
 import queue
 import select
@@ -90,6 +91,9 @@ class BackgroundRecorder:
         The MCAP file; its directory is created if missing.
     flush_interval_s : float
         Wall-clock seconds between flushes.
+    metadata : dict of str to dict of str to str, optional
+        MCAP metadata records ``{name: {key: value}}`` written at the start (e.g. the node's
+        run description, `rotor_sim_node.resimulate.run_metadata`).
 
     Raises OSError if the file cannot be created (the writer process says why).
     """
@@ -97,7 +101,13 @@ class BackgroundRecorder:
     BATCH = 512
     """Messages in a batch at most (handed over when full)."""
 
-    def __init__(self, path: str | Path, *, flush_interval_s: float = FLUSH_INTERVAL_S) -> None:
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        flush_interval_s: float = FLUSH_INTERVAL_S,
+        metadata: dict[str, dict[str, str]] | None = None,
+    ) -> None:
         self.path = Path(path).expanduser().absolute()
         self.path.parent.mkdir(parents=True, exist_ok=True)
         package_root = str(Path(__file__).resolve().parents[1])
@@ -106,7 +116,14 @@ class BackgroundRecorder:
             p for p in (package_root, env.get("PYTHONPATH", "")) if p
         )
         self._process = subprocess.Popen(
-            [sys.executable, "-m", WRITER_MODULE, str(self.path), str(flush_interval_s)],
+            [
+                sys.executable,
+                "-m",
+                WRITER_MODULE,
+                str(self.path),
+                str(flush_interval_s),
+                json.dumps(metadata or {}),
+            ],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             env=env,
@@ -222,9 +239,9 @@ class BackgroundRecorder:
 
 # --- the writer process ---------------------------------------------------------------------
 def _writer_main(argv: list[str]) -> int:
-    """``python -m rotor_sim_node.recording PATH FLUSH_INTERVAL_S``: frames on stdin to the
-    MCAP file PATH; says ``ok`` (or the error) on stdout once the file is open, ``written N``
-    at the end."""
+    """``python -m rotor_sim_node.recording PATH FLUSH_INTERVAL_S [METADATA_JSON]``: frames on
+    stdin to the MCAP file PATH (after the metadata records ``{name: {key: value}}``); says
+    ``ok`` (or the error) on stdout once the file is open, ``written N`` at the end."""
     from rotor_sim_node.mcap_recorder import McapRecorder
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # stop at the end of the pipe, not before
@@ -233,6 +250,8 @@ def _writer_main(argv: list[str]) -> int:
     out = sys.stdout
     try:
         recorder = McapRecorder(path)
+        for name, data in json.loads(argv[2] if len(argv) > 2 else "{}").items():
+            recorder.add_metadata(name, data)
     except OSError as error:
         out.write(f"cannot create {path}: {error.strerror or error}\n")
         out.flush()
