@@ -86,7 +86,11 @@ received when the node accepts it; refused messages (NaN, out of range, inconsis
 command in trim mode) are not recorded, they are counted in /diagnostics. (A message that
 passes the checks at reception but is then refused by the simulation's own check at the step,
 e.g. the tip speed, is in the recording and counted as refused.) So the recording holds the
-inputs that drove the run, in order, for replay.
+inputs that drove the run, in order, for replay. For ``rotor-sim replay --resimulate``
+(`rotor_sim_node.resimulate`) the file also carries the run's description as MCAP metadata
+``rotor_sim`` (the model as preset TOML, the azimuth step, the control mode at start, the
+namespace, the version) and every change of ``control_mode`` as a
+``rcl_interfaces/ParameterEvent`` on ``/parameter_events``, stamped like an input.
 
 The step does not wait for the file: each output is serialized once and published as those
 bytes; the same bytes are batched and handed, once per tick, through a queue and a feeder
@@ -158,6 +162,7 @@ from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
     ParameterDescriptor,
+    ParameterEvent,
     ParameterType,
     SetParametersResult,
 )
@@ -191,6 +196,8 @@ from rotor_sim_node import conversions as cv
 from rotor_sim_node.flight_session import CONTROL_MODES, FlightSession, StepResult, whole_steps
 from rotor_sim_node.interfaces import type_name_of
 from rotor_sim_node.recording import BackgroundRecorder, recording_path_problem
+from rotor_sim_node.resimulate import METADATA_NAME as RUN_METADATA
+from rotor_sim_node.resimulate import PARAMETER_EVENTS, run_metadata
 from solver.overrides import apply_changes
 from solver.params import Flight, load_preset
 from solver.simulation import (
@@ -466,7 +473,11 @@ class RotorSimNode(Node):
     # --- recording -------------------------------------------------------------------------
     def _start_recording(self, path: str) -> None:
         try:
-            self.recording = BackgroundRecorder(path)
+            session = self.session
+            run = run_metadata(
+                session.model, session.azimuth_step_deg, session.mode, self.get_namespace()
+            )
+            self.recording = BackgroundRecorder(path, metadata={RUN_METADATA: run})
         except OSError as error:
             raise ValueError(f"recording: cannot write {path!r}: {error}") from error
         for publisher in self.publishers:
@@ -491,6 +502,16 @@ class RotorSimNode(Node):
         recording = self.recording
         if recording is not None and not recording.closed:
             recording.put_message(subscription.topic_name, msg, _ns(self.sim.time_s))
+
+    def _record_parameter(self, param: Parameter) -> None:
+        """A parameter change that resimulation replays, as a /parameter_events message."""
+        recording = self.recording
+        if recording is None or recording.closed:
+            return
+        event = ParameterEvent(node=self.get_fully_qualified_name())
+        cv.set_stamp(event, self.sim.time_s)
+        event.changed_parameters = [param.to_parameter_msg()]
+        recording.put_message(PARAMETER_EVENTS, event, _ns(self.sim.time_s))
 
     def close_recording(self) -> None:
         """Write the rest of the recording and its summary (idempotent)."""
@@ -574,6 +595,7 @@ class RotorSimNode(Node):
         for param in parameters:
             if param.name == "control_mode":
                 self.session.set_control_mode(param.value)
+                self._record_parameter(param)
             elif param.name == "real_time_factor":
                 self._rtf = float(param.value)
                 self._anchor()
