@@ -30,8 +30,17 @@ $(VENV)/.installed: $(VENV)/.deps $(MSG_SOURCES)
 	$(BIN)/python -m pip install -q --no-deps --no-build-isolation -e .
 	touch $@
 
+# The main job: the node flies the stiff in-plane rotor with the 1/rev absorber at the paper's
+# baseline flight state (the preset's [flight]): it trims, flies RUN_DURATION_S simulated
+# seconds as fast as it can, records recordings/$(RUN_NAME).mcap and prints a summary.
+RUN_NAME ?= 1rev-absorber-$(shell date -u +%Y%m%d-%H%M%S)
+RUN_DURATION_S ?= 5.0
 run: setup
-	$(BIN)/rotor-sim-node
+	ROS_AUTOMATIC_DISCOVERY_RANGE=$${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST} \
+	$(BIN)/rotor-sim-node --ros-args \
+	  -p preset:=stiff-inplane-1rev-absorber -p control_mode:=trim -p azimuth_step_deg:=1.0 \
+	  -p real_time_factor:=0.0 -p duration_s:=$(RUN_DURATION_S) \
+	  -p recording:=recordings/$(RUN_NAME).mcap
 
 lint: setup
 	$(BIN)/ruff check .
@@ -70,3 +79,22 @@ tables:
 	  print(' '.join(next(ast.literal_eval(n.value) for n in ast.parse(t).body \
 	  if isinstance(n, ast.Assign) and n.targets[0].id == 'GENERATOR')))")
 	PYTHONPATH=$(CURDIR) $(TABLES_VENV)/bin/python solver/aero/make_naca0012_table.py
+
+# --- The browser of the web-viewer test (tests/node/test_rerun_web.py) -----------------------
+# playwright drives Debian's chromium (/usr/bin/chromium), never a browser build of its own.
+# Installed here when missing and running as root; otherwise the test is skipped, and this
+# says why. An apt-get failure as root stops `make test` (the test would silently skip).
+CHROMIUM := /usr/bin/chromium
+.PHONY: browser
+pytest: browser
+browser:
+	@if [ -x $(CHROMIUM) ]; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	  echo "installing Debian's chromium for the web-viewer test"; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive \
+	    apt-get install -y -qq --no-install-recommends chromium >/dev/null; \
+	else \
+	  echo "note: $(CHROMIUM) is missing and this is not root (or no apt-get):" \
+	    "tests/node/test_rerun_web.py will be skipped; install it with" \
+	    "'apt-get install --no-install-recommends chromium'"; \
+	fi

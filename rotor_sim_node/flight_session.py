@@ -38,6 +38,14 @@ from solver.simulation import (
 
 CONTROL_MODES = ("trim", "external")
 INPUT_TOPICS = ("pitch_controls", "flight_state", "absorber_command")
+REVOLUTION_CHANNELS = (
+    *cv.HARMONIC_CHANNELS,
+    "root_lag_moment_hub_nm",
+    "tip_lag_moment_nm",
+    "stroke_m",
+)
+"""The outputs analysed per revolution: LoadHarmonics' channels, then the paper's loads (the
+hub-frame root lag moment, the tip lag moment) and the absorber stroke (NaN without one)."""
 SMALLER_STEP_NOTE = (
     "retry with smaller steps not possible: RotorSimulation's azimuth step is fixed at "
     "construction (needs a step(..., substeps=2) or a settable step that keeps the inflow "
@@ -116,13 +124,16 @@ class FlightSession:
         self.solidity = solidity(model)
         self.has_absorber = model.absorber is not None
         self.recorder = RevolutionRecorder.for_azimuth_step(
-            self.azimuth_step_deg, channels=cv.HARMONIC_CHANNELS
+            self.azimuth_step_deg, channels=REVOLUTION_CHANNELS
         )
         self.counters = Counters()
         self.pending: dict[str, float] = {}
         """Input fields taken since the last step (`solver.simulation.Inputs` names)."""
         self.pending_trim: Flight | None = None
         self._out: Outputs | None = None
+        self.last_revolution: RevolutionSummary | None = None
+        """The last completed revolution (`REVOLUTION_CHANNELS`)."""
+        self.last_trim: TrimmedRotor | None = None
 
     @property
     def last_outputs(self) -> Outputs | None:
@@ -206,6 +217,7 @@ class FlightSession:
         self.counters.trim_converged = result.converged
         self.counters.trim_message = result.message
         self.recorder.restart()
+        self.last_trim = result
         return result
 
     def run_requested_trim(
@@ -255,7 +267,10 @@ class FlightSession:
         self._out = out
         c.stalled = False
         c.steps += 1
-        return StepResult(out, self.recorder.push(out))
+        summary = self.recorder.push(out)
+        if summary is not None:
+            self.last_revolution = summary
+        return StepResult(out, summary)
 
     def blade_to_hub(self) -> np.ndarray:
         """Rotation (3, 3) from the blade (pitch) frame to the hub frame at the state."""

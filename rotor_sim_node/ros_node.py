@@ -449,6 +449,7 @@ class RotorSimNode(Node):
             if self.recording is not None:
                 self.recording.hand_over()
         self._run_start_s = self.sim.time_s
+        self._run_start_wall = time.monotonic()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._anchor()
         self._window = _Window(time.monotonic(), self.sim.time_s)
@@ -810,6 +811,60 @@ class RotorSimNode(Node):
             self._finish()
         return True, ""
 
+    def run_summary(self) -> list[str]:
+        """What the run did, for the terminal: trim, the last revolution's loads, the pace,
+        the files and how to open them."""
+        session, sim = self.session, self.sim
+        lines = [
+            f"rotor_sim: flew {sim.time_s - self._run_start_s:.3f} s of simulated time "
+            f"({session.model.name}, {session.azimuth_step_deg:g} deg steps, "
+            f"control_mode {session.mode}, {self.counters.steps} steps)"
+        ]
+        trim = session.last_trim
+        if trim is not None:
+            theta = ", ".join(f"{math.degrees(v):.3f}" for v in trim.trim.controls_rad)
+            c_t, b1c, b1s = trim.trim.measured
+            lines.append(
+                f"  trim: {trim.message}; controls (theta0, theta1c, theta1s) ({theta}) deg; "
+                f"C_T {c_t:.5f}, beta_1c {math.degrees(b1c):.3f} deg, "
+                f"beta_1s {math.degrees(b1s):.3f} deg"
+            )
+        rev = session.last_revolution
+        if rev is None:
+            lines.append("  no complete revolution flown after the trim")
+        else:
+            h = rev.harmonics
+            lag, stroke, tip = (
+                rev.channels.index(name)
+                for name in ("root_lag_moment_hub_nm", "stroke_m", "tip_lag_moment_nm")
+            )
+            lines.append(
+                f"  last revolution (#{rev.revolution}, ending at {rev.end_time_s:.3f} s): "
+                f"root lag moment (hub) 1/rev {h.amplitude[1, lag]:.1f} N m, "
+                f"2/rev {h.amplitude[2, lag]:.1f} N m, mean {h.mean[lag]:.1f} N m"
+            )
+            if session.has_absorber:
+                lines.append(
+                    f"  absorber: stroke {1e3 * h.peak_to_peak[stroke]:.2f} mm peak to peak, "
+                    f"offset mean {1e3 * h.mean[stroke]:.2f} mm (+ toward the leading edge); "
+                    f"tip lag moment mean {h.mean[tip]:.1f} N m"
+                )
+        wall = time.monotonic() - self._run_start_wall
+        if wall > 0:
+            flown = sim.time_s - self._run_start_s
+            lines.append(
+                f"  pace: achieved real-time factor {flown / wall:.2f} over {wall:.2f} s of "
+                f"wall time (real_time_factor {self._rtf:g}; 0 = as fast as possible)"
+            )
+        recording = self.recording
+        if recording is not None:
+            lines.append(
+                f"  recording: {recording.path} ({recording.written or recording.given} "
+                "messages); replay with `rotor-sim replay FILE --publish`, check with "
+                "`rotor-sim replay FILE --resimulate`, or open in Foxglove / PlotJuggler"
+            )
+        return lines
+
     def _finish(self) -> None:
         self.finished = True
         self.get_logger().info(
@@ -918,8 +973,9 @@ def main(argv: list[str] | None = None) -> int:
         pass
     finally:
         executor.shutdown()
-        node.destroy_node()
+        node.destroy_node()  # closes the recording
         rclpy.try_shutdown()
+    print("\n".join(node.run_summary()), flush=True)
     return 0
 
 
