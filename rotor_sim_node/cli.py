@@ -514,6 +514,177 @@ def calibrate_cli(
     _emit(data, as_json, render)
 
 
+@app.command("replay")
+def replay_cli(
+    file: Annotated[
+        Path, typer.Argument(help="MCAP recording of the rotor_sim node (or a bag directory).")
+    ],
+    publish: Annotated[
+        bool, typer.Option("--publish", help="Republish its topics with their timing and QoS.")
+    ] = False,
+    resimulate: Annotated[
+        bool,
+        typer.Option("--resimulate", help="Run the recorded inputs again and compare outputs."),
+    ] = False,
+    rate: Annotated[
+        float | None, typer.Option(help="--publish: K times faster than recorded (default 1).")
+    ] = None,
+    clock: Annotated[
+        bool,
+        typer.Option("--clock", help="--publish: publish /clock from the recording's time."),
+    ] = False,
+    clock_hz: Annotated[
+        float | None, typer.Option(help="--publish: /clock rate (Hz, wall clock; default 100).")
+    ] = None,
+    topics: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--topics",
+            metavar="TOPIC",
+            help="--publish: only these recorded topics (repeatable or comma-separated).",
+        ),
+    ] = None,
+    loop: Annotated[bool, typer.Option("--loop", help="--publish: repeat until Ctrl-C.")] = False,
+    delay: Annotated[
+        float | None,
+        typer.Option(help="--publish: wait this long (s) before the first message (default 0.5)."),
+    ] = None,
+    namespace: Annotated[
+        str | None, typer.Option(help="--publish: prefix every topic but /clock, e.g. /replay.")
+    ] = None,
+    remap: Annotated[
+        list[str] | None,
+        typer.Option(metavar="FROM:=TO", help="--publish: publish a topic elsewhere (repeatable)."),
+    ] = None,
+    tolerance: Annotated[
+        float | None,
+        typer.Option(help="--resimulate: largest relative deviation (default 1e-9)."),
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Replay a recording of the node: --publish its topics like `ros2 bag play` (Ctrl-C stops,
+    exit 0), or --resimulate it and compare (exit 1 if the outputs differ)."""
+    if publish == resimulate:
+        raise typer.BadParameter("give one of --publish and --resimulate")
+    publish_only = {
+        "--rate": rate is not None, "--clock": clock, "--clock-hz": clock_hz is not None,
+        "--topics": bool(topics), "--loop": loop, "--delay": delay is not None,
+        "--namespace": namespace is not None, "--remap": bool(remap),
+    }  # fmt: skip
+    given = [name for name, is_given in publish_only.items() if is_given]
+    if resimulate:
+        if given:
+            raise typer.BadParameter(f"{', '.join(given)}: only with --publish")
+        _replay_resimulate(file, 1e-9 if tolerance is None else tolerance, as_json)
+        return
+    if tolerance is not None:
+        raise typer.BadParameter("--tolerance: only with --resimulate")
+
+    from rich.progress import Progress
+
+    from rotor_sim_node.replay import DEFAULT_CLOCK_HZ, publish_command
+
+    names = [n.strip() for text in topics or [] for n in text.split(",") if n.strip()]
+    with Progress(transient=True, disable=as_json) as bar:
+        task = bar.add_task("replaying", total=None)
+
+        def report(p: Any) -> None:
+            bar.update(
+                task,
+                completed=p.published,
+                total=p.total,
+                description=f"pass {p.pass_index + 1}: {p.sim_time_s:.3f} s recorded",
+            )
+
+        data = _run(
+            publish_command,
+            path=file,
+            rate=1.0 if rate is None else rate,
+            topics=names or None,
+            clock=clock,
+            clock_hz=DEFAULT_CLOCK_HZ if clock_hz is None else clock_hz,
+            loop=loop,
+            namespace=namespace or "",
+            remap=remap or [],
+            start_delay_s=0.5 if delay is None else delay,
+            progress=report,
+            on_start=lambda player: typer.echo(
+                f"replaying {player.recording.path}:"
+                f" {sum(player.recording.topics[n].message_count for n in player.topics)}"
+                f" messages on {len(player.topics)} topics at rate {player.rate:g}"
+                + (", looping" if loop else "")
+                + "; Ctrl-C stops",
+                err=True,
+            ),
+        )
+
+    def render(d: dict[str, Any]) -> None:
+        for name, info in d["topics"].items():
+            q = info["qos"]
+            where = "" if info["output"] == name else f" -> {info['output']}"
+            typer.echo(
+                f"{name}{where}: {d['published'][name]} messages ({info['type']};"
+                f" {q['reliability']}, {q['durability']}, {q['history']} {q['depth']},"
+                f" {info['qos_source']} QoS)"
+            )
+        if d["clock_published"]:
+            typer.echo(f"/clock: {d['clock_published']} messages (generated)")
+        state = "interrupted" if d["interrupted"] else "done"
+        typer.echo(
+            f"{state}: {sum(d['published'].values())} messages in {d['passes']} pass(es),"
+            f" {d['wall_time_s']:.2f} s wall for {d['recorded_span_s']:.3f} s recorded at rate"
+            f" {d['rate']:g}; latest message {1e3 * d['max_lateness_s']:.1f} ms late"
+        )
+        for note in d["notes"]:
+            typer.echo(f"note: {note}")
+
+    _emit(data, as_json, render)
+
+
+def _replay_resimulate(file: Path, tolerance: float, as_json: bool) -> None:
+    """``replay --resimulate``: `rotor_sim_node.resimulate.resimulate_command`'s result; exit 1
+    if it reports ``matches`` false."""
+    from rich.progress import Progress
+
+    try:
+        from rotor_sim_node.resimulate import resimulate_command
+    except ModuleNotFoundError as error:
+        if error.name != "rotor_sim_node.resimulate":
+            raise
+        typer.echo("Error: --resimulate is not available yet", err=True)
+        raise typer.Exit(2) from None
+    module = importlib.import_module(resimulate_command.__module__)
+    not_resimulable = getattr(module, "ResimulationError", ValueError)
+
+    with Progress(transient=True, disable=as_json) as bar:
+        task = bar.add_task("resimulating", total=None)
+
+        def resimulate() -> dict[str, Any]:
+            try:
+                return resimulate_command(
+                    str(file),
+                    tolerance=tolerance,
+                    progress=lambda done, total: bar.update(task, completed=done, total=total),
+                )
+            except not_resimulable as error:
+                raise ValueError(str(error)) from None
+
+        data = _run(resimulate)
+
+    def render(d: dict[str, Any]) -> None:
+        for key, value in d.items():
+            if isinstance(value, dict):
+                typer.echo(f"{key}:")
+                for name, item in value.items():
+                    typer.echo(f"  {name}: {json.dumps(item)}")
+            else:
+                typer.echo(f"{key}: {value}")
+
+    _emit(data, as_json, render)
+    if data.get("matches") is False:
+        raise typer.Exit(1)
+
+
 def main() -> None:
     """Console-script entry point."""
     app()
