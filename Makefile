@@ -11,7 +11,7 @@ MSG_SOURCES := $(wildcard msg_defs/msg/*.msg) $(wildcard msg_defs/srv/*.srv) msg
 export ROS_LOG_DIR ?= $(CURDIR)/build/ros_log
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: setup run test lint typecheck pytest clean lock tables
+.PHONY: setup run test lint typecheck pytest clean lock tables sample-recording
 
 setup: $(VENV)/.installed
 
@@ -68,6 +68,16 @@ lock:
 	  echo '# constraints by the Makefile. Regenerate after changing pyproject.toml: `make lock`.'; \
 	  build/lock-venv/bin/python -m pip freeze; } > $(CONSTRAINTS)
 	rm -rf build/lock-venv build/lock-build.txt build/lock-runtime.txt
+
+# The sample recording replayed by the docs and tests (recordings/samples/): two simulated
+# seconds of the main job at 4 deg steps. Regenerate when the solver's results change on
+# purpose (tests/node/test_sample_recording.py says so).
+SAMPLE := recordings/samples/baseline-1rev-absorber-4deg.mcap
+sample-recording: setup
+	rm -f $(SAMPLE)
+	ROS_AUTOMATIC_DISCOVERY_RANGE=OFF $(BIN)/rotor-sim-node --ros-args \
+	  -p preset:=stiff-inplane-1rev-absorber -p control_mode:=trim -p azimuth_step_deg:=4.0 \
+	  -p real_time_factor:=0.0 -p duration_s:=2.0 -p recording:=$(SAMPLE)
 
 # The shipped airfoil tables (solver/aero/tables), regenerated from their pinned generators in
 # a throw-away venv (not needed to run or test rotor-sim: the tables are committed).
