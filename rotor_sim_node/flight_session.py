@@ -45,12 +45,9 @@ REVOLUTION_CHANNELS = (
     "stroke_m",
 )
 """The outputs analysed per revolution: LoadHarmonics' channels, then the paper's loads (the
-hub-frame root lag moment, the tip lag moment) and the absorber stroke (NaN without one)."""
-SMALLER_STEP_NOTE = (
-    "retry with smaller steps not possible: RotorSimulation's azimuth step is fixed at "
-    "construction (needs a step(..., substeps=2) or a settable step that keeps the inflow "
-    "coupling's whole steps per revolution)"
-)
+hub-frame root lag moment, the tip lag moment) and the absorber stroke (only with one)."""
+RETRY_SUBSTEPS = (2, 4, 8)
+"""A failed step is tried again cut into these many Newmark steps (`RotorSimulation.step`)."""
 
 
 @dataclass
@@ -63,8 +60,12 @@ class Counters:
     rejected: dict[str, int] = field(default_factory=lambda: dict.fromkeys(INPUT_TOPICS, 0))
     ignored_pitch: int = 0
     failed_steps: int = 0
+    """Steps that failed at every `RETRY_SUBSTEPS` too (the state stayed as it was)."""
+    retried_steps: int = 0
+    """Steps that failed, then succeeded cut into substeps."""
     last_rejection: str = ""
     last_failure: str = ""
+    last_retry: str = ""
     stalled: bool = False
     trim_message: str = ""
     trim_converged: bool | None = None
@@ -124,7 +125,8 @@ class FlightSession:
         self.solidity = solidity(model)
         self.has_absorber = model.absorber is not None
         self.recorder = RevolutionRecorder.for_azimuth_step(
-            self.azimuth_step_deg, channels=REVOLUTION_CHANNELS
+            self.azimuth_step_deg,
+            channels=REVOLUTION_CHANNELS if self.has_absorber else REVOLUTION_CHANNELS[:-1],
         )
         self.counters = Counters()
         self.pending: dict[str, float] = {}
@@ -238,8 +240,9 @@ class FlightSession:
     def step(self) -> StepResult:
         """One step with the pending commands. A command the simulation refuses at the step
         (e.g. the tip speed) is dropped with the rest of that step's commands; a step that
-        fails (`StepFailedError`) leaves the state as it was and drops the new commands; with
-        none to drop the session is ``stalled`` until a step succeeds."""
+        fails (`StepFailedError`) is rolled back and tried again in 2, 4, then 8 substeps
+        (`RETRY_SUBSTEPS`); if those fail too the state stays as it was and the new commands
+        are dropped; with none to drop the session is ``stalled`` until a step succeeds."""
         pending = self.pending
         inputs = NO_CHANGE
         c = self.counters
@@ -249,14 +252,20 @@ class FlightSession:
             except InputError as error:  # pragma: no cover - each message was checked
                 pending.clear()
                 return StepResult(None, problem=self.refuse("flight_state", error))
+        problem = ""
+        out: Outputs | None
         try:
             out = self.sim.step(inputs, out=self._out)
         except InputError as error:  # the simulation's own checks (tip speed, absorber)
             pending.clear()
             return StepResult(None, problem=self.refuse(_topic_of(error.field), error))
-        except StepFailedError as error:
+        except StepFailedError as first:
+            out = self._retry(inputs, first)
+            if out is not None:
+                c.retried_steps += 1
+                problem = c.last_retry
+        if out is None:
             c.failed_steps += 1
-            c.last_failure = f"{error}; {SMALLER_STEP_NOTE}"
             if inputs is not NO_CHANGE:
                 c.last_failure += "; dropped the new inputs of that step"
                 pending.clear()
@@ -270,7 +279,24 @@ class FlightSession:
         summary = self.recorder.push(out)
         if summary is not None:
             self.last_revolution = summary
-        return StepResult(out, summary)
+        return StepResult(out, summary, problem)
+
+    def _retry(self, inputs: Inputs, first: StepFailedError) -> Outputs | None:
+        """The failed step again in `RETRY_SUBSTEPS`; the outputs, or None (``last_failure``
+        says why) if every try failed."""
+        for substeps in RETRY_SUBSTEPS:
+            try:
+                out = self.sim.step(inputs, out=self._out, substeps=substeps)
+            except StepFailedError:
+                continue
+            self.counters.last_retry = (
+                f"step failed ({first}); done in {substeps} substeps of "
+                f"{self.azimuth_step_deg / substeps:g} deg"
+            )
+            return out
+        tries = ", ".join(str(n) for n in RETRY_SUBSTEPS)
+        self.counters.last_failure = f"{first}; failed cut into {tries} substeps too"
+        return None
 
     def blade_to_hub(self) -> np.ndarray:
         """Rotation (3, 3) from the blade (pitch) frame to the hub frame at the state."""

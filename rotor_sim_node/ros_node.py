@@ -66,12 +66,13 @@ the hub frame by the same rotation.
 Bad input: a message with a NaN, infinite, out-of-range or inconsistent field is refused
 (`solver.simulation.Inputs` validation, or the simulation's own check at the step), counted
 in /diagnostics with the field and reason of the last one, logged (throttled), and the node
-steps on with the last good inputs. A step that fails (``StepFailedError``) leaves the state as
-it was: the node drops the new inputs of that step if any and steps again with the previous
-ones; without new inputs it reports the failure in /diagnostics (ERROR) and tries again at the
-next tick. Retrying with smaller steps is not possible with the current RotorSimulation API
-(the azimuth step is fixed at construction, and the inflow coupling assumes a whole number
-of steps per revolution): /diagnostics says so.
+steps on with the last good inputs. A step that fails (``StepFailedError``) is rolled back
+and tried again cut into 2, 4, then 8 Newmark substeps (``RotorSimulation.step(...,
+substeps=n)``; the inflow coupling still advances once per azimuth step); a step done that
+way is counted (``retried_steps``) and logged. If every try fails the state stays as it was:
+the node drops the new inputs of that step if any and steps again with the previous ones;
+without new inputs it reports the failure in /diagnostics (ERROR) and tries again at the
+next tick. (`rotor_sim_node.flight_session` holds these rules.)
 
 Recording (``recording:=run.mcap``)
 -----------------------------------
@@ -684,11 +685,13 @@ class RotorSimNode(Node):
     def _handle_step(self, result: StepResult, elapsed_s: float = 0.0) -> None:
         """Log, time and publish one step's result."""
         out = result.out
-        if out is None:
+        if result.problem:  # one call site per severity (rclpy's throttling wants that)
             log = self.get_logger()
-            (log.error if self.counters.failed_steps else log.warning)(
-                result.problem, throttle_duration_sec=LOG_THROTTLE_S
-            )
+            if out is None and self.counters.failed_steps:
+                log.error(result.problem, throttle_duration_sec=LOG_THROTTLE_S)
+            else:
+                log.warning(result.problem, throttle_duration_sec=LOG_THROTTLE_S)
+        if out is None:
             return
         w = self._window
         w.steps += 1
@@ -834,16 +837,15 @@ class RotorSimNode(Node):
             lines.append("  no complete revolution flown after the trim")
         else:
             h = rev.harmonics
-            lag, stroke, tip = (
-                rev.channels.index(name)
-                for name in ("root_lag_moment_hub_nm", "stroke_m", "tip_lag_moment_nm")
-            )
+            lag = rev.channels.index("root_lag_moment_hub_nm")
             lines.append(
                 f"  last revolution (#{rev.revolution}, ending at {rev.end_time_s:.3f} s): "
                 f"root lag moment (hub) 1/rev {h.amplitude[1, lag]:.1f} N m, "
                 f"2/rev {h.amplitude[2, lag]:.1f} N m, mean {h.mean[lag]:.1f} N m"
             )
             if session.has_absorber:
+                stroke = rev.channels.index("stroke_m")
+                tip = rev.channels.index("tip_lag_moment_nm")
                 lines.append(
                     f"  absorber: stroke {1e3 * h.peak_to_peak[stroke]:.2f} mm peak to peak, "
                     f"offset mean {1e3 * h.mean[stroke]:.2f} mm (+ toward the leading edge); "
@@ -896,6 +898,8 @@ class RotorSimNode(Node):
             "ignored_pitch_controls": str(c.ignored_pitch),
             "failed_steps": str(c.failed_steps),
             "last_failed_step": c.last_failure,
+            "retried_steps": str(c.retried_steps),
+            "last_retried_step": c.last_retry,
             "control_mode": self.session.mode,
             "trim": c.trim_message,
             "finished": str(self.finished).lower(),

@@ -175,6 +175,8 @@ class Inputs:
 
 _INPUT_FIELDS = tuple(f.name for f in dataclasses.fields(Inputs))
 NO_CHANGE = Inputs()
+MAX_SUBSTEPS = 8
+"""The most Newmark steps one azimuth step may be cut into (`RotorSimulation.step`)."""
 """``Inputs()``: a step with every input as it was."""
 
 
@@ -501,11 +503,18 @@ class RotorSimulation:
         self._integrator.reset(state)
 
     # --- stepping ----------------------------------------------------------------------------
-    def step(self, inputs: Inputs = NO_CHANGE, out: Outputs | None = None) -> Outputs:
+    def step(
+        self, inputs: Inputs = NO_CHANGE, out: Outputs | None = None, *, substeps: int = 1
+    ) -> Outputs:
         """Advance one azimuth step with ``inputs`` (fields left out keep their values).
 
         Returns the outputs at the step's end; with ``out`` (a previous result), they are
         written into it and it is returned (no allocation).
+
+        ``substeps`` > 1 (at most `MAX_SUBSTEPS`) integrates the step as that many Newmark
+        steps of ``dt / substeps``, the inflow coupling advanced once at the end (it holds
+        the inflow through the step, as it does for every step): the retry of a step that
+        failed. The next step is back at ``dt``.
 
         Raises
         ------
@@ -514,6 +523,10 @@ class RotorSimulation:
         StepFailedError
             The step failed; the state (and the inputs in force) are as before.
         """
+        if isinstance(substeps, bool) or not isinstance(substeps, int):
+            raise TypeError(f"substeps must be an integer, got {substeps!r}")
+        if not 1 <= substeps <= MAX_SUBSTEPS:
+            raise ValueError(f"substeps must be in [1, {MAX_SUBSTEPS}], got {substeps}")
         before = self._inputs
         if inputs is not NO_CHANGE:
             if not isinstance(inputs, Inputs):
@@ -523,12 +536,12 @@ class RotorSimulation:
                 origin = self._system.azimuth_origin
                 self._apply(resolved, self.time_s)
                 try:
-                    return self._advance(out)
+                    return self._advance(out, substeps)
                 except StepFailedError:
                     self._apply(before, None)
                     self._system.set_azimuth_origin(*origin)
                     raise
-        return self._advance(out)
+        return self._advance(out, substeps)
 
     def outputs(self, out: Outputs | None = None) -> Outputs:
         """The outputs of the current state (e.g. the initial one) with the inputs in force."""
@@ -565,7 +578,28 @@ class RotorSimulation:
         return trim_rotor(self, flight, **options)
 
     # --- internals ---------------------------------------------------------------------------
-    def _advance(self, out: Outputs | None) -> Outputs:
+    def _advance(self, out: Outputs | None, substeps: int = 1) -> Outputs:
+        if substeps == 1:
+            st = self._integrate(out)
+        else:
+            start = self.snapshot()
+            ig = self._integrator
+            dt = ig.dt
+            self._set_time_step(dt / substeps)
+            try:
+                for _ in range(substeps):
+                    st = self._integrate(out)
+            except StepFailedError:
+                self.restore(start)  # also dt
+                raise
+            self._set_time_step(dt)
+        if self._coupling is not None:
+            self._coupling.advance(st.q, self._system.loads_deflections)
+        return self._fill(out, st.t, self._integrator.last_iterations)
+
+    def _integrate(self, out: Outputs | None) -> State:
+        """One Newmark step of ``dt`` with the loads evaluated at its end; raises
+        StepFailedError with the state as before."""
         ig, system = self._integrator, self._system
         compiled = ig.next_step_compiled  # then a non-finite state is never committed
         if not compiled:
@@ -586,9 +620,7 @@ class RotorSimulation:
             st.t = t1 - ig.dt
             ig.invalidate_tangent()
             raise StepFailedError(t1, ig.last_iterations, math.nan, "non-finite state")
-        if self._coupling is not None:
-            self._coupling.advance(st.q, system.loads_deflections)
-        return self._fill(out, st.t, ig.last_iterations)
+        return st
 
     def _evaluate_loads(self, t: float, q: FloatArray, out: Outputs | None) -> bool:
         """Loads into ``_values``, deflections into ``out.deflections`` (or ``_deflections``)."""
@@ -694,12 +726,16 @@ class RotorSimulation:
                 2.0 * inp.absorber_damping_ratio * math.sqrt(k * self._absorber_mass)
             )
         dt = self._dt_for(omega)
-        ig = self._integrator
-        if dt != ig.dt:
-            ig.dt = dt
-            if self._diagonals is not None:
-                ig.scratch.q_scale[:] = displacement_scale(self._r_scale, self._diagonals, dt)
+        if dt != self._integrator.dt:
+            self._set_time_step(dt)
         self._inputs = inp
+
+    def _set_time_step(self, dt: float) -> None:
+        """The integrator's step (s) and the displacement scale of its stop test."""
+        ig = self._integrator
+        ig.dt = dt
+        if self._diagonals is not None:
+            ig.scratch.q_scale[:] = displacement_scale(self._r_scale, self._diagonals, dt)
 
 
 def _check_step(azimuth_step_deg: float, time_step_s: float | None) -> None:

@@ -296,18 +296,24 @@ def test_failed_step_is_reported_and_the_node_steps_on(
     sim_node = make_node(ros_context)
     executor.add_node(sim_node)
     real_step = sim_node.sim.step
-    failures = iter([True, True, True])
+    calls: list[int] = []
 
-    def step(*args: Any, **kwargs: Any) -> Any:
-        if next(failures, False):  # the first three calls fail, as a diverging Newton would
+    def step(*args: Any, substeps: int = 1, **kwargs: Any) -> Any:
+        calls.append(substeps)
+        # the first step fails at every substep count (1, 2, 4, 8), as a diverging Newton
+        # would; the next fails at the full step only and is done in 2 substeps
+        if len(calls) <= 4 or len(calls) == 5:
             raise StepFailedError(sim_node.sim.time_s, 12, 1.0, "no Newton convergence")
-        return real_step(*args, **kwargs)
+        return real_step(*args, substeps=substeps, **kwargs)
 
     monkeypatch.setattr(sim_node.sim, "step", step)
     assert spin_until(executor, lambda: sim_node.counters.steps > 100)
+    assert calls[:6] == [1, 2, 4, 8, 1, 2]
     values = sim_node.diagnostics_values()
-    assert values["failed_steps"] == "3"
-    assert "smaller steps not possible" in values["last_failed_step"]
+    assert values["failed_steps"] == "1"
+    assert "failed cut into 2, 4, 8 substeps too" in values["last_failed_step"]
+    assert values["retried_steps"] == "1"
+    assert "done in 2 substeps of 2 deg" in values["last_retried_step"]
     assert not sim_node.counters.stalled
     sim_node.destroy_node()
 
