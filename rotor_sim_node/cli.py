@@ -644,17 +644,11 @@ def replay_cli(
 def _replay_resimulate(file: Path, tolerance: float, as_json: bool) -> None:
     """``replay --resimulate``: `rotor_sim_node.resimulate.resimulate_command`'s result; exit 1
     if it reports ``matches`` false."""
+    from rich.console import Console
     from rich.progress import Progress
+    from rich.table import Table
 
-    try:
-        from rotor_sim_node.resimulate import resimulate_command
-    except ModuleNotFoundError as error:
-        if error.name != "rotor_sim_node.resimulate":
-            raise
-        typer.echo("Error: --resimulate is not available yet", err=True)
-        raise typer.Exit(2) from None
-    module = importlib.import_module(resimulate_command.__module__)
-    not_resimulable = getattr(module, "ResimulationError", ValueError)
+    from rotor_sim_node.resimulate import ResimulationError, resimulate_command
 
     with Progress(transient=True, disable=as_json) as bar:
         task = bar.add_task("resimulating", total=None)
@@ -666,19 +660,31 @@ def _replay_resimulate(file: Path, tolerance: float, as_json: bool) -> None:
                     tolerance=tolerance,
                     progress=lambda done, total: bar.update(task, completed=done, total=total),
                 )
-            except not_resimulable as error:
+            except ResimulationError as error:
                 raise ValueError(str(error)) from None
 
         data = _run(resimulate)
 
     def render(d: dict[str, Any]) -> None:
-        for key, value in d.items():
-            if isinstance(value, dict):
-                typer.echo(f"{key}:")
-                for name, item in value.items():
-                    typer.echo(f"  {name}: {json.dumps(item)}")
-            else:
-                typer.echo(f"{key}: {value}")
+        typer.echo(
+            f"resimulated {d['file']}: {d['steps']} steps to {d['simulated_s']:.3f} s, "
+            f"{d['inputs_replayed']} inputs replayed, {d['wall_time_s']:.2f} s "
+            f"(recorded by rotor-sim {d['rotor_sim_version_recorded']})"
+        )
+        table = Table("topic", "compared", "identical", "missing", "extra",
+                      "max rel. deviation", "worst field", "matches")  # fmt: skip
+        for name, t in d["topics"].items():
+            worst = t["worst_field"] or ", ".join(t["mismatched_fields"])
+            table.add_row(
+                name, str(t["compared"]), str(t["identical"]), str(t["missing"]),
+                str(t["extra"]), f"{t['max_relative_deviation']:.3g}", worst,
+                "yes" if t["matches"] else "NO",
+            )  # fmt: skip
+        Console(width=max(Console().width, 112)).print(table)
+        if d["stalled_at_s"] is not None:
+            typer.echo(f"the resimulation stalled at {d['stalled_at_s']:.6f} s (a failing step)")
+        verdict = "matches" if d["matches"] else "DIFFERS from"
+        typer.echo(f"the solver {verdict} the recording (tolerance {d['tolerance']:g} relative)")
 
     _emit(data, as_json, render)
     if data.get("matches") is False:
