@@ -1,5 +1,13 @@
 """The node's MCAP recording, off the stepping thread and out of its process.
 
+Forms of the ``recording`` value: a path ending in ``.mcap`` (any case) is one bare MCAP file
+(its directory is created if missing; an existing file is overwritten); any other path is a
+rosbag2 bag directory (`rotor_sim_node.mcap_recorder.McapRecorder.bag`), which must not exist
+yet or be an empty directory (rosbag2 does not write into an existing bag): ``NAME/NAME_0.mcap``
+and ``NAME/metadata.yaml``, rewritten after every flush and at the end, so that ``ros2 bag play
+NAME`` plays it, also after a SIGKILL. Each topic's channel carries the QoS it was offered with
+(``qos`` of :class:`BackgroundRecorder`, else `rotor_sim_node.mcap_recorder.DEFAULT_QOS`).
+
 Hot path: the node serializes each message it publishes once
 (``rclpy.serialization.serialize_message``), publishes those bytes (``Publisher.publish`` takes
 serialized messages) and gives the same bytes to :class:`BackgroundRecorder`, which frames
@@ -31,38 +39,77 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from rclpy.serialization import serialize_message
 
 from rotor_sim_node.interfaces import type_name_of
+from rotor_sim_node.mcap_recorder import offered_qos_profiles
 
 FLUSH_INTERVAL_S = 0.5
-WRITER_MODULE = "rotor_sim_node.recording"
 """Wall-clock seconds between flushes of the recording to the file."""
+WRITER_MODULE = "rotor_sim_node.recording"
 
 # Frames on the pipe: a kind byte, then
-#   CHANNEL: u16 channel id, u16 topic length, u16 type length, topic, type (utf-8)
+#   CHANNEL: u16 channel id, u16 topic length, u16 type length, u32 QoS length, topic, type,
+#            QoS (the offered_qos_profiles list as JSON) (utf-8)
 #   MESSAGE: u16 channel id, u64 log time (ns), u32 data length, data
 _CHANNEL = 1
 _MESSAGE = 2
-_CHANNEL_HEAD = struct.Struct("<BHHH")
+_CHANNEL_HEAD = struct.Struct("<BHHHI")
 _MESSAGE_HEAD = struct.Struct("<BHQI")
 _STOP = object()
 
 
+def is_bag_path(value: str | Path) -> bool:
+    """Whether a ``recording`` value names a rosbag2 bag directory (module docstring): every
+    path but one ending in ``.mcap`` (any case), the single-file form."""
+    text = str(value)
+    return text.endswith(("/", os.sep)) or not Path(text).name.lower().endswith(".mcap")
+
+
 def recording_path_problem(value: Any) -> str:
-    """Why ``value`` cannot be the ``recording`` parameter ('' if fine: empty, or a file path
-    whose directory exists and is writable, or can be created)."""
+    """Why ``value`` cannot be the ``recording`` parameter ('' if fine): empty (no
+    recording); ``NAME.mcap``, a file path whose directory exists and is writable, or can be
+    created; or ``NAME`` (no ``.mcap``), a bag directory that does not exist and can be
+    created, or an empty writable directory (module docstring)."""
     if not isinstance(value, str):
-        return f"recording: must be a file path (string), got {value!r}"
+        return f"recording: must be a path (string), got {value!r}"
     if not value:
         return ""
     path = Path(value).expanduser()
-    if path.is_dir() or value.endswith(("/", os.sep)):
-        return f"recording: {value!r} is a directory; give a file path such as run.mcap"
-    if path.exists() and not os.access(path, os.W_OK):
+    if is_bag_path(value):
+        if path.name.lower().endswith(".mcap"):
+            return (
+                f"recording: {value!r}: a bag directory is named without .mcap; give "
+                "NAME.mcap for one MCAP file or NAME for a rosbag2 bag directory"
+            )
+        if path.is_dir():
+            try:
+                empty = not any(path.iterdir())
+            except OSError as error:
+                return f"recording: cannot read the directory {value!r}: {error.strerror}"
+            if not empty:
+                return (
+                    f"recording: {value!r} is a directory that is not empty; a bag directory "
+                    "must be new or empty (or give NAME.mcap for one MCAP file)"
+                )
+            if not os.access(path, os.W_OK | os.X_OK):
+                return f"recording: {value!r} is not writable"
+            return ""
+        if path.exists():
+            return (
+                f"recording: {value!r} is a file; a bag directory (a path without .mcap) must "
+                "be new or an empty directory, NAME.mcap is one MCAP file"
+            )
+    elif path.is_dir():
+        return (
+            f"recording: {value!r} is a directory; give a file path such as run.mcap, or a "
+            "new bag directory name without .mcap"
+        )
+    elif path.exists() and not os.access(path, os.W_OK):
         return f"recording: {value!r} exists and is not writable"
     parent = path.absolute().parent
     ancestor = parent
@@ -88,14 +135,22 @@ class BackgroundRecorder:
     Parameters
     ----------
     path : str or Path
-        The MCAP file; its directory is created if missing.
+        ``NAME.mcap``: the MCAP file, its directory created if missing; any other path: the
+        rosbag2 bag directory, created (it must not exist or be empty).
     flush_interval_s : float
         Wall-clock seconds between flushes.
     metadata : dict of str to dict of str to str, optional
         MCAP metadata records ``{name: {key: value}}`` written at the start (e.g. the node's
         run description, `rotor_sim_node.resimulate.run_metadata`).
+    qos : mapping of topic name to QoS, optional
+        The QoS each topic is offered with, for the channels' and metadata.yaml's
+        ``offered_qos_profiles`` (e.g. ``{pub.topic_name: pub.qos_profile}`` of a node's
+        publishers): an ``rclpy.qos.QoSProfile``, a mapping of its keys, or a list of them
+        (`rotor_sim_node.mcap_recorder.qos_entry`). Topics not in it get
+        `rotor_sim_node.mcap_recorder.DEFAULT_QOS`.
 
-    Raises OSError if the file cannot be created (the writer process says why).
+    Raises OSError if the file or directory cannot be created (the writer process says why),
+    ValueError for a QoS that is not one (naming the topic and the field).
     """
 
     BATCH = 512
@@ -107,8 +162,17 @@ class BackgroundRecorder:
         *,
         flush_interval_s: float = FLUSH_INTERVAL_S,
         metadata: dict[str, dict[str, str]] | None = None,
+        qos: Mapping[str, Any] | None = None,
     ) -> None:
+        self.bag = is_bag_path(path)
+        """True: a rosbag2 bag directory at ``path``; False: one MCAP file."""
         self.path = Path(path).expanduser().absolute()
+        self._qos: dict[str, list[dict[str, Any]]] = {}
+        for topic, spec in (qos or {}).items():
+            try:
+                self._qos[topic] = offered_qos_profiles(spec)
+            except ValueError as error:
+                raise ValueError(f"qos of {topic!r}: {error}") from None
         self.path.parent.mkdir(parents=True, exist_ok=True)
         package_root = str(Path(__file__).resolve().parents[1])
         env = dict(os.environ)
@@ -123,6 +187,7 @@ class BackgroundRecorder:
                 str(self.path),
                 str(flush_interval_s),
                 json.dumps(metadata or {}),
+                "bag" if self.bag else "file",
             ],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
@@ -173,7 +238,9 @@ class BackgroundRecorder:
         channel = len(self._channels) + 1
         self._channels[topic] = channel
         t, n = topic.encode(), type_name.encode()
-        self._frames.append(_CHANNEL_HEAD.pack(_CHANNEL, channel, len(t), len(n)) + t + n)
+        q = json.dumps(self._qos.get(topic) or offered_qos_profiles(None)).encode()
+        head = _CHANNEL_HEAD.pack(_CHANNEL, channel, len(t), len(n), len(q))
+        self._frames.append(head + t + n + q)
         return channel
 
     def hand_over(self) -> None:
@@ -239,17 +306,19 @@ class BackgroundRecorder:
 
 # --- the writer process ---------------------------------------------------------------------
 def _writer_main(argv: list[str]) -> int:
-    """``python -m rotor_sim_node.recording PATH FLUSH_INTERVAL_S [METADATA_JSON]``: frames on
-    stdin to the MCAP file PATH (after the metadata records ``{name: {key: value}}``); says
-    ``ok`` (or the error) on stdout once the file is open, ``written N`` at the end."""
+    """``python -m rotor_sim_node.recording PATH FLUSH_INTERVAL_S [METADATA_JSON [file|bag]]``:
+    frames on stdin to the MCAP file or bag directory PATH (by `is_bag_path` if not said; after
+    the metadata records ``{name: {key: value}}``); says ``ok`` (or the error) on stdout once
+    the file is open, ``written N`` at the end."""
     from rotor_sim_node.mcap_recorder import McapRecorder
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # stop at the end of the pipe, not before
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     path, interval = argv[0], float(argv[1])
+    bag = argv[3] == "bag" if len(argv) > 3 else is_bag_path(path)
     out = sys.stdout
     try:
-        recorder = McapRecorder(path)
+        recorder = McapRecorder.bag(path) if bag else McapRecorder(path)
         for name, data in json.loads(argv[2] if len(argv) > 2 else "{}").items():
             recorder.add_metadata(name, data)
     except OSError as error:
@@ -293,14 +362,16 @@ def _writer_main(argv: list[str]) -> int:
                 elif kind == _CHANNEL:
                     if pos + _CHANNEL_HEAD.size > end:
                         break
-                    _, channel, nt, nn = _CHANNEL_HEAD.unpack_from(buffer, pos)
+                    _, channel, nt, nn, nq = _CHANNEL_HEAD.unpack_from(buffer, pos)
                     start = pos + _CHANNEL_HEAD.size
-                    if start + nt + nn > end:
+                    if start + nt + nn + nq > end:
                         break
                     topic = bytes(buffer[start : start + nt]).decode()
                     type_name = bytes(buffer[start + nt : start + nt + nn]).decode()
+                    qos = json.loads(bytes(buffer[start + nt + nn : start + nt + nn + nq]))
+                    recorder.declare_topic(topic, type_name, qos)
                     channels[channel] = (topic, type_name)
-                    pos = start + nt + nn
+                    pos = start + nt + nn + nq
                 else:
                     raise ValueError(f"bad frame kind {kind} at {pos}")
             del buffer[:pos]
