@@ -10,6 +10,7 @@ shares no state with the node (a fresh FlightSession from the file's metadata).
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 from typing import Any
@@ -197,3 +198,23 @@ def test_a_file_without_run_metadata_is_refused(tmp_path: Path) -> None:
         resimulate(not_mcap)
     with pytest.raises(ResimulationError, match="no such file"):
         resimulate(tmp_path / "missing.mcap")
+
+
+def test_the_cli_exits_1_when_the_outputs_differ(recording: Path, tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from rotor_sim_node.cli import app
+
+    runner = CliRunner()
+    same = runner.invoke(app, ["replay", str(recording), "--resimulate"])
+    assert same.exit_code == 0, same.output
+    assert "matches the recording" in same.output
+    dropped = tmp_path / "dropped.mcap"
+    _rewrite(recording, dropped, lambda t, m: None if t == "/pitch_controls" else m)
+    differs = runner.invoke(app, ["replay", str(dropped), "--resimulate", "--json"])
+    assert differs.exit_code == 1, differs.output
+    report = json.loads(differs.output)
+    assert report["matches"] is False and report["inputs_replayed"] == 3
+    wide = {"COLUMNS": "200"}  # the error box would wrap the message
+    bad = runner.invoke(app, ["replay", str(tmp_path / "none.mcap"), "--resimulate"], env=wide)
+    assert bad.exit_code == 2 and "no such file" in bad.output
