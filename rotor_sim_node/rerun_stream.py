@@ -390,6 +390,11 @@ class RerunStream:
         """True after :meth:`close`."""
         return self._closed
 
+    @property
+    def viewer_pid(self) -> int | None:
+        """serve: the process id (and process group id) of the viewer server; else None."""
+        return None if self._server is None else self._server.process.pid
+
     def log_step(self, out: Outputs) -> None:
         """Log the outputs of the step just taken (``out.time_s`` must be the simulation's
         time: the 3-D geometry reads the simulation's state)."""
