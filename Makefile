@@ -32,7 +32,8 @@ $(VENV)/.installed: $(VENV)/.deps $(MSG_SOURCES)
 
 # The main job: the node flies the stiff in-plane rotor with the 1/rev absorber at the paper's
 # baseline flight state (the preset's [flight]): it trims, flies RUN_DURATION_S simulated
-# seconds as fast as it can, records recordings/$(RUN_NAME).mcap and prints a summary.
+# seconds as fast as it can, records recordings/$(RUN_NAME).mcap and .rrd (Rerun) and prints
+# a summary.
 RUN_NAME ?= 1rev-absorber-$(shell date -u +%Y%m%d-%H%M%S)
 RUN_DURATION_S ?= 5.0
 run: setup
@@ -40,7 +41,8 @@ run: setup
 	$(BIN)/rotor-sim-node --ros-args \
 	  -p preset:=stiff-inplane-1rev-absorber -p control_mode:=trim -p azimuth_step_deg:=1.0 \
 	  -p real_time_factor:=0.0 -p duration_s:=$(RUN_DURATION_S) \
-	  -p recording:=recordings/$(RUN_NAME).mcap
+	  -p recording:=recordings/$(RUN_NAME).mcap \
+	  -p rerun:=save -p rerun_target:=recordings/$(RUN_NAME).rrd
 
 lint: setup
 	$(BIN)/ruff check .

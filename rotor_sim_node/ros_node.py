@@ -26,6 +26,12 @@ recording          string  MCAP file to record to (its directory must exist or b
                            creatable); empty: no recording
 lockstep           bool    true: no stepping on the timer, only through the ``advance``  yes
                            service (below); false (default): the timer steps
+rerun              string  Rerun stream (`rotor_sim_node.rerun_stream`): ``none``        yes
+                           (default), ``save`` (an .rrd file), ``connect`` (a running
+                           viewer), ``serve`` (a web viewer on 127.0.0.1 only)
+rerun_target       string  save: the .rrd path; connect: the viewer URL ('' default)    yes
+rerun_web_port     int     serve: web viewer port (9090; 0: a free one)                yes
+rerun_grpc_port    int     serve: the stream's port (9876; 0: a free one)              yes
 =================  ======  ==========================================================  =========
 
 Topics (relative names move with ``-r __ns:=/x``; ``/clock`` and ``/diagnostics`` are global)
@@ -197,6 +203,12 @@ from rotor_sim_node import conversions as cv
 from rotor_sim_node.flight_session import CONTROL_MODES, FlightSession, StepResult, whole_steps
 from rotor_sim_node.interfaces import type_name_of
 from rotor_sim_node.recording import BackgroundRecorder, recording_path_problem
+from rotor_sim_node.rerun_stream import (
+    open_rerun_stream,
+    rerun_mode_problem,
+    rerun_port_problem,
+    rerun_target_problem,
+)
 from rotor_sim_node.resimulate import METADATA_NAME as RUN_METADATA
 from rotor_sim_node.resimulate import PARAMETER_EVENTS, run_metadata
 from solver.overrides import apply_changes
@@ -351,6 +363,42 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
             constraints="a file path whose directory exists or can be created",
         ),
     ),
+    "rerun": (
+        "none",
+        _descriptor(
+            "Rerun stream: none, save (an .rrd file), connect (a running viewer), serve (a web "
+            "viewer on 127.0.0.1)",
+            ParameterType.PARAMETER_STRING,
+            read_only=True,
+            constraints="none, save, connect or serve",
+        ),
+    ),
+    "rerun_target": (
+        "",
+        _descriptor(
+            "save: the .rrd path; connect: the viewer URL ('' for the default); serve: ''",
+            ParameterType.PARAMETER_STRING,
+            read_only=True,
+        ),
+    ),
+    "rerun_web_port": (
+        9090,
+        _descriptor(
+            "serve: the web viewer's port on 127.0.0.1 (0: a free one)",
+            ParameterType.PARAMETER_INTEGER,
+            read_only=True,
+            integer=(0, 65535),
+        ),
+    ),
+    "rerun_grpc_port": (
+        9876,
+        _descriptor(
+            "serve: the port the web viewer reads the stream from on 127.0.0.1 (0: a free one)",
+            ParameterType.PARAMETER_INTEGER,
+            read_only=True,
+            integer=(0, 65535),
+        ),
+    ),
     "lockstep": (
         False,
         _descriptor(
@@ -444,6 +492,13 @@ class RotorSimNode(Node):
         )
         if p["recording"]:
             self._start_recording(p["recording"])
+        self.rerun = open_rerun_stream(
+            self.sim, p["rerun"], p["rerun_target"],
+            web_port=p["rerun_web_port"], grpc_port=p["rerun_grpc_port"],
+        )  # fmt: skip
+        if self.rerun is not None:
+            where = self.rerun.web_url or self.rerun.url or self.rerun.path
+            self.get_logger().info(f"Rerun ({p['rerun']}): {where}")
 
         if self.session.mode == "trim":
             self._trim(self.session.flight)
@@ -526,8 +581,15 @@ class RotorSimNode(Node):
         else:
             self.get_logger().info(f"recorded {recording.written} messages to {recording.path}")
 
+    def close_rerun(self) -> None:
+        """Send the rest of the Rerun stream and end it (idempotent; stops a served viewer)."""
+        rerun = getattr(self, "rerun", None)
+        if rerun is not None:
+            rerun.close()
+
     def destroy_node(self) -> None:
         self.close_recording()
+        self.close_rerun()
         super().destroy_node()
 
     # --- parameters ------------------------------------------------------------------------
@@ -564,9 +626,16 @@ class RotorSimNode(Node):
                 return f"duration_s: must be >= 0 (0: until stopped), got {value!r}"
         elif name == "recording":
             return recording_path_problem(value)
+        elif name == "rerun":
+            return rerun_mode_problem(value)
+        elif name in ("rerun_web_port", "rerun_grpc_port"):
+            return rerun_port_problem(name, value)
         return ""
 
     def _combination_problem(self, p: dict[str, Any]) -> str:
+        problem = rerun_target_problem(p["rerun"], p["rerun_target"])
+        if problem:
+            return problem
         if p["control_mode"] == "trim" and not p["air_loads"]:
             return "control_mode: trim needs the air loads on (air_loads is false); use external"
         if p["air_loads"] and not whole_steps(float(p["azimuth_step_deg"])):
@@ -645,7 +714,12 @@ class RotorSimNode(Node):
 
         def progress(p: Any) -> None:
             time_s = self.sim.time_s
-            self._send(self._pub_trim, messages.trim_progress(time_s, p, flight), time_s)
+            msg = messages.trim_progress(time_s, p, flight)
+            self._send(self._pub_trim, msg, time_s)
+            if self.rerun is not None:
+                controls = (msg.collective_rad, msg.lateral_cyclic_rad, msg.longitudinal_cyclic_rad)
+                measured = (msg.thrust_coefficient, msg.beta_1c_rad, msg.beta_1s_rad)
+                self.rerun.log_trim(controls, measured, False)
 
         self.get_logger().info(
             f"trimming to mu {flight.advance_ratio:g}, C_T {flight.thrust_coefficient:g}, "
@@ -661,6 +735,8 @@ class RotorSimNode(Node):
         assert result is not None
         time_s = self.sim.time_s
         self._send(self._pub_trim, messages.trim_result(time_s, result, flight), time_s)
+        if self.rerun is not None:
+            self.rerun.log_trim(result.trim.controls_rad, result.trim.measured, result.converged)
         theta = ", ".join(f"{math.degrees(v):.3f}" for v in result.trim.controls_rad)
         if result.converged:
             self.get_logger().info(f"{result.message}: controls ({theta}) deg, holding them")
@@ -703,8 +779,12 @@ class RotorSimNode(Node):
         if summary is not None:
             harmonics = self._output_messages.harmonics(summary)
             self._send(self._pub_harmonics, harmonics, summary.end_time_s)
+            if self.rerun is not None:
+                self.rerun.log_revolution(summary)
         if self.counters.steps % self._publish_every == 0:
             self._publish(out)
+            if self.rerun is not None:
+                self.rerun.log_step(out)
 
     def _publish(self, out: Outputs) -> None:
         t = out.time_s
@@ -765,6 +845,8 @@ class RotorSimNode(Node):
         finally:
             if self.recording is not None:
                 self.recording.hand_over()
+            if self.rerun is not None:
+                self.rerun.flush()
         response.time_s = self.sim.time_s
         response.step_count = self.counters.steps
         out = self.session.last_outputs
@@ -856,7 +938,8 @@ class RotorSimNode(Node):
             flown = sim.time_s - self._run_start_s
             lines.append(
                 f"  pace: achieved real-time factor {flown / wall:.2f} over {wall:.2f} s of "
-                f"wall time (real_time_factor {self._rtf:g}; 0 = as fast as possible)"
+                f"wall time (real_time_factor {self._rtf:g}; 0 = as fast as possible), "
+                f"{self.counters.overruns} overruns"
             )
         recording = self.recording
         if recording is not None:
@@ -865,6 +948,12 @@ class RotorSimNode(Node):
                 "messages); replay with `rotor-sim replay FILE --publish`, check with "
                 "`rotor-sim replay FILE --resimulate`, or open in Foxglove / PlotJuggler"
             )
+        rerun = self.rerun
+        if rerun is not None:
+            if rerun.path is not None:
+                lines.append(f"  rerun: {rerun.path}; open with `.venv/bin/rerun {rerun.path}`")
+            elif rerun.web_url:
+                lines.append(f"  rerun: served at {rerun.web_url}")
         return lines
 
     def _finish(self) -> None:
@@ -875,6 +964,8 @@ class RotorSimNode(Node):
         )
         self._publish_diagnostics()
         self.close_recording()
+        if self.rerun is not None and self.rerun.mode == "save":
+            self.rerun.close()  # the file complete; a viewer stays up until the node ends
 
     # --- diagnostics -----------------------------------------------------------------------
     def diagnostics_values(self) -> dict[str, str]:
