@@ -369,14 +369,23 @@ def sweep_cli(
     beta1s_deg: Annotated[float | None, typer.Option(help="trim: beta_1s (deg).")] = None,
     shaft_angle_deg: Annotated[float | None, typer.Option(help="trim: shaft (deg).")] = None,
     rpm: Annotated[float | None, typer.Option(help="modes: rotor speed (rpm).")] = None,
+    warm_start: Annotated[
+        bool,
+        typer.Option(
+            "--warm-start/--no-warm-start",
+            help="trim: start a point from its neighbour's trimmed controls along the first"
+            " varied field (chains of 8 values; the same serial and distributed).",
+        ),
+    ] = True,
     set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """A grid of preset fields and analysis options, each point a modes, shake or trim run,
-    on Dask (a LocalCluster by default); a failed point is reported in its row."""
+    on Dask (a LocalCluster by default); a failed point is reported in its row. Ctrl-C
+    writes the finished rows (the others: error "cancelled") and exits 130."""
     from rich.progress import Progress
 
-    from solver.sweep import parse_vary, run_sweep, write_table
+    from solver.sweep import CANCELLED, SweepInterrupted, parse_vary, run_sweep, write_table
     from solver.sweep import plot as plot_rows
 
     given = {
@@ -391,14 +400,24 @@ def sweep_cli(
 
     def sweep(**kwargs: Any) -> dict[str, Any]:
         varies = [parse_vary(text) for text in vary]
+        interrupted = False
         with Progress(transient=True, disable=as_json) as bar:
             task = bar.add_task(f"{analysis} sweep", total=None)
-            rows = run_sweep(
-                **kwargs,
-                varies=varies,
-                progress=lambda done, total: bar.update(task, completed=done, total=total),
-            )
-        data: dict[str, Any] = {"rows": rows, "failed": sum(1 for r in rows if r["error"])}
+            try:
+                rows = run_sweep(
+                    **kwargs,
+                    varies=varies,
+                    progress=lambda done, total: bar.update(task, completed=done, total=total),
+                )
+            except SweepInterrupted as stop:
+                rows, interrupted = stop.rows, True
+        cancelled = sum(1 for r in rows if r["error"] == CANCELLED)
+        data: dict[str, Any] = {
+            "rows": rows,
+            "failed": sum(1 for r in rows if r["error"]) - cancelled,
+            "cancelled": cancelled,
+            "interrupted": interrupted,
+        }
         if out is not None:
             data["out"] = str(write_table(rows, out))
         if plot is not None:
@@ -413,18 +432,22 @@ def sweep_cli(
         changes=_changes(set_),
         scheduler=scheduler,
         workers=workers,
+        warm_start=warm_start,
     )
 
     def render(d: dict[str, Any]) -> None:
-        typer.echo(f"{len(d['rows'])} points, {d['failed']} failed")
+        typer.echo(f"{len(d['rows'])} points, {d['failed']} failed, {d['cancelled']} cancelled")
         for row in d["rows"]:
-            if row["error"]:
+            if row["error"] and row["error"] != CANCELLED:
                 typer.echo(f"failed: {row['error']}", err=True)
         for key in ("out", "plot"):
             if d.get(key):
                 typer.echo(f"wrote {d[key]}")
 
     _emit(data, as_json, render)
+    if data["interrupted"]:
+        typer.echo("interrupted: the points not finished were cancelled", err=True)
+        raise typer.Exit(130)
 
 
 @app.command("bench")

@@ -307,6 +307,7 @@ def trim_command(
     save_state: str | Path | None = None,
     changes: Mapping[str, Any] | None = None,
     progress: Callable[[Any], None] | None = None,
+    initial_controls_deg: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
     """Wind-tunnel trim of a preset in forward flight and its periodic loads (Sec. II-F,
     II-G; `solver.flight.trim_rotor`), with the air loads on.
@@ -322,7 +323,9 @@ def trim_command(
     ``wall_time_s``, the history of every revolution and a ``message``) plus ``preset`` and,
     with ``save_state``, ``saved_state`` (the file: `solver.snapshots`). A target out of
     reach ends with ``converged`` false and the history, not an exception.
-    ``progress(solver.flight.TrimProgress)`` after every revolution.
+    ``progress(solver.flight.TrimProgress)`` after every revolution. ``initial_controls_deg``
+    (``{"theta0", "theta1c", "theta1s"}``, deg, as ``controls_deg``) starts the trim there
+    instead of at the closed-form collective (a sweep's warm start from its neighbour).
     """
     from solver.flight import DEFAULT_MAX_REVOLUTIONS
     from solver.simulation import RotorSimulation
@@ -369,9 +372,19 @@ def trim_command(
         max_revolutions = DEFAULT_MAX_REVOLUTIONS
     if isinstance(max_revolutions, bool) or not 1 <= max_revolutions <= 10_000:
         raise ParameterError(f"--max-revolutions: must be in 1..10000, got {max_revolutions}")
+    initial = None
+    if initial_controls_deg is not None:
+        keys = ("theta0", "theta1c", "theta1s")
+        if not isinstance(initial_controls_deg, Mapping) or set(initial_controls_deg) != set(keys):
+            raise ParameterError(f"initial_controls_deg: needs exactly the keys {keys}")
+        for key in keys:
+            _check_number(initial_controls_deg[key], f"initial_controls_deg.{key}", signed=True)
+        initial = [math.radians(initial_controls_deg[key]) for key in keys]
     model = model.with_changes(aerodynamics_enabled=True, flight=flight)
     sim = RotorSimulation(model, azimuth_step_deg)
-    result = sim.trim(flight, max_revolutions=max_revolutions, progress=progress)
+    result = sim.trim(
+        flight, max_revolutions=max_revolutions, progress=progress, initial_controls_rad=initial
+    )
     data = {"preset": model.name} | result.to_json()
     if save_state is not None:
         data["saved_state"] = str(

@@ -15,15 +15,36 @@ The points run on a Dask cluster: a `distributed.LocalCluster` of ``workers`` si
 processes by default (nothing to set up), or an existing scheduler by its address
 (``dask scheduler`` / ``dask worker ADDRESS`` on other machines). Rows come back in grid order
 whatever order the points finish in, so a serial and a distributed sweep give the same table.
+
+Warm starts (trim): a point starts from the trimmed controls of its neighbour, the previous
+value of the first varied field with the other fields equal (`warm_neighbours`), when that
+neighbour converged; otherwise from the closed-form collective, as a single trim does. The
+chains are cut into blocks of `WARM_BLOCK` values of the first field, each block's first point
+cold: the blocks run in parallel, and as they depend on the grid alone (not on the workers or
+on the order points finish in), a serial and a distributed sweep start every point from the
+same controls and give the same table, bit for bit. On the Fig. 18 sweep (31 tunings) this
+took 23 % fewer revolutions than cold trims at the same accuracy (benchmarks/README.md);
+the state (the neighbour's periodic blade motion) as a start too saved 62 % but stopped the
+trims early, loads up to 5.6 % off, and is not used. A warm-started trim converges to the
+same trim within its tolerances, not to the same digits as a cold one (the ``warm_started``
+column says which started warm): 0.01 deg of control, about 1 % of the 1/rev and 3 % of the
+2/rev root lag moment.
+
+Ctrl-C: the points not finished are cancelled, the cluster made here is closed, and
+`SweepInterrupted` (a KeyboardInterrupt) carries the whole table: the finished rows, and the
+others with their inputs and ``error`` ``"cancelled"`` (so the table shows what is missing).
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import itertools
 import math
+import signal
+import threading
 import tomllib
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -118,18 +139,66 @@ def option_names(analysis: str) -> set[str]:
     import inspect
 
     skip = {"preset", "changes", "progress", "status", "save_state", "output"}
+    skip.add("initial_controls_deg")  # the sweep's warm start, not a user's option
     return set(inspect.signature(_command(analysis)).parameters) - skip
 
 
 MODE_COLUMNS = ("frequency_hz", "per_rev", "damping_ratio", "stable")
 """What a modes sweep reports of every mode (`solver.commands.modes_command`)."""
 
+WARM_BLOCK = 8
+"""Values of the first varied field per warm-start chain at most, by default: long enough that
+most points start warm (27 of 31 on the Fig. 18 sweep), short enough for as many chains as a
+few workers."""
+
+WARM_CHAINS = 4
+"""Chains the first varied field is cut into at least by default (when it has that many
+values): a short sweep is not one chain that a single worker runs."""
+
+CANCELLED = "cancelled"
+"""The ``error`` of a point Ctrl-C stopped before it finished."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C during `run_sweep`: ``rows``, the whole table in grid order, the points that did
+    not finish with ``error`` `CANCELLED`."""
+
+    def __init__(self, rows: list[dict[str, Any]]) -> None:
+        self.rows = rows
+        done = sum(1 for r in rows if r["error"] != CANCELLED)
+        super().__init__(f"sweep interrupted: {done} of {len(rows)} points finished")
+
+
+def warm_neighbours(sizes: Sequence[int], block: int | None = None) -> list[int | None]:
+    """For every point of a grid of ``sizes`` values per field (grid order, the first field
+    slowest), the index of the point its trim starts from: the previous value of the first
+    field, the others equal; None (cold) for the first value of each block of ``block``
+    values (default ``min(WARM_BLOCK, ceil(sizes[0] / WARM_CHAINS))``). A function of the
+    grid alone."""
+    total = math.prod(sizes)
+    if total == 0:
+        return []
+    if block is None:
+        block = min(WARM_BLOCK, math.ceil(sizes[0] / WARM_CHAINS))
+    if isinstance(block, bool) or not isinstance(block, int) or block < 1:
+        raise ParameterError(f"warm_block: must be an integer >= 1, got {block!r}")
+    stride = total // sizes[0]
+    return [k - stride if (k // stride) % block else None for k in range(total)]
+
+
+def _warm_controls(previous: Mapping[str, Any] | None) -> dict[str, float] | None:
+    """The trimmed controls (deg) of a neighbour's row, None unless it trimmed."""
+    if previous is None or previous.get("error") or previous.get("converged") is not True:
+        return None
+    return {k: previous[f"controls_deg.{k}"] for k in ("theta0", "theta1c", "theta1s")}
+
 
 def run_point(
     analysis: str, preset: str, point: Mapping[str, Any], options: Mapping[str, Any],
-    changes: Mapping[str, Any],
+    changes: Mapping[str, Any], previous: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:  # fmt: skip
-    """One point: the row of inputs and flattened outputs; a failure in the ``error`` column."""
+    """One point: the row of inputs and flattened outputs; a failure in the ``error`` column.
+    A trim starts from the controls of ``previous`` (its neighbour's row) if that trimmed."""
     names = option_names(analysis)
     kwargs = dict(options)
     point_changes = dict(changes)
@@ -140,6 +209,11 @@ def run_point(
         else:
             point_changes[field] = value
     row: dict[str, Any] = {**point, **options}
+    if analysis == "trim":
+        warm = _warm_controls(previous)
+        row["warm_started"] = warm is not None
+        if warm is not None:
+            kwargs["initial_controls_deg"] = warm
     try:
         data = _command(analysis)(preset, changes=point_changes, **kwargs)
     except Exception as error:  # a failed point is reported in its row
@@ -182,12 +256,17 @@ def run_sweep(
     scheduler: str | None = None,
     workers: int | None = None,
     progress: Callable[[int, int], None] | None = None,
+    warm_start: bool = True,
+    warm_block: int | None = None,
 ) -> list[dict[str, Any]]:
     """The rows of the sweep, in grid order (module docstring). ``workers = 0`` runs the
     points in this process, one after the other (the reference a cluster must reproduce);
     otherwise on Dask: ``scheduler`` an address, else a LocalCluster of ``workers`` (default
-    2) processes. ``progress(done, total)`` after every point. Ctrl-C cancels the points
-    not finished and returns those that are."""
+    2) processes. ``progress(done, total)`` after every point. A trim sweep with
+    ``warm_start`` starts points from their neighbour's controls in chains of ``warm_block``
+    values of the first field (`warm_neighbours`). Ctrl-C (a KeyboardInterrupt, also from
+    ``progress``) cancels the points not finished and raises `SweepInterrupted` with the
+    table."""
     options = dict(options or {})
     changes = dict(changes or {})
     names = option_names(analysis)
@@ -197,52 +276,123 @@ def run_sweep(
     points = grid(varies)
     if not points:
         raise ParameterError("--vary: the grid has no points")
-    total = len(points)
-    rows: list[dict[str, Any] | None] = [None] * total
+    neighbours = warm_neighbours([len(v.values) for v in varies], warm_block)
+    if analysis != "trim" or not warm_start:
+        neighbours = [None] * len(points)
     if workers == 0:
+        rows, interrupted = _run_serial(
+            preset, analysis, points, neighbours, options, changes, progress
+        )
+    else:
+        rows, interrupted = _run_on_dask(
+            preset, analysis, points, neighbours, options, changes, scheduler, workers, progress
+        )
+    if interrupted:
+        raise SweepInterrupted(
+            [r if r is not None else {**p, **options, "error": CANCELLED}
+             for p, r in zip(points, rows, strict=True)]
+        )  # fmt: skip
+    return [r for r in rows if r is not None]
+
+
+_Rows = tuple[list[dict[str, Any] | None], bool]
+
+
+def _run_serial(preset, analysis, points, neighbours, options, changes, progress) -> _Rows:
+    """The points one after the other in grid order (every neighbour comes first): the rows
+    (None: not finished) and whether a KeyboardInterrupt stopped them."""
+    rows: list[dict[str, Any] | None] = [None] * len(points)
+    try:
         for k, point in enumerate(points):
-            rows[k] = run_point(analysis, preset, point, options, changes)
+            previous = None if neighbours[k] is None else rows[neighbours[k]]
+            rows[k] = run_point(analysis, preset, point, options, changes, previous)
             if progress is not None:
-                progress(k + 1, total)
-        return [r for r in rows if r is not None]
-    return _run_on_dask(preset, analysis, points, options, changes, scheduler, workers, progress)
+                progress(k + 1, len(points))
+    except KeyboardInterrupt:
+        return rows, True
+    return rows, False
 
 
-def _run_on_dask(preset, analysis, points, options, changes, scheduler, workers, progress):
+def _run_on_dask(
+    preset, analysis, points, neighbours, options, changes, scheduler, workers, progress
+) -> _Rows:
+    """The points as Dask futures, each warm-started one depending on its neighbour's (the
+    scheduler runs the chains side by side): the rows (None: not finished) and whether a
+    KeyboardInterrupt stopped them. Then the futures not finished are cancelled; the cluster
+    made here is closed either way."""
     from distributed import Client, LocalCluster, as_completed
 
     total = len(points)
     rows: list[dict[str, Any] | None] = [None] * total
-    cluster = None
-    if scheduler is None:
-        n = 2 if workers is None else int(workers)
-        if n < 1:
-            raise ParameterError(f"--workers: must be >= 0, got {workers}")
-        cluster = LocalCluster(
-            n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-            env={"OPENBLAS_NUM_THREADS": "1"},
-        )  # fmt: skip
-    client = Client(scheduler if cluster is None else cluster)
+    interrupted = False
+    n = 2 if workers is None else workers
+    if scheduler is None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
+        raise ParameterError(f"--workers: must be an integer >= 0, got {workers!r}")
+    cluster = client = None
+    futures: list[Any] = []
     try:
-        futures = [
-            client.submit(run_point, analysis, preset, point, options, changes, pure=False)
-            for point in points
-        ]
+        if scheduler is None:
+            with _children_ignore_interrupt():
+                cluster = LocalCluster(
+                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                    env={"OPENBLAS_NUM_THREADS": "1"},
+                )  # fmt: skip
+        client = Client(scheduler if cluster is None else cluster)
+        for k, point in enumerate(points):
+            previous = None if neighbours[k] is None else futures[neighbours[k]]
+            futures.append(
+                client.submit(
+                    run_point, analysis, preset, point, options, changes, previous, pure=False
+                )
+            )
         index = {f.key: k for k, f in enumerate(futures)}
         done = 0
-        try:
-            for future in as_completed(futures):
-                rows[index[future.key]] = future.result()
-                done += 1
-                if progress is not None:
-                    progress(done, total)
-        except KeyboardInterrupt:
+        for future in as_completed(futures):
+            k = index[future.key]
+            rows[k] = _row_of(future, points[k], options)
+            done += 1
+            if progress is not None:
+                progress(done, total)
+    except KeyboardInterrupt:
+        interrupted = True
+        if client is not None:
             client.cancel([f for f in futures if not f.done()])
+            for k, f in enumerate(futures):  # finished before the cancel, not yet collected
+                if rows[k] is None and f.status == "finished":
+                    rows[k] = _row_of(f, points[k], options)
     finally:
-        client.close()
+        if client is not None:
+            client.close()
         if cluster is not None:
             cluster.close()
-    return [r for r in rows if r is not None]
+    return rows, interrupted
+
+
+@contextlib.contextmanager
+def _children_ignore_interrupt() -> Iterator[None]:
+    """SIGINT ignored while the LocalCluster starts its worker processes, which keep that
+    disposition (Python installs its KeyboardInterrupt handler only over the default). A
+    Ctrl-C at a terminal reaches the whole process group: the workers would die, each with a
+    traceback, and lose the rows they hold; this process cancels and closes them instead.
+    (A Ctrl-C during those seconds of start-up is ignored.)"""
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers belong to the main thread
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _row_of(future: Any, point: Mapping[str, Any], options: Mapping[str, Any]) -> dict[str, Any]:
+    """A finished future's row; a task that failed outside `run_point` (a worker lost) gives
+    the point's row with its error."""
+    try:
+        row: dict[str, Any] = future.result()
+    except Exception as error:
+        return {**point, **options, "error": f"{type(error).__name__}: {error}"}
+    return row
 
 
 def write_table(rows: Sequence[Mapping[str, Any]], path: str | Path) -> Path:
