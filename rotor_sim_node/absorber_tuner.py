@@ -55,9 +55,10 @@ max_revolutions         int     stop after this many revolutions seen; 0: never 
 stop_when_converged     bool    stop once converged and the held J measured                false
 ======================  ======  =========================================================  =======
 
-The defaults are for the shipped ``stiff-inplane-1rev-absorber`` at 300 rpm: there the trim or
-the step diverges at 5.5-5.8 Hz (the centrifugally softened absorber, 5 Hz rotating-frame
-stiffness zero) and the coupled mode's 1/rev resonance sits near 7.5 Hz.
+The defaults are for the shipped ``stiff-inplane-1rev-absorber`` at 300 rpm: below them the
+centrifugally softened absorber (no rotating-frame stiffness at 5 Hz) spoils the trim
+(offline at 1 %: 5.5 Hz diverged, 5.8 Hz did not trim), above them the coupled mode's 1/rev
+resonance sits near 7.5 Hz.
 
 Topics (relative names move with ``-r __ns:=/x``, as the node's)
 -----------------------------------------------------------------
@@ -308,6 +309,8 @@ class TunerCore:
         self.restarts: list[tuple[int, str]] = []
         self.hold_reference_nm = math.nan
         self.held_nm = math.nan
+        self.initial_moment_nm = math.nan
+        """J of the first revolution received, before any command (N m)."""
         self.first_moment_nm = math.nan
         """J of the search's first evaluation since the last (re)start (N m)."""
         self.converged_at: list[int] = []
@@ -334,6 +337,12 @@ class TunerCore:
             return self.restart(f"the revolution count went back to {revolution}")
         self.last_revolution = revolution
         if self.state == WAITING:
+            self.initial_moment_nm = moment_nm
+            self._log(
+                "info",
+                f"revolution {revolution}: 1/rev root lag moment {moment_nm:.1f} N m with the "
+                f"tuning in force; starting at {self.settings.start_frequency_hz:g} Hz",
+            )
             return self._begin(self.settings.start_frequency_hz)
         if self.state == FAILED or revolution <= self._settle_until:
             return None
@@ -748,6 +757,8 @@ class AbsorberTunerNode(Node):
         self.finished = True
         core = self.core
         best = "none" if core.best_hz is None else f"{core.best_hz:.3f} Hz, {core.best_nm:.1f} N m"
+        if core.state == HOLDING and math.isfinite(core.held_nm):
+            best += f" (held: {core.held_nm:.1f} N m)"
         self.get_logger().info(
             f"stopped ({reason}) after {self.revolutions_seen} revolutions: state {core.state}, "
             f"best {best}, {len(core.evaluations)} evaluations, {len(core.restarts)} restarts"
@@ -764,6 +775,7 @@ class AbsorberTunerNode(Node):
             "commanded_frequency_hz": "" if commanded is None else f"{commanded:.4f}",
             "best_frequency_hz": "" if core.best_hz is None else f"{core.best_hz:.4f}",
             "best_moment_nm": "" if core.best_hz is None else f"{core.best_nm:.2f}",
+            "initial_moment_nm": f"{core.initial_moment_nm:.2f}",
             "first_moment_nm": f"{core.first_moment_nm:.2f}",
             "held_moment_nm": f"{core.held_nm:.2f}",
             "step_hz": "" if search is None else f"{search.step_hz:g}",

@@ -273,8 +273,14 @@ def reference() -> dict[str, Any]:
     sim = rotor()
     assert sim.trim().converged
     start = sim.snapshot()
+    recorder = RevolutionRecorder.for_azimuth_step(STEP_DEG, channels=("root_lag_moment_blade_nm",))
+    summary = None
+    out = None
+    while summary is None:
+        out = sim.step(NO_CHANGE, out)
+        summary = recorder.push(out)
     scan = held_scan(sim, start, [6.6, 6.65, 6.7, 6.75, 6.8])
-    return {**scan, "sim": sim, "start": start}
+    return {**scan, "sim": sim, "start": start, "trimmed_nm": one_per_rev(summary)}
 
 
 NODE = {
@@ -327,10 +333,21 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
     graph: list[Node],
     reference: dict[str, Any],
 ) -> None:
-    """From 6.0 Hz (1/rev moment 3114 N m) to 6.725 Hz (1571 N m, -50 %) in 16 evaluations,
-    409 revolutions; then 300 -> 280 rpm: the restart at 6.725 x 280/300 = 6.277 Hz and the
-    new optimum near 6.25 Hz. The offline held scan's optimum: 6.730 Hz, 1576.4 N m at 6.75 Hz
-    on its 0.05 Hz grid; the trimmed rotors': 6.73 Hz.
+    """Measured: from 6.0 Hz (3113.7 N m) to 6.725 Hz (1570.6 N m, -50 %) in 16 evaluations,
+    409 revolutions; the offline held scan's optimum 6.726 Hz (its best point 1576.7 N m at
+    6.75 Hz; at 6.725 Hz 1570.8 N m against the tuner's held 1570.7), the trimmed rotors'
+    6.730 Hz. Then 300 -> 280 rpm: the restart at 6.725 x 280/300 = 6.277 Hz, converged at
+    6.227 Hz (1272.7 N m; the scan of the node's state: about 6.25 Hz) in one run, 6.252 Hz
+    (1331.1 N m; scan 6.264 Hz) in another. The two differ because the pilot's FlightState is
+    not synchronised with the tuner's requests: the node retrims with the tuner's restart
+    command in force or not, and its held controls differ. The reference is therefore the
+    node's own state after the retrim.
+
+    Tolerances: the frequency within 0.05 Hz of the scan's vertex (the search's last step
+    is 0.025 Hz, and the minimum is flat: 6.70, 6.725 and 6.75 Hz within 0.5 %); the moment
+    within 1 % of the scan's best point and of the offline flight at the tuner's frequency
+    (the settled 4-revolution mean repeats to about 0.1 %); the trimmed optimum within
+    0.1 Hz (held and retrimmed controls differ).
     """
     sim_node = make_sim_node(ros_context, lockstep=True)
     tuner = make_tuner(ros_context, lockstep=True, start_frequency_hz=6.0, damping_ratio=DAMPING)
@@ -343,6 +360,8 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
     best_300 = core.best_hz
     assert best_300 is not None
     assert tuner.steps_per_revolution == 72
+    # the revolution before the first command: the node's trim, as offline (same code, steps)
+    assert core.initial_moment_nm == pytest.approx(reference["trimmed_nm"], rel=1e-9)
     first = core.evaluations[0]
     assert first.frequency_hz == 6.0
     check_converged(tuner, reference, best_tolerance=0.01)
