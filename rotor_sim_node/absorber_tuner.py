@@ -112,6 +112,7 @@ from rotor_sim_msgs.msg import AbsorberCommand, FlightState, LoadHarmonics
 from rotor_sim_msgs.srv import Advance
 
 from rotor_sim_node import conversions as cv
+from solver.simulation import InputError
 
 try:  # diagnostic_msgs is a separate wheel (ros-jazzy-diagnostic-msgs)
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -728,6 +729,13 @@ class AbsorberTunerNode(Node):
             self._drive()
 
     def _on_flight(self, msg: FlightState) -> None:
+        try:
+            cv.flight_inputs(msg)  # what the node refuses is no change of the flight state
+        except InputError as error:
+            self.get_logger().warning(
+                f"flight_state ignored: {error}", throttle_duration_sec=LOG_THROTTLE_S
+            )
+            return
         key = _flight_key(msg)
         if key == self._last_flight:
             return

@@ -200,6 +200,19 @@ def test_parameters_are_validated_at_start_and_at_run_time(ros_context: Context)
     tuner.destroy_node()
 
 
+def test_a_flight_state_the_node_would_refuse_does_not_restart(ros_context: Context) -> None:
+    tuner = make_tuner(ros_context)
+    tuner.core.on_revolution(0, 3000.0, 31.4)
+    assert tuner.core.state == SEARCHING
+    good = {"advance_ratio": 0.2, "rotor_speed_rad_s": 31.4, "air_density_kg_m3": 1.225}
+    tuner._on_flight(FlightState(**{**good, "advance_ratio": math.nan}))
+    assert not tuner.core.restarts
+    tuner._on_flight(FlightState(**good))
+    tuner._on_flight(FlightState(**good))  # the same again: no change
+    assert [reason for _, reason in tuner.core.restarts] == ["flight_state changed"]
+    tuner.destroy_node()
+
+
 # --- the closed loop --------------------------------------------------------------------------
 def rotor() -> RotorSimulation:
     """The plant as the node builds it (the preset, air loads on, `STEP_DEG`)."""
