@@ -534,7 +534,10 @@ class RotorSimNode(Node):
             run = run_metadata(
                 session.model, session.azimuth_step_deg, session.mode, self.get_namespace()
             )
-            self.recording = BackgroundRecorder(path, metadata={RUN_METADATA: run})
+            endpoints: list[Any] = [*self.publishers, self._sub_pitch, self._sub_flight]
+            endpoints.append(self._sub_absorber)
+            qos = {e.topic_name: e.qos_profile for e in endpoints}  # as rosbag2 records it
+            self.recording = BackgroundRecorder(path, metadata={RUN_METADATA: run}, qos=qos)
         except OSError as error:
             raise ValueError(f"recording: cannot write {path!r}: {error}") from error
         for publisher in self.publishers:
@@ -1044,7 +1047,7 @@ class RotorSimNode(Node):
 def main(argv: list[str] | None = None) -> int:
     """Run the node until SIGINT/SIGTERM (exit 0) or the end of ``duration_s`` (exit 0); a
     parameter refused at start exits 2 with the reason."""
-    from rclpy.exceptions import InvalidParameterValueException
+    from rclpy.exceptions import ParameterException
 
     args = sys.argv if argv is None else argv
     # rclpy's own handlers shut the context down from inside the signal, so a step in
@@ -1055,7 +1058,7 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signum, lambda received, _frame: stop_requested.append(received))
     try:
         node = RotorSimNode()
-    except (InvalidParameterValueException, ValueError) as error:
+    except (ParameterException, ValueError) as error:  # refused, or of the wrong type
         print(f"rotor-sim-node: {error}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
