@@ -360,8 +360,14 @@ def test_node_records_a_bag_directory(
     executor.add_node(client)
     steps = 30
     try:
+        from rotor_sim_msgs.msg import PitchControl
+
+        pitch = client.create_publisher(PitchControl, "pitch_controls", 10)
         service = client.create_client(Advance, "advance")
-        assert spin_until(executor, service.service_is_ready)
+        assert spin_until(
+            executor, lambda: service.service_is_ready() and pitch.get_subscription_count() > 0
+        )
+        pitch.publish(PitchControl(collective_rad=0.05))  # recorded as an accepted input
         future = service.call_async(Advance.Request(steps=steps))
         assert spin_until(executor, future.done, 30.0)
         assert future.result().success
@@ -369,6 +375,10 @@ def test_node_records_a_bag_directory(
         recording = sim_node.recording
         assert recording is not None and not recording.error, recording
         dt = sim_node.sim.dt
+        offered = {e.topic_name: e.qos_profile for e in sim_node.publishers}
+        offered["/pitch_controls"] = next(
+            s.qos_profile for s in sim_node.subscriptions if s.topic_name == "/pitch_controls"
+        )
     finally:
         sim_node.destroy_node()
         client.destroy_node()
@@ -376,5 +386,12 @@ def test_node_records_a_bag_directory(
         counts = {c.topic: c.msgcount for c in reader.connections}
         assert reader.message_count == recording.written
         assert reader.end_time - 1 == round(steps * dt * 1e9)  # the last step's outputs
+        recorded = {c.topic: _ext(c).offered_qos_profiles for c in reader.connections}
     for topic in ("/rotor_loads", "/blade_deflection", "/root_wrench", "/clock"):
         assert counts[topic] == steps, topic
+    assert counts["/pitch_controls"] == 1
+    for topic, (qos,) in recorded.items():  # the QoS the node offers (subscribes) with
+        want = offered[topic]
+        assert (qos.history.value, qos.depth) == (int(want.history), want.depth), topic
+        assert qos.reliability.value == int(want.reliability), topic
+        assert qos.durability.value == int(want.durability), topic
