@@ -4,8 +4,8 @@ Forms of the ``recording`` value: a path ending in ``.mcap`` (any case) is one b
 (its directory is created if missing; an existing file is overwritten); any other path is a
 rosbag2 bag directory (`rotor_sim_node.mcap_recorder.McapRecorder.bag`), which must not exist
 yet or be an empty directory (rosbag2 does not write into an existing bag): ``NAME/NAME_0.mcap``
-and ``NAME/metadata.yaml``, rewritten after every flush and at the end, so that ``ros2 bag play
-NAME`` plays it, also after a SIGKILL. Each topic's channel carries the QoS it was offered with
+and ``NAME/metadata.yaml``, rewritten after every flush and at the end: the layout ``ros2 bag
+play NAME`` reads, also after a SIGKILL. Each topic's channel carries the QoS it was offered with
 (``qos`` of :class:`BackgroundRecorder`, else `rotor_sim_node.mcap_recorder.DEFAULT_QOS`).
 
 Hot path: the node serializes each message it publishes once
