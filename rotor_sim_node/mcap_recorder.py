@@ -40,6 +40,7 @@ the bag (rosbag2's MCAP reader scans a file without summary).
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import struct
@@ -177,7 +178,7 @@ def offered_qos_profiles(spec: Any) -> list[dict[str, Any]]:
     """A topic's QoS list (rosbag2 ``offered_qos_profiles``, one entry per publisher) from
     ``spec``: None (`DEFAULT_QOS`), one profile (`qos_entry`) or a sequence of them."""
     if spec is None:
-        return [dict(DEFAULT_QOS)]
+        return [copy.deepcopy(DEFAULT_QOS)]
     if isinstance(spec, Sequence) and not isinstance(spec, str | bytes):
         return [qos_entry(item) for item in spec]
     return [qos_entry(spec)]
@@ -208,8 +209,17 @@ def type_description_hash(type_name: str) -> str:
     return ""
 
 
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)  # libyaml's: 5x faster
+
+
 def _dump_yaml(data: Any) -> str:
-    return str(yaml.safe_dump(data, sort_keys=False, default_flow_style=False, allow_unicode=True))
+    """Block-style YAML, keys in the order given (as rosbag2 writes its metadata); a copy
+    through JSON first, so that shared objects are written out, not as YAML aliases."""
+    plain = json.loads(json.dumps(data))
+    text = yaml.dump(
+        plain, Dumper=_DUMPER, sort_keys=False, default_flow_style=False, allow_unicode=True
+    )
+    return str(text)
 
 
 def _ns_entry(ns: int) -> dict[str, int]:
