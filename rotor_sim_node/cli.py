@@ -714,6 +714,81 @@ def _replay_resimulate(file: Path, tolerance: float, as_json: bool) -> None:
         raise typer.Exit(1)
 
 
+@app.command("reproduce")
+def reproduce_cli(
+    figure: Annotated[
+        list[int] | None, typer.Option(metavar="N", help="A figure of the paper (repeatable).")
+    ] = None,
+    table: Annotated[
+        list[int] | None, typer.Option(metavar="N", help="A table of the paper (repeatable).")
+    ] = None,
+    all_: Annotated[
+        bool, typer.Option("--all", help="Every figure and table (Tables 2, 4; Figs. 1-34).")
+    ] = False,
+    out: Annotated[Path, typer.Option(help="Directory of the PNG, JSON and report.md.")] = Path(
+        "report"
+    ),
+    resolution: Annotated[
+        str,
+        typer.Option(
+            help="coarse: 3-9 points a sweep (--all in minutes on 2 cores); paper: 10-25."
+        ),
+    ] = "coarse",
+    workers: Annotated[
+        int | None, typer.Option(help="LocalCluster workers (default 2; 0: serial, no Dask).")
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Dask scheduler address; default: a LocalCluster.")
+    ] = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Regenerate the paper's figures and tables (PNG + JSON data) and report.md, every number
+    the paper states beside ours. Exit 1 if an item failed or a figure is not implemented."""
+    from rich.progress import Progress
+
+    from solver.commands import reproduce_command
+
+    with Progress(transient=True, disable=as_json) as bar:
+        task = bar.add_task("reproduce", total=None)
+
+        def progress(label: str, done: int, total: int) -> None:
+            bar.update(task, description=f"{label}: points", completed=done, total=total)
+
+        def status(text: str) -> None:
+            bar.update(task, description=text, completed=0, total=None)
+
+        try:
+            data = _run(
+                reproduce_command,
+                figures=figure or [],
+                tables=table or [],
+                all_=all_,
+                out=out,
+                resolution=resolution,
+                workers=workers,
+                scheduler=scheduler,
+                progress=progress,
+                status=status,
+            )
+        except NotImplementedError as error:
+            typer.echo(f"Error: {error}", err=True)
+            raise typer.Exit(1) from None
+
+    def render(d: dict[str, Any]) -> None:
+        for item in d["items"]:
+            claims = item["claims"]
+            agree = sum(1 for c in claims if c["agrees"])
+            said = f", {agree}/{len(claims)} stated numbers agree" if claims else ""
+            extra = f": {item['error']}" if item["error"] else ""
+            seconds = f"{item['seconds']:.1f} s"
+            typer.echo(f"{item['name']:>9}: {item['status']} ({seconds}{said}){extra}")
+        typer.echo(f"wrote {d['report']} ({d['wall_time_s']:.0f} s, {d['points_run']} points)")
+
+    _emit(data, as_json, render)
+    if any(item["status"] == "failed" for item in data["items"]):
+        raise typer.Exit(1)
+
+
 def main() -> None:
     """Console-script entry point."""
     app()

@@ -466,3 +466,38 @@ __all__ = [
     "shake_command",
     "write_preset",
 ]
+
+
+def reproduce_command(
+    figures: list[int] | tuple[int, ...] = (),
+    tables: list[int] | tuple[int, ...] = (),
+    all_: bool = False,
+    out: str | Path = "report",
+    resolution: str = "coarse",
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+    status: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """The paper's figures and tables as PNG and JSON files in ``out`` and ``report.md``
+    there, every number the paper states beside ours (`solver.reproduce.reproduce`).
+
+    ``figures`` / ``tables``: the paper's numbers (`solver.reproduce.FIGURES`, `TABLES`);
+    ``all_``: every one (the not-done figures listed in the report). ``resolution``
+    ``"coarse"`` (default, a few minutes on 2 cores) or ``"paper"`` (denser grids).
+    ``workers``: Dask LocalCluster processes for the swept points (default 2; 0: in this
+    process), or ``scheduler``, an address. Raises ParameterError for an unknown number, an
+    empty selection, a bad resolution or an ``out`` that cannot be written, and
+    NotImplementedError for a figure asked for by number that is not done."""
+    from solver.reproduce import reproduce, selection
+
+    items = selection(list(figures), list(tables), all_)
+    return reproduce(
+        items,
+        out,
+        resolution=resolution,
+        workers=2 if workers is None else workers,
+        scheduler=scheduler,
+        progress=progress,
+        status=status,
+    )
