@@ -549,10 +549,9 @@ def test_cli_errors_exit_2_with_the_reason(tmp_path: Path, monkeypatch: pytest.M
         assert message in " ".join(result.output.split()), (args, result.output)
         assert "Traceback" not in result.output
 
-    monkeypatch.setitem(sys.modules, "rotor_sim_node.resimulate", None)  # not importable
-    result = _cli(path, "--resimulate")
+    result = _cli(path, "--resimulate")  # a file without the node's run description
     assert result.exit_code == 2
-    assert "--resimulate is not available yet" in result.output
+    assert "before the node described its run" in result.output
 
 
 def test_cli_publish_prints_the_summary(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
