@@ -175,6 +175,9 @@ class Inputs:
 
 _INPUT_FIELDS = tuple(f.name for f in dataclasses.fields(Inputs))
 NO_CHANGE = Inputs()
+MAX_TIME_STEP_S = 1.0
+"""The longest azimuth step in time (s) a rotor speed may give (a slower rotor is refused:
+its steps would overflow the stamps and the integrator's scales)."""
 MAX_SUBSTEPS = 8
 """The most Newmark steps one azimuth step may be cut into (`RotorSimulation.step`)."""
 """``Inputs()``: a step with every input as it was."""
@@ -688,8 +691,14 @@ class RotorSimulation:
                     omega,
                     f"puts the tip at {tip_speed:.0f} m/s, beyond the speed of sound",
                 )
-            if omega <= 0.0 and self._fixed_dt is None:
-                raise InputError("rotor_speed_rad_s", omega, "must be > 0 when stepping in azimuth")
+            if self._fixed_dt is None and not omega * MAX_TIME_STEP_S >= self._dpsi:
+                raise InputError(
+                    "rotor_speed_rad_s",
+                    omega,
+                    f"must give a time step of at most {MAX_TIME_STEP_S:g} s when stepping "
+                    f"{math.degrees(self._dpsi):g} deg in azimuth (>= "
+                    f"{self._dpsi / MAX_TIME_STEP_S:.3g} rad/s)",
+                )
         new = dict(given)
         m = self._absorber_mass
         if "absorber_natural_frequency_hz" in new:

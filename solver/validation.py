@@ -43,7 +43,10 @@ def check_real(
     ``[minimum, maximum]`` (``(minimum, ...`` with ``exclusive_minimum``)."""
     if isinstance(value, bool) or not isinstance(value, Real):
         raise error(name, value, "must be a finite number")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an int beyond the float range
+        raise error(name, value, "must be a finite number") from None
     if not math.isfinite(v):
         raise error(name, value, "must be a finite number")
     if minimum is not None:

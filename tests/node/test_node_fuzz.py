@@ -21,16 +21,10 @@ the simulation refuses: tip beyond the speed of sound), and the last accepted co
 topic must be in force after the request (all of the burst dropped if the step refused it,
 as `FlightSession.step` documents).
 
-Known bugs found here, kept out of the fuzz and pinned by strict-xfail tests at the end (they
-fail the suite once fixed, so that the exclusion is removed). A positive rotor speed however
-small passes every check (INPUT_LIMITS: (0, 1000] rad/s), and the azimuth step's time
-``dt = dpsi / Omega`` follows it: below about 1e-155 rad/s the step raises ValueError or
-OverflowError (not InputError) out of the node's callback, leaving the simulation's rotor
-speed changed and its inputs not; below about 1e-19 rad/s the simulation time of the first
-steps passes 2^63 s and publishing a header stamp raises OverflowError/SystemError; below
-about 3e-11 rad/s it passes 2^31 s and the stamps' int32 seconds wrap silently (negative).
-The fuzz keeps rotor speeds below `KNOWN_BUG_OMEGA_BELOW` out. And a Python int beyond the
-float range in a duck-typed message raises OverflowError (solver.validation.check_real).
+Two bugs found here are fixed and keep their reproducers at the end: a positive rotor speed
+however small passed every check and its azimuth step's time ``dt = dpsi / Omega`` overflowed
+the step and the stamps (now refused at the step: `solver.simulation.MAX_TIME_STEP_S`), and a
+Python int beyond the float range raised OverflowError (now InputError).
 
 The hypothesis database is off, and hypothesis' other files (a cache of the constants in the
 source) go to the temporary directory, not ``.hypothesis/`` in the repository.
@@ -61,7 +55,13 @@ from rotor_sim_msgs.srv import Advance
 
 from rotor_sim_node import conversions as cv
 from solver.params import Flight
-from solver.simulation import INPUT_LIMITS, SPEED_OF_SOUND_M_S, InputError, Inputs
+from solver.simulation import (
+    INPUT_LIMITS,
+    MAX_TIME_STEP_S,
+    SPEED_OF_SOUND_M_S,
+    InputError,
+    Inputs,
+)
 from tests.node.ros_helpers import spin_until
 
 set_hypothesis_home_dir(os.path.join(tempfile.gettempdir(), f"rotor-sim-hypothesis-{os.getuid()}"))
@@ -95,9 +95,6 @@ ABSORBER_SPRING = {
     1: ("stiffness_n_m", "absorber_stiffness_n_m"),  # TUNE_BY_STIFFNESS
 }
 """tuning_mode -> (AbsorberCommand field, `Inputs` field) of the spring."""
-KNOWN_BUG_OMEGA_BELOW = 1e-6
-"""Rotor speeds in (0, this) rad/s crash the node or corrupt its stamps (module docstring,
-`test_known_bug_tiny_rotor_speed_is_refused`); 1e-6 rad/s is a 20-step flight of 1.4e6 s."""
 PLAUSIBLE = {"rotor_speed_rad_s": (1.0, 56.0)}
 """Narrower ranges drawn often, so that accepted commands are common (the tip reaches the
 speed of sound at 56.7 rad/s on the 6 m rotors)."""
@@ -353,7 +350,7 @@ MAX_PER_TOPIC = 8
 
 
 def node_rotor_speed() -> Any:
-    return input_float("rotor_speed_rad_s").filter(lambda w: not 0.0 < w < KNOWN_BUG_OMEGA_BELOW)
+    return input_float("rotor_speed_rad_s")
 
 
 def in_range(name: str, plausible: tuple[float, float] | None = None) -> Any:
@@ -375,9 +372,7 @@ def valid_values(topic: str) -> Any:
             {
                 "advance_ratio": in_range("advance_ratio"),
                 "shaft_angle_rad": in_range("shaft_angle_rad"),
-                "rotor_speed_rad_s": in_range("rotor_speed_rad_s", (1.0, 56.0)).filter(
-                    lambda w: not 0.0 < w < KNOWN_BUG_OMEGA_BELOW
-                ),
+                "rotor_speed_rad_s": in_range("rotor_speed_rad_s", (1.0, 56.0)),
                 "air_density_kg_m3": in_range("air_density_kg_m3"),
                 "trim_enabled": st.booleans(),
                 "thrust_coefficient_target": st.floats(0.0, 0.05),
@@ -504,8 +499,9 @@ def run_burst(
 
         pending = {k: v for given in last.values() for k, v in given.items()}
         omega = pending.get("rotor_speed_rad_s")
+        dpsi = math.radians(float(NODE["azimuth_step_deg"]))  # type: ignore[arg-type]
         refused_at_step = omega is not None and (
-            omega <= 0.0 or omega * radius >= SPEED_OF_SOUND_M_S
+            not omega * MAX_TIME_STEP_S >= dpsi or omega * radius >= SPEED_OF_SOUND_M_S
         )
         time_before = sim_node.sim.time_s
         future = client.advance.call_async(Advance.Request(steps=steps))
@@ -600,18 +596,10 @@ def test_node_with_an_absorber_takes_fuzzed_absorber_bursts_and_keeps_stepping(
     run_burst(ros_context, executor, client, "stiff-inplane-1rev-absorber", burst, steps)
 
 
-# --- known bugs (strict xfail: these fail once the bug is fixed) ---------------------------
+# --- bugs found by the fuzz, fixed: their reproducers -------------------------------------
 @pytest.mark.ros
-@pytest.mark.xfail(
-    strict=True,
-    raises=(ValueError, OverflowError, SystemError, AssertionError),
-    reason="solver bug: no positive lower bound on the rotor speed; dt = dpsi / Omega follows "
-    "it: the step raises ValueError/OverflowError (not InputError) after changing the "
-    "system's rotor speed (5e-324, 1e-160), the stamps overflow at publish (5.8e-94) or "
-    "wrap their int32 seconds (1e-11); the node lets the exceptions out of its callbacks",
-)
 @pytest.mark.parametrize("omega", [5e-324, 1e-160, 5.8e-94, 1e-11])
-def test_known_bug_tiny_rotor_speed_is_refused(
+def test_a_tiny_rotor_speed_is_refused(
     ros_context: Context, executor: SingleThreadedExecutor, client: Client, omega: float
 ) -> None:
     """Minimal reproducer: one FlightState with a tiny positive rotor speed (in (0, 1000]:
@@ -650,13 +638,7 @@ def test_known_bug_tiny_rotor_speed_is_refused(
         sim_node.destroy_node()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=OverflowError,
-    reason="solver.validation.check_real: float(value) of an int beyond the float range "
-    "raises OverflowError, not the InputError of a number out of range",
-)
-def test_known_bug_int_beyond_the_float_range_raises_input_error() -> None:
+def test_an_int_beyond_the_float_range_raises_input_error() -> None:
     msg = SimpleNamespace(
         collective_rad=10**400, lateral_cyclic_rad=0.0, longitudinal_cyclic_rad=0.0
     )
