@@ -22,8 +22,9 @@ real_time_factor   double  1.0 paced to the wall clock, k: k times faster, 0: as
 publish_every      int     publish the per-step topics every n-th step, n >= 1         no
 duration_s         double  simulated seconds to fly after the start-up trim, then stop  no
                            (the process exits 0); 0: until stopped
-recording          string  MCAP file to record to (its directory must exist or be       yes
-                           creatable); empty: no recording
+recording          string  NAME.mcap: one MCAP file (its directory created if missing); yes
+                           NAME (no .mcap): a rosbag2 bag directory, new or empty
+                           (NAME_0.mcap + metadata.yaml); empty: no recording
 lockstep           bool    true: no stepping on the timer, only through the ``advance``  yes
                            service (below); false (default): the timer steps
 rerun              string  Rerun stream (`rotor_sim_node.rerun_stream`): ``none``        yes
@@ -360,7 +361,8 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
             "MCAP file to record the node's topics to (rosbag2 format); empty: no recording",
             ParameterType.PARAMETER_STRING,
             read_only=True,
-            constraints="a file path whose directory exists or can be created",
+            constraints="NAME.mcap (a file whose directory exists or can be created) or NAME "
+            "(a new or empty rosbag2 bag directory)",
         ),
     ),
     "rerun": (
