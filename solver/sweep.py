@@ -19,16 +19,16 @@ whatever order the points finish in, so a serial and a distributed sweep give th
 Warm starts (trim): a point starts from the trimmed controls of its neighbour, the previous
 value of the first varied field with the other fields equal (`warm_neighbours`), when that
 neighbour converged; otherwise from the closed-form collective, as a single trim does. The
-chains are cut into blocks of `WARM_BLOCK` values of the first field, each block's first point
-cold: the blocks run in parallel, and as they depend on the grid alone (not on the workers or
-on the order points finish in), a serial and a distributed sweep start every point from the
-same controls and give the same table, bit for bit. On the Fig. 18 sweep (31 tunings) this
-took 23 % fewer revolutions than cold trims at the same accuracy (benchmarks/README.md);
-the state (the neighbour's periodic blade motion) as a start too saved 62 % but stopped the
-trims early, loads up to 5.6 % off, and is not used. A warm-started trim converges to the
-same trim within its tolerances, not to the same digits as a cold one (the ``warm_started``
-column says which started warm): 0.01 deg of control, about 1 % of the 1/rev and 3 % of the
-2/rev root lag moment.
+chains are cut into blocks of ``min(WARM_BLOCK, ceil(n / WARM_CHAINS))`` of the n values of
+the first field, each block's first point cold; the blocks run side by side. As the blocks
+depend on the grid alone (not on the workers or on the order points finish in), a serial and
+a distributed sweep start every point from the same controls and give the same table, bit
+for bit. On the Fig. 18 sweep (31 tunings) they take 19 % fewer revolutions than cold trims,
+no further from tightly converged trims (benchmarks/README.md); the neighbour's periodic
+blade motion as the start too saved 62 % but let the trims stop early, loads up to 5.6 % off,
+and is not used. A warm-started trim is the same trim within its tolerances, not to the
+digit (the ``warm_started`` column says which started warm): on that sweep 0.012 deg of
+collective, 1.1 % of the 1/rev and 3.3 % of the 2/rev root lag moment from the cold trims.
 
 Ctrl-C: the points not finished are cancelled, the cluster made here is closed, and
 `SweepInterrupted` (a KeyboardInterrupt) carries the whole table: the finished rows, and the
@@ -320,7 +320,7 @@ def _run_on_dask(
     scheduler runs the chains side by side): the rows (None: not finished) and whether a
     KeyboardInterrupt stopped them. Then the futures not finished are cancelled; the cluster
     made here is closed either way."""
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import Client, as_completed
 
     total = len(points)
     rows: list[dict[str, Any] | None] = [None] * total
@@ -332,11 +332,7 @@ def _run_on_dask(
     futures: list[Any] = []
     try:
         if scheduler is None:
-            with _children_ignore_interrupt():
-                cluster = LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                    env={"OPENBLAS_NUM_THREADS": "1"},
-                )  # fmt: skip
+            cluster = local_cluster(n)
         client = Client(scheduler if cluster is None else cluster)
         for k, point in enumerate(points):
             previous = None if neighbours[k] is None else futures[neighbours[k]]
@@ -366,6 +362,21 @@ def _run_on_dask(
         if cluster is not None:
             cluster.close()
     return rows, interrupted
+
+
+def local_cluster(workers: int) -> Any:
+    """The `distributed.LocalCluster` a sweep makes: ``workers`` single-threaded processes
+    (one BLAS thread each) that ignore SIGINT (`_children_ignore_interrupt`), no dashboard,
+    and the scheduler's HTTP server on a free port of localhost (by default it takes 8787 and
+    warns when another cluster holds that)."""
+    from distributed import LocalCluster
+
+    with _children_ignore_interrupt():
+        return LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+            scheduler_kwargs={"dashboard": False, "dashboard_address": "127.0.0.1:0"},
+            env={"OPENBLAS_NUM_THREADS": "1"},
+        )  # fmt: skip
 
 
 @contextlib.contextmanager

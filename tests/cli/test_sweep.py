@@ -21,10 +21,12 @@ run, a failed point in its row, the table files and the usage errors.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
 import signal
+import socket
 import subprocess
 import sys
 import textwrap
@@ -193,12 +195,16 @@ def _alive(processes: list[psutil.Process]) -> list[psutil.Process]:
 def test_ctrl_c_on_a_cluster_keeps_the_finished_points() -> None:
     tuning = Vary("absorber.natural_frequency_hz", (6.0, 6.2, 6.4, 6.6, 6.8, 7.0))
     workers: list[psutil.Process] = []
+    dashboard = socket.socket()  # port 8787 taken (another cluster's): no warning, no error
+    with contextlib.suppress(OSError):
+        dashboard.bind(("127.0.0.1", 8787))
+        dashboard.listen()
 
     def progress(done: int, total: int) -> None:
         workers.extend(_worker_processes())
         raise KeyboardInterrupt  # as Ctrl-C after the first point
 
-    with pytest.raises(SweepInterrupted) as stop:
+    with dashboard, pytest.raises(SweepInterrupted) as stop:
         run_sweep(PRESET, "trim", [tuning], workers=2, progress=progress)
     assert isinstance(stop.value, KeyboardInterrupt)
     rows = stop.value.rows
