@@ -38,6 +38,16 @@ from solver.simulation import (
 
 CONTROL_MODES = ("trim", "external")
 INPUT_TOPICS = ("pitch_controls", "flight_state", "absorber_command")
+TOPIC_FIELDS = {
+    "pitch_controls": ("collective_rad", "lateral_cyclic_rad", "longitudinal_cyclic_rad"),
+    "flight_state": ("rotor_speed_rad_s", "advance_ratio", "shaft_angle_rad", "air_density_kg_m3"),
+    "absorber_command": (
+        "absorber_natural_frequency_hz",
+        "absorber_stiffness_n_m",
+        "absorber_damping_ratio",
+    ),
+}
+"""The `solver.simulation.Inputs` fields each input topic's message sets."""
 REVOLUTION_CHANNELS = (
     *cv.HARMONIC_CHANNELS,
     "root_lag_moment_hub_nm",
@@ -239,8 +249,9 @@ class FlightSession:
 
     def step(self) -> StepResult:
         """One step with the pending commands. A command the simulation refuses at the step
-        (e.g. the tip speed) is dropped with the rest of that step's commands; a step that
-        fails (`StepFailedError`) is rolled back and tried again in 2, 4, then 8 substeps
+        (e.g. the tip speed) is dropped (its topic's fields, `TOPIC_FIELDS`) and the step
+        taken with the others; a step that fails (`StepFailedError`) is rolled back and tried
+        again in 2, 4, then 8 substeps
         (`RETRY_SUBSTEPS`); if those fail too the state stays as it was and the new commands
         are dropped; with none to drop the session is ``stalled`` until a step succeeds."""
         pending = self.pending
@@ -254,16 +265,24 @@ class FlightSession:
                 return StepResult(None, problem=self.refuse("flight_state", error))
         problem = ""
         out: Outputs | None
-        try:
-            out = self.sim.step(inputs, out=self._out)
-        except InputError as error:  # the simulation's own checks (tip speed, absorber)
-            pending.clear()
-            return StepResult(None, problem=self.refuse(_topic_of(error.field), error))
-        except StepFailedError as first:
-            out = self._retry(inputs, first)
-            if out is not None:
-                c.retried_steps += 1
-                problem = c.last_retry
+        while True:
+            try:
+                out = self.sim.step(inputs, out=self._out)
+                break
+            except InputError as error:  # the simulation's own checks (tip speed, absorber)
+                topic = _topic_of(error.field)
+                problem = self.refuse(topic, error)
+                for name in TOPIC_FIELDS[topic]:
+                    pending.pop(name, None)
+                if not pending:
+                    return StepResult(None, problem=problem)
+                inputs = Inputs(**pending)
+            except StepFailedError as first:
+                out = self._retry(inputs, first)
+                if out is not None:
+                    c.retried_steps += 1
+                    problem = c.last_retry
+                break
         if out is None:
             c.failed_steps += 1
             if inputs is not NO_CHANGE:
@@ -306,8 +325,4 @@ class FlightSession:
 
 def _topic_of(field_name: str) -> str:
     """The input topic whose message carries the `Inputs` field ``field_name``."""
-    if field_name.startswith(("rotor", "advance", "shaft", "air")):
-        return "flight_state"
-    if field_name.startswith("absorber"):
-        return "absorber_command"
-    return "pitch_controls"
+    return next(t for t, fields in TOPIC_FIELDS.items() if field_name in fields)

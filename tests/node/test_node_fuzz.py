@@ -18,8 +18,8 @@ external, lockstep) gets a burst of fuzzed messages through real publishers, the
 loads must be finite, every refusal must be counted (``counters.rejected`` and
 ``diagnostics_values()``: at reception by the oracle above, and at the step for a rotor speed
 the simulation refuses: tip beyond the speed of sound), and the last accepted command of each
-topic must be in force after the request (all of the burst dropped if the step refused it,
-as `FlightSession.step` documents).
+topic must be in force after the request (a flight state whose rotor speed the step refused
+dropped, the other topics' commands kept, as `FlightSession.step` documents).
 
 Two bugs found here are fixed and keep their reproducers at the end: a positive rotor speed
 however small passed every check and its azimuth step's time ``dt = dpsi / Omega`` overflowed
@@ -54,6 +54,7 @@ from rotor_sim_msgs.msg import AbsorberCommand, FlightState, PitchControl
 from rotor_sim_msgs.srv import Advance
 
 from rotor_sim_node import conversions as cv
+from rotor_sim_node.flight_session import TOPIC_FIELDS
 from solver.params import Flight
 from solver.simulation import (
     INPUT_LIMITS,
@@ -530,12 +531,12 @@ def run_burst(
         if sum(refused.values()):
             assert values["last_rejected_input"].split(": ")[0] in TYPES
 
-        # the last accepted command of each topic in force (the burst dropped if the step
-        # refused it; if a step failed, either)
+        # the last accepted command of each topic in force (the flight state's fields dropped
+        # if the step refused its rotor speed, the others kept; if a step failed, either)
         now = _inputs_in_force(sim_node)
         expected = dict(before)
-        if not refused_at_step:
-            expected.update({k: float(v) for k, v in pending.items()})
+        dropped = TOPIC_FIELDS["flight_state"] if refused_at_step else ()
+        expected.update({k: float(v) for k, v in pending.items() if k not in dropped})
         spring = {"absorber_natural_frequency_hz", "absorber_stiffness_n_m"}
         derived = spring - pending.keys() if pending.keys() & spring else set()
         candidates = [expected] if counters.failed_steps == failed_before else [expected, before]

@@ -77,7 +77,10 @@ def test_controller_commands_pitch_and_loads_follow_the_collective(
     def flap_moment_at(collective_deg: float) -> float:
         msg = PitchControl(collective_rad=math.radians(collective_deg))
         pitch.publish(msg)
-        sent_at = stamp_seconds(loads[-1].header)
+        # from the step the node took it (delivery takes wall time: more on a loaded machine)
+        in_force = msg.collective_rad
+        assert spin_until(executor, lambda: sim_node.sim.inputs.collective_rad == in_force)
+        sent_at = sim_node.sim.time_s
         settle_s, window_s = 1.0, 0.4  # 5 revolutions, then 2 averaged
         assert spin_until(
             executor, lambda: stamp_seconds(loads[-1].header) > sent_at + settle_s + window_s
