@@ -714,6 +714,144 @@ def _replay_resimulate(file: Path, tolerance: float, as_json: bool) -> None:
         raise typer.Exit(1)
 
 
+@app.command("design")
+def design_cli(
+    preset: PresetArg,
+    harmonic: Annotated[
+        int, typer.Option(help="n of the n/rev root lag moment to minimise (shake: 1).")
+    ],
+    max_stroke: Annotated[
+        float,
+        typer.Option(help="Cavity limit: largest excursion of the absorber from its centre (m)."),
+    ],
+    mass: Annotated[
+        float | None, typer.Option(help="Absorber mass (kg); default the preset's.")
+    ] = None,
+    analysis: Annotated[
+        str, typer.Option(help="trim (forward flight) or shake (the nonrotating Sec. III blade).")
+    ] = "trim",
+    advance_ratio: Annotated[
+        str | None,
+        typer.Option(metavar="LIST", help="trim states: mu, e.g. 0.1,0.15 or 0.1:0.2:0.05."),
+    ] = None,
+    thrust_coefficient: Annotated[
+        str | None, typer.Option(metavar="LIST", help="trim states: C_T (a product with mu).")
+    ] = None,
+    flight: Annotated[
+        list[str] | None,
+        typer.Option(
+            metavar="KEY=V,...",
+            help="One state, repeatable: mu, ct, beta1c, beta1s, shaft, rho (trim); f (shake).",
+        ),
+    ] = None,
+    force_frequency: Annotated[
+        str | None, typer.Option(metavar="LIST", help="shake states: force frequencies (Hz).")
+    ] = None,
+    force_amplitude: Annotated[
+        float | None, typer.Option(help="shake: tip force amplitude (N); default 1000.")
+    ] = None,
+    frequency_range: Annotated[
+        str | None, typer.Option(metavar="LO:HI", help="Absorber nonrotating frequency (Hz).")
+    ] = None,
+    damping_range: Annotated[
+        str | None, typer.Option(metavar="LO:HI", help="Absorber damping ratio; default 0.005:0.4.")
+    ] = None,
+    offset_range: Annotated[
+        str | None,
+        typer.Option(
+            metavar="LO:HI", help="trim: also search the chordwise position (m, + to LE)."
+        ),
+    ] = None,
+    cavity_centre: Annotated[
+        float | None,
+        typer.Option(help="Cavity centre (m, + to LE); default the absorber's initial position."),
+    ] = None,
+    grid: Annotated[
+        str | None, typer.Option(metavar="N|NxM[xK]", help="Coarse grid; default 4x4 (3x3x3).")
+    ] = None,
+    max_evaluations: Annotated[
+        int, typer.Option(help="Designs of the local refinement (0: the grid only).")
+    ] = 30,
+    out: Annotated[Path | None, typer.Option(help="Write the designs (.csv or .parquet).")] = None,
+    plot: Annotated[Path | None, typer.Option(help="Plot the trade-off curve (.png).")] = None,
+    scheduler: Annotated[
+        str | None, typer.Option(help="Dask scheduler address; default: a LocalCluster.")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option(help="LocalCluster workers (default 2; 0: serial, no Dask).")
+    ] = None,
+    set_: SetOpt = None,
+    as_json: JsonOpt = False,
+) -> None:
+    """Search the absorber's frequency and damping (and chordwise position) for the lowest
+    worst-case root lag moment over a set of flight states whose excursion fits the cavity;
+    report the optimum and the trade-off curve (moment against allowed stroke)."""
+    from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+
+    from solver.commands import design_command
+    from solver.design import state_label
+
+    columns = (SpinnerColumn(), TextColumn("{task.description}"), TimeElapsedColumn())
+    with Progress(*columns, transient=True, disable=as_json) as bar:
+        task = bar.add_task(f"design search ({analysis}): starting", total=None)
+        data = _run(
+            design_command,
+            preset=preset, harmonic=harmonic, max_stroke=max_stroke, mass=mass,
+            analysis=analysis, advance_ratio=advance_ratio,
+            thrust_coefficient=thrust_coefficient, flight=flight,
+            force_frequency=force_frequency, force_amplitude=force_amplitude,
+            frequency_range=frequency_range, damping_range=damping_range,
+            offset_range=offset_range, cavity_centre=cavity_centre, grid=grid,
+            max_evaluations=max_evaluations, scheduler=scheduler, workers=workers,
+            changes=_changes(set_), out=out, plot=plot,
+            progress=lambda text: bar.update(task, description=text),
+        )  # fmt: skip
+
+    def render(d: dict[str, Any]) -> None:
+        o = d["optimum"]
+        what = "forcing harmonic" if d["analysis"] == "shake" else f"{d['harmonic']}/rev"
+        typer.echo(
+            f"{d['preset']} ({d['analysis']}): {d['evaluations']} designs, {d['runs']} runs,"
+            f" {d['wall_time_s']:.1f} s; refinement: {d['refinement']['message']}"
+        )
+        if o is not None:
+            state = "optimum" if d["feasible"] else "NO DESIGN FITS; closest"
+            offset = o["absorber_chord_offset_m"]
+            typer.echo(
+                f"{state}: f_a0 {o['absorber_frequency_hz']:.4f} Hz, zeta_a"
+                f" {o['absorber_damping']:.4f}"
+                + ("" if offset is None else f", chordwise position {100 * offset:.2f} cm")
+                + f", {d['absorber_mass_kg']:g} kg"
+            )
+            worst = state_label(o["worst_state"] or {})
+            typer.echo(
+                f"worst-case {what} root lag moment {o['worst_moment_nm']:.1f} N m"
+                f" (at {worst}); excursion {100 * o['worst_excursion_m']:.2f} cm of"
+                f" {100 * d['max_stroke_m']:.2f} cm,"
+                f" stroke p-p {100 * o['stroke_peak_to_peak_m']:.2f} cm"
+            )
+            for s in o["states"]:
+                typer.echo(
+                    f"  {state_label(s['state'])}: {s['moment_nm']:.1f} N m, excursion"
+                    f" {100 * s['excursion_m']:.2f} cm"
+                )
+        typer.echo("trade-off (worst excursion cm -> worst moment N m, f_a0 Hz, zeta_a):")
+        for p in d["pareto"]:
+            typer.echo(
+                f"  {100 * p['worst_excursion_m']:7.2f} -> {p['worst_moment_nm']:9.1f}"
+                f"  ({p['absorber_frequency_hz']:.4f}, {p['absorber_damping']:.4f})"
+            )
+        for note in d["notes"]:
+            typer.echo(f"note: {note}", err=True)
+        for key in ("out", "plot"):
+            if d.get(key):
+                typer.echo(f"wrote {d[key]}")
+
+    _emit(data, as_json, render)
+    if not data["feasible"]:
+        raise typer.Exit(1)
+
+
 @app.command("reproduce")
 def reproduce_cli(
     figure: Annotated[

@@ -468,6 +468,300 @@ __all__ = [
 ]
 
 
+def design_command(
+    preset: str | Path | BladeModel,
+    harmonic: int,
+    max_stroke: float,
+    mass: float | None = None,
+    analysis: str = "trim",
+    advance_ratio: str | list[float] | tuple[float, ...] | None = None,
+    thrust_coefficient: str | list[float] | tuple[float, ...] | None = None,
+    force_frequency: str | list[float] | tuple[float, ...] | None = None,
+    flight: list[str | Mapping[str, Any]] | tuple[str, ...] | None = None,
+    force_amplitude: float | None = None,
+    frequency_range: str | list[float] | tuple[float, ...] | None = None,
+    damping_range: str | list[float] | tuple[float, ...] | None = None,
+    offset_range: str | list[float] | tuple[float, ...] | None = None,
+    cavity_centre: float | None = None,
+    grid: str | int | list[int] | tuple[int, ...] | None = None,
+    max_evaluations: int = 30,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    changes: Mapping[str, Any] | None = None,
+    out: str | Path | None = None,
+    plot: str | Path | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Absorber design search (`solver.design`): the nonrotating frequency and damping (and,
+    with ``offset_range``, the initial chordwise position) with the lowest worst-case
+    ``harmonic``/rev root lag moment (hub frame; shake: the forcing harmonic) over a set of
+    states, the absorber's excursion from the cavity centre within ``max_stroke`` (m).
+
+    States: trim, the product of ``advance_ratio`` and ``thrust_coefficient`` lists
+    (``"0.1,0.15"`` or ``"0.1:0.2:0.05"``; default the preset's [flight] at mu - 0.05, mu,
+    mu + 0.05) or explicit ``flight`` states (``"mu=0.1,ct=0.006"``, repeatable); shake, the
+    ``force_frequency`` list (Hz; default 0.80, 0.85, ..., 1.20 times the bare blade's 1L
+    frequency) with ``force_amplitude`` (N, default 1000). ``mass`` (kg) defaults to the
+    preset's absorber. Box: ``frequency_range`` (Hz, default 0.85..1.02 of the frequency
+    ``f_Omega sqrt(n^2 + 1)`` that tunes the rotating absorber to n/rev; shake 0.6..1.05 of the
+    1L frequency), ``damping_range`` (default 0.005:0.4), ``offset_range`` (m, trim only; not
+    searched by default); ``cavity_centre`` (m, default the preset absorber's initial
+    position); ``grid`` points per axis (``4``, ``"5x4"``; default 4x4, 3x3x3 with the
+    position); ``max_evaluations`` designs of the local refinement (0: the grid only).
+    ``workers``/``scheduler`` as `solver.sweep.run_sweep`. ``out`` writes the design table
+    (.csv or .parquet), ``plot`` the trade-off curve (.png, .svg or .pdf).
+
+    Returns ``{"preset", "analysis", "harmonic", "max_stroke_m", "absorber_mass_kg",
+    "cavity_centre_m", "states", "search", "optimum", "feasible", "pareto", "designs",
+    "refinement", "runs", "evaluations", "interrupted", "notes", "wall_time_s", "out",
+    "plot"}``; ``optimum`` holds ``absorber_frequency_hz``, ``absorber_damping``,
+    ``absorber_chord_offset_m``, ``worst_moment_nm``, ``worst_excursion_m``,
+    ``stroke_peak_to_peak_m``, ``worst_state`` and ``states`` (per state: moment, stroke,
+    mean position, excursion). ``progress(text)`` after every run.
+    """
+    from solver import design as ds
+    from solver.modes import compute_modes
+
+    if analysis not in ds.DESIGN_ANALYSES:
+        raise ParameterError(f"--analysis: trim or shake, got {analysis!r}")
+    model = resolve_model(preset, changes)
+    if isinstance(harmonic, bool) or not isinstance(harmonic, int):
+        raise ParameterError(f"--harmonic: must be an integer, got {harmonic!r}")
+    if analysis == "shake" and harmonic != 1:
+        raise ParameterError(
+            f"--harmonic: the shake analysis reports the forcing-frequency harmonic only (1), "
+            f"got {harmonic}"
+        )
+    if not 1 <= harmonic <= 4:
+        raise ParameterError(f"--harmonic: 1 to 4 (the trim's harmonics), got {harmonic}")
+    check_positive(max_stroke, "--max-stroke")
+    _check_number(mass, "--mass", positive=True)
+    if mass is None and model.absorber is None:
+        raise ParameterError(f"--mass: needed, the preset {model.name!r} has no absorber")
+    absorber_mass = mass if mass is not None else model.absorber.mass_kg  # type: ignore[union-attr]
+    preset_offset = model.absorber.initial_offset_m if model.absorber is not None else 0.0
+    if cavity_centre is not None:
+        check_real(cavity_centre, "--cavity-centre")
+    centre = preset_offset if cavity_centre is None else float(cavity_centre)
+    if isinstance(max_evaluations, bool) or not 0 <= max_evaluations <= 1000:
+        raise ParameterError(f"--max-evaluations: 0 to 1000, got {max_evaluations!r}")
+    if workers is not None and (isinstance(workers, bool) or workers < 0):
+        raise ParameterError(f"--workers: must be an integer >= 0, got {workers!r}")
+    if out is not None and Path(out).suffix not in (".csv", ".parquet"):
+        raise ParameterError(f"--out {out}: the extension must be .csv or .parquet")
+    if plot is not None and Path(plot).suffix not in (".png", ".svg", ".pdf"):
+        raise ParameterError(f"--plot {plot}: the extension must be .png, .svg or .pdf")
+
+    options: dict[str, Any] = {"absorber_mass": absorber_mass}
+    if analysis == "shake":
+        for value, name in ((advance_ratio, "--advance-ratio"),
+                            (thrust_coefficient, "--thrust-coefficient")):  # fmt: skip
+            if value is not None:
+                raise ParameterError(f"{name}: a trim state; with --analysis shake the states "
+                                     "are --force-frequency")  # fmt: skip
+        if offset_range is not None:
+            raise ParameterError("--offset-range: only with --analysis trim (the nonrotating "
+                                 "shake has no chordwise offset option)")  # fmt: skip
+        _check_number(force_amplitude, "--force-amplitude", positive=True)
+        options["force_amplitude"] = 1000.0 if force_amplitude is None else force_amplitude
+        bare = [m for m in compute_modes(model.with_changes(absorber=None), n_modes=8)
+                if m.label == "1L"]  # fmt: skip
+        if not bare:
+            raise ParameterError(f"the preset {model.name!r} has no 1L mode among its lowest 8")
+        f_ref = bare[0].frequency_hz
+        if flight is not None and force_frequency is not None:
+            raise ParameterError("--flight: give either --flight or --force-frequency")
+        if flight is not None:
+            states = [ds.parse_flight(text, "shake") for text in flight]
+        else:
+            ratios = [0.80 + 0.05 * k for k in range(9)]
+            values = (
+                ds.parse_values(force_frequency, "--force-frequency")
+                if force_frequency is not None
+                else tuple(float(f"{r * f_ref:.6g}") for r in ratios)
+            )
+            states = [{"force_frequency": f} for f in values]
+        for state in states:
+            if "force_frequency" not in state:
+                raise ParameterError(f"--flight {state}: a shake state needs f= (Hz)")
+            check_positive(state["force_frequency"], "--force-frequency")
+        default_f = (0.6 * f_ref, 1.05 * f_ref)
+    else:
+        if force_frequency is not None:
+            raise ParameterError("--force-frequency: only with --analysis shake")
+        if force_amplitude is not None:
+            raise ParameterError("--force-amplitude: only with --analysis shake")
+        if flight is not None and (advance_ratio is not None or thrust_coefficient is not None):
+            raise ParameterError(
+                "--flight: give either --flight or --advance-ratio / --thrust-coefficient"
+            )
+        if flight is not None:
+            states = [ds.parse_flight(text, "trim") for text in flight]
+        else:
+            mu0 = model.flight.advance_ratio
+            mus = (
+                ds.parse_values(advance_ratio, "--advance-ratio")
+                if advance_ratio is not None
+                else tuple(round(mu0 + d, 6) for d in ((-0.05, 0.0, 0.05) if mu0 >= 0.05
+                                                       else (0.0, 0.05, 0.1)))
+            )  # fmt: skip
+            cts = (
+                ds.parse_values(thrust_coefficient, "--thrust-coefficient")
+                if thrust_coefficient is not None
+                else None
+            )
+            states = [
+                {"advance_ratio": mu} | ({} if ct is None else {"thrust_coefficient": ct})
+                for mu in mus
+                for ct in (cts or (None,))
+            ]
+        for state in states:
+            _check_flight_state(model, state)
+        f_rotor = model.rotor.rotor_speed_rad_s / (2.0 * math.pi)
+        if f_rotor <= 0.0:
+            raise ParameterError(f"--analysis trim: the preset {model.name!r} does not rotate")
+        f_tuned = f_rotor * math.sqrt(harmonic**2 + 1.0)
+        default_f = (0.85 * f_tuned, 1.02 * f_tuned)
+    keys = [tuple(sorted(s.items())) for s in states]
+    if len(set(keys)) != len(keys):
+        raise ParameterError("--flight: a state is given twice")
+
+    f_range = (
+        ds.parse_range(frequency_range, "--frequency-range", minimum=0.0)
+        if frequency_range is not None
+        else (float(f"{default_f[0]:.4g}"), float(f"{default_f[1]:.4g}"))
+    )
+    if f_range[0] <= 0.0:
+        raise ParameterError(f"--frequency-range: LO must be > 0, got {f_range[0]:g}")
+    z_range = (
+        ds.parse_range(damping_range, "--damping-range", minimum=0.0, maximum=0.99)
+        if damping_range is not None
+        else (0.005, 0.4)
+    )
+    if z_range[0] <= 0.0:
+        raise ParameterError("--damping-range: LO must be > 0 (the damping axis is logarithmic)")
+    y_range = None
+    if offset_range is not None:
+        y_range = ds.parse_range(offset_range, "--offset-range", minimum=-1.0, maximum=1.0)
+    dims = 2 if y_range is None else 3
+    points = _grid_spec(grid, dims)
+
+    result = ds.run_design(
+        preset, analysis, harmonic, float(max_stroke), states, f_range, z_range,
+        offset_range_m=y_range, grid=points, max_evaluations=max_evaluations, options=options,
+        changes=changes, cavity_centre_m=centre, preset_offset_m=preset_offset,
+        scheduler=scheduler, workers=workers, progress=progress,
+    )  # fmt: skip
+    rows = ds.design_rows(result, float(max_stroke))
+    best = result.optimum
+    optimum = None
+    if best is not None:
+        worst = best.worst_state
+        optimum = {
+            "absorber_frequency_hz": best.design.frequency_hz,
+            "absorber_damping": best.design.damping_ratio,
+            "absorber_chord_offset_m": best.design.chord_offset_m,
+            "worst_moment_nm": best.worst_moment_nm,
+            "worst_excursion_m": best.worst_excursion_m,
+            "stroke_peak_to_peak_m": max(s["stroke_peak_to_peak_m"] for s in best.states),
+            "worst_state": None if worst is None else best.states[worst]["state"],
+            "stage": best.stage,
+            "states": best.states,
+        }
+    data: dict[str, Any] = {
+        "preset": model.name,
+        "analysis": analysis,
+        "harmonic": harmonic,
+        "max_stroke_m": float(max_stroke),
+        "absorber_mass_kg": absorber_mass,
+        "cavity_centre_m": centre,
+        "states": states,
+        "search": {
+            "frequency_range_hz": list(f_range),
+            "damping_range": list(z_range),
+            "offset_range_m": None if y_range is None else list(y_range),
+            "grid": list(points),
+            "max_evaluations": max_evaluations,
+        },
+        "optimum": optimum,
+        "feasible": result.feasible,
+        "pareto": [
+            {
+                "worst_excursion_m": e.worst_excursion_m,
+                "worst_moment_nm": e.worst_moment_nm,
+                "absorber_frequency_hz": e.design.frequency_hz,
+                "absorber_damping": e.design.damping_ratio,
+                "absorber_chord_offset_m": e.design.chord_offset_m,
+            }
+            for e in ds.pareto_front(result.evaluations)
+        ],
+        "designs": rows,
+        "refinement": result.refinement,
+        "runs": result.runs,
+        "evaluations": len(result.evaluations),
+        "interrupted": result.interrupted,
+        "notes": result.notes,
+        "wall_time_s": result.wall_time_s,
+        "out": str(ds.write_table(rows, out)) if out is not None else None,
+        "plot": None,
+    }
+    if plot is not None:
+        title = (
+            f"{model.name}: {analysis}, {harmonic}/rev, {absorber_mass:g} kg, "
+            f"worst of {len(states)} states"
+        )
+        data["plot"] = str(ds.plot_tradeoff(result, float(max_stroke), plot, title))
+    return data
+
+
+def _check_flight_state(model: BladeModel, state: Mapping[str, float]) -> None:
+    """A trim state as `trim_command` would take it: every value in the range of
+    `solver.params.Flight` (the message names the option)."""
+    fields = {
+        "advance_ratio": ("advance_ratio", 1.0, "--advance-ratio"),
+        "thrust_coefficient": ("thrust_coefficient", 1.0, "--thrust-coefficient"),
+        "beta1c_deg": ("beta_1c_rad", math.pi / 180.0, "beta1c"),
+        "beta1s_deg": ("beta_1s_rad", math.pi / 180.0, "beta1s"),
+        "shaft_angle_deg": ("shaft_angle_rad", math.pi / 180.0, "shaft"),
+        "air_density": ("air_density_kg_m3", 1.0, "rho"),
+    }
+    for key, value in state.items():
+        if key not in fields:
+            raise ParameterError(f"--flight: {key!r} is not a flight state of the trim")
+        name, factor, option = fields[key]
+        try:
+            dataclasses.replace(model.flight, **{name: value * factor})
+        except ParameterError as error:
+            raise ParameterError(f"{option} = {value:g}: {error}") from None
+
+
+def _grid_spec(grid: str | int | list[int] | tuple[int, ...] | None, dims: int) -> tuple[int, ...]:
+    """``--grid``: None (4x4, or 3x3x3 with the chordwise position), ``N`` for every axis or
+    ``"NxM[xK]"`` (frequency, damping[, position]), each 1 to 20."""
+    if grid is None:
+        return (4, 4) if dims == 2 else (3, 3, 3)
+    if isinstance(grid, str):
+        try:
+            parts = tuple(int(p) for p in grid.lower().split("x"))
+        except ValueError:
+            axes = "NxMxK" if dims == 3 else "NxM"
+            raise ParameterError(f"--grid: N or {axes}, got {grid!r}") from None
+    elif isinstance(grid, bool) or not isinstance(grid, int | list | tuple):
+        raise ParameterError(f"--grid: N or NxM, got {grid!r}")
+    elif isinstance(grid, int):
+        parts = (grid,)
+    else:
+        parts = tuple(grid)
+    if len(parts) == 1:
+        parts = parts * dims
+    if len(parts) != dims or not all(isinstance(n, int) and 1 <= n <= 20 for n in parts):
+        raise ParameterError(
+            f"--grid: {dims} axes of 1 to 20 points (frequency, damping"
+            f"{', position' if dims == 3 else ''}), got {grid!r}"
+        )
+    return parts
+
+
 def reproduce_command(
     figures: list[int] | tuple[int, ...] = (),
     tables: list[int] | tuple[int, ...] = (),
