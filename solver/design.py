@@ -645,7 +645,7 @@ def pareto_front(evaluations: Sequence[Evaluation]) -> list[Evaluation]:
 
 def design_rows(result: DesignResult, max_stroke_m: float) -> list[dict[str, Any]]:
     """One table row per evaluated design: the design, its worst case, feasibility, whether it
-    is on the Pareto front, and every state's moment and excursion."""
+    is on the Pareto front, and every state's moment, excursion, stroke and mean position."""
     front = {id(e) for e in pareto_front(result.evaluations)}
     rows = []
     for e in result.evaluations:
@@ -664,6 +664,8 @@ def design_rows(result: DesignResult, max_stroke_m: float) -> list[dict[str, Any
             label = state_label(s["state"])
             row[f"moment_nm[{label}]"] = s["moment_nm"]
             row[f"excursion_m[{label}]"] = s["excursion_m"]
+            row[f"stroke_peak_to_peak_m[{label}]"] = s["stroke_peak_to_peak_m"]
+            row[f"offset_mean_m[{label}]"] = s["offset_mean_m"]
         row["error"] = e.error
         rows.append(row)
     return rows

@@ -399,6 +399,11 @@ def test_the_cli_writes_json_table_and_plot(tmp_path: Path, case: Case) -> None:
         rows = list(csv.DictReader(f))
     assert len(rows) == 4
     assert sum(r["optimum"] == "True" for r in rows) == 1
+    for state in data["optimum"]["states"]:  # the table's columns of the optimum's states
+        label = ",".join(f"{k}={v:g}" for k, v in state["state"].items())
+        best = next(r for r in rows if r["optimum"] == "True")
+        for key in ("moment_nm", "excursion_m", "stroke_peak_to_peak_m", "offset_mean_m"):
+            assert float(best[f"{key}[{label}]"]) == state[key]
     on_front = [r for r in rows if r["pareto"] == "True"]
     assert len(on_front) == len(data["pareto"])
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and figure.stat().st_size > 10_000
