@@ -521,6 +521,7 @@ def design_command(
     """
     from solver import design as ds
     from solver.modes import compute_modes
+    from solver.sweep import write_table as sweep_table
 
     if analysis not in ds.DESIGN_ANALYSES:
         raise ParameterError(f"--analysis: trim or shake, got {analysis!r}")
@@ -702,7 +703,7 @@ def design_command(
         "interrupted": result.interrupted,
         "notes": result.notes,
         "wall_time_s": result.wall_time_s,
-        "out": str(ds.write_table(rows, out)) if out is not None else None,
+        "out": str(sweep_table(rows, out)) if out is not None else None,
         "plot": None,
     }
     if plot is not None:

@@ -75,7 +75,6 @@ import numpy as np
 
 from solver.params import BladeModel, ParameterError
 from solver.sweep import ALIASES, Vary, local_cluster, option_names, parse_vary, run_sweep
-from solver.sweep import write_table as write_rows
 
 __all__ = [
     "DESIGN_ANALYSES",
@@ -90,7 +89,6 @@ __all__ = [
     "plot_tradeoff",
     "run_design",
     "state_label",
-    "write_table",
 ]
 
 DESIGN_ANALYSES = ("trim", "shake")
@@ -669,14 +667,6 @@ def design_rows(result: DesignResult, max_stroke_m: float) -> list[dict[str, Any
         row["error"] = e.error
         rows.append(row)
     return rows
-
-
-def write_table(rows: Sequence[Mapping[str, Any]], path: str | Path) -> Path:
-    """The design table as CSV or Parquet (`solver.sweep.write_table`), refused as ``--out``."""
-    try:
-        return write_rows(rows, path)
-    except ParameterError as error:
-        raise ParameterError(str(error)) from None
 
 
 def plot_tradeoff(
