@@ -459,11 +459,14 @@ def calibrate_command(
 __all__ = [
     "bench_command",
     "calibrate_command",
+    "design_command",
     "model_to_dict",
     "modes_command",
     "presets_command",
+    "reproduce_command",
     "resolve_model",
     "shake_command",
+    "trim_command",
     "write_preset",
 ]
 
