@@ -106,12 +106,12 @@ from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rotor_sim_msgs.msg import AbsorberCommand, FlightState, LoadHarmonics
 from rotor_sim_msgs.srv import Advance
 
 from rotor_sim_node import conversions as cv
+from rotor_sim_node.qos import COMMAND_QOS, LATCHED_QOS
 from solver.simulation import InputError
 
 try:  # diagnostic_msgs is a separate wheel (ros-jazzy-diagnostic-msgs)
@@ -131,19 +131,6 @@ HARMONICS_WAIT_S = 5.0
 LOG_THROTTLE_S = 5.0
 
 WAITING, SEARCHING, HOLDING, FAILED = "waiting", "searching", "holding", "failed"
-
-COMMAND_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=10,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
-LATCHED_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 # --- the search, without ROS ------------------------------------------------------------------

@@ -20,7 +20,7 @@ the recorded publishers (several different offers: reliable only if all were, tr
 only if all were, the largest depth); deadline, lifespan and liveliness stay at their defaults
 (the node sets none). Without that metadata, or where history or depth is unknown (DDS
 discovery does not carry them), the node's own QoS by topic: ``trim_state`` latched
-(`rotor_sim_node.ros_node.LATCHED_QOS`), the inputs ``pitch_controls``, ``flight_state``,
+(`rotor_sim_node.qos.LATCHED_QOS`), the inputs ``pitch_controls``, ``flight_state``,
 ``absorber_command`` `COMMAND_QOS`, every other topic `STREAM_QOS`.
 
 Clock (``clock=True``): ``rosgraph_msgs/Clock`` on ``/clock`` at a fixed wall-clock rate
@@ -62,7 +62,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
 
 from rotor_sim_node.interfaces import message_class
-from rotor_sim_node.ros_node import COMMAND_QOS, LATCHED_QOS, STREAM_QOS
+from rotor_sim_node.qos import COMMAND_QOS, LATCHED_QOS, STREAM_QOS
 
 REPLAY_NODE_NAME = "rotor_sim_replay"
 CLOCK_TOPIC = "/clock"

@@ -179,12 +179,6 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.publisher import Publisher
-from rclpy.qos import (
-    DurabilityPolicy,
-    HistoryPolicy,
-    QoSProfile,
-    ReliabilityPolicy,
-)
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -203,6 +197,7 @@ from rotor_sim_msgs.srv import Advance
 from rotor_sim_node import conversions as cv
 from rotor_sim_node.flight_session import CONTROL_MODES, FlightSession, StepResult, whole_steps
 from rotor_sim_node.interfaces import type_name_of
+from rotor_sim_node.qos import COMMAND_QOS, LATCHED_QOS, STREAM_QOS
 from rotor_sim_node.recording import BackgroundRecorder, recording_path_problem
 from rotor_sim_node.rerun_stream import (
     open_rerun_stream,
@@ -237,25 +232,6 @@ OVERRUN_LAG_S = 0.02
 """A paced run behind the wall clock by more than this (s) after a tick is an overrun: the
 node counts it and re-anchors its schedule (it does not race to catch up)."""
 LOG_THROTTLE_S = 2.0
-
-COMMAND_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=10,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
-STREAM_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=10,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.VOLATILE,
-)
-LATCHED_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST,
-    depth=1,
-    reliability=ReliabilityPolicy.RELIABLE,
-    durability=DurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 @dataclass
