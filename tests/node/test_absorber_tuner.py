@@ -331,11 +331,16 @@ def graph(ros_context: Context, executor: SingleThreadedExecutor) -> Iterator[li
         node.destroy_node()
 
 
-def check_converged(tuner: AbsorberTunerNode, scan: dict[str, Any], best_tolerance: float) -> None:
+def check_converged(
+    tuner: AbsorberTunerNode,
+    scan: dict[str, Any],
+    best_tolerance: float,
+    frequency_tolerance_hz: float = 0.05,
+) -> None:
     """The tuner's optimum against a direct scan of the same plant."""
     core = tuner.core
     assert core.best_hz is not None
-    assert abs(core.best_hz - scan["optimum_hz"]) <= 0.05, (core.best_hz, scan)
+    assert abs(core.best_hz - scan["optimum_hz"]) <= frequency_tolerance_hz, (core.best_hz, scan)
     assert core.best_nm <= (1.0 + best_tolerance) * scan["best_nm"], (core.best_nm, scan)
 
 
@@ -423,14 +428,18 @@ def test_tuner_works_beside_a_free_running_node(
     reference: dict[str, Any],
 ) -> None:
     """The node steps on its own timer as fast as it can (real_time_factor 0); the tuner only
-    listens and commands. Same optimum as the lockstep run, within the same tolerances."""
+    listens and commands. The moment as low as the lockstep run's (1 %); the frequency within
+    0.1 Hz: a command lands anywhere in a revolution and the averaging windows are not aligned
+    with it, and the curve is flat there (0.3 % over +-0.1 Hz), so on a loaded machine the
+    search may end a step (0.05 Hz) or two from the scan's minimum (6.80 against 6.73 Hz
+    seen once)."""
     sim_node = make_sim_node(ros_context, real_time_factor=0.0)
     tuner = make_tuner(ros_context, start_frequency_hz=6.4, damping_ratio=DAMPING)
     graph.extend([sim_node, tuner])
     executor.add_node(sim_node)
     executor.add_node(tuner)
     assert spin_until(executor, held(tuner), 120.0), tuner.diagnostics_values()
-    check_converged(tuner, reference, best_tolerance=0.01)
+    check_converged(tuner, reference, best_tolerance=0.01, frequency_tolerance_hz=0.1)
     assert tuner.core.best_nm < 0.8 * tuner.core.evaluations[0].moment_nm
 
 
