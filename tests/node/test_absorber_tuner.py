@@ -428,11 +428,12 @@ def test_tuner_works_beside_a_free_running_node(
     reference: dict[str, Any],
 ) -> None:
     """The node steps on its own timer as fast as it can (real_time_factor 0); the tuner only
-    listens and commands. The moment as low as the lockstep run's (1 %); the frequency within
-    0.1 Hz: a command lands anywhere in a revolution and the averaging windows are not aligned
-    with it, and the curve is flat there (0.3 % over +-0.1 Hz), so on a loaded machine the
-    search may end a step (0.05 Hz) or two from the scan's minimum (6.80 against 6.73 Hz
-    seen once)."""
+    listens and commands. Its measured best moment within 1 % of the scan's; the frequency
+    within 0.1 Hz, not the lockstep run's 0.05: with 1 % absorber damping a retune's
+    transient decays only to about a fifth in the 20 settling revolutions, and free running
+    a command lands at any phase of a revolution (lockstep: at its start, as in the scan), so
+    the measurements carry a phase-dependent part and the search may stop a step or two from
+    the scan's minimum (6.80 against 6.73 Hz seen once on a loaded machine)."""
     sim_node = make_sim_node(ros_context, real_time_factor=0.0)
     tuner = make_tuner(ros_context, start_frequency_hz=6.4, damping_ratio=DAMPING)
     graph.extend([sim_node, tuner])
