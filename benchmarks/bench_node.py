@@ -29,6 +29,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -83,6 +84,7 @@ def _children(pid: int) -> list[int]:
 
 def latency(n: int = 2000) -> None:
     import rclpy
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rotor_sim_msgs.msg import PitchControl
     from rotor_sim_msgs.srv import Advance
@@ -92,19 +94,25 @@ def latency(n: int = 2000) -> None:
         _wait_for(process, "stepping")
         rclpy.init()
         client = Node("latency_client")
+        executor = SingleThreadedExecutor()
+        executor.add_node(client)
         pitch = client.create_publisher(PitchControl, "pitch_controls", 10)
         advance = client.create_client(Advance, "advance")
         advance.wait_for_service(timeout_sec=30.0)
         end = time.monotonic() + 10.0
         while pitch.get_subscription_count() == 0 and time.monotonic() < end:
-            rclpy.spin_once(client, timeout_sec=0.05)
+            executor.spin_once(timeout_sec=0.05)
         samples = []
         request = Advance.Request(steps=1)
         for k in range(n + 50):
             started = time.perf_counter()
             pitch.publish(PitchControl(collective_rad=0.1 + 1e-4 * (k % 10)))
             future = advance.call_async(request)
-            rclpy.spin_until_future_complete(client, future, timeout_sec=5.0)
+            # a plain spin_once loop: rclpy's spin_until_future_complete busy-loops over
+            # tasks (Jazzy's rclpy 7.1: ~6 ms for an empty service, 0.27 ms this way)
+            deadline = time.monotonic() + 5.0
+            while not future.done() and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.1)
             reply = future.result()
             if reply is None or not reply.success:
                 raise RuntimeError(f"advance failed at request {k}: {reply}")
@@ -118,6 +126,7 @@ def latency(n: int = 2000) -> None:
             f"latency (lockstep, 1 step per request, {n} requests): p50 {p50:.3f} ms, "
             f"p99 {p99:.3f} ms, max {ms[-1]:.3f} ms (goal p99 <= 2 ms)"
         )
+        executor.shutdown()
         client.destroy_node()
         rclpy.shutdown()
     finally:
@@ -182,7 +191,12 @@ def free(seconds: float = 10.0) -> None:
 if __name__ == "__main__":
     which = sys.argv[1] if len(sys.argv) > 1 else "all"
     seconds = float(sys.argv[2]) if len(sys.argv) > 2 else None
-    cases = {"latency": latency, "paced": paced, "recording": recording, "free": free}
+    cases: dict[str, Callable[..., None]] = {
+        "latency": latency,
+        "paced": paced,
+        "recording": recording,
+        "free": free,
+    }
     if which != "all" and which not in cases:
         raise SystemExit(f"usage: bench_node.py [{'|'.join(cases)}|all] [seconds]")
     for name, case in cases.items():
