@@ -9,8 +9,8 @@ Each case starts the node as its own process (``python -m rotor_sim_node.ros_nod
   step's loads) p50 / p99 / max (goal: p99 <= 2 ms).
 - ``paced``: ``real_time_factor`` 1 for ``seconds`` simulated (= wall) seconds: the overruns
   (the node's count of ticks more than 20 ms behind the wall clock) and the achieved factor.
-- ``recording``: free running for ``seconds`` simulated seconds with and without
-  ``recording``: the achieved real-time factor of each and the CPU time of the writer
+- ``recording``: free running, then paced at 1x, for ``seconds`` simulated seconds with and
+  without ``recording``: the achieved real-time factor of each and the CPU time of the writer
   process per wall second, i.e. the share of a core the recording costs (goal < 10 %).
 - ``free``: the achieved real-time factor free running, beside the bound of the step alone
   (dt over the ``rotor-sim bench`` aeroelastic step time).
@@ -144,12 +144,18 @@ def paced(seconds: float = 60.0) -> None:
 
 
 def recording(seconds: float = 10.0) -> None:
-    plain = _node("-p", "real_time_factor:=0.0", "-p", f"duration_s:={seconds}")
+    _recording(seconds, 0.0)
+    _recording(seconds, 1.0)
+
+
+def _recording(seconds: float, rtf: float) -> None:
+    pace = "free running" if rtf == 0.0 else f"paced at {rtf:g}x"
+    plain = _node("-p", f"real_time_factor:={rtf}", "-p", f"duration_s:={seconds}")
     factor_plain, _ = _summary(plain, 10 * seconds + 120.0)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "bench.mcap"
         process = _node(
-            "-p", "real_time_factor:=0.0", "-p", f"duration_s:={seconds}",
+            "-p", f"real_time_factor:={rtf}", "-p", f"duration_s:={seconds}",
             "-p", f"recording:={path}",
         )  # fmt: skip
         _wait_for(process, "stepping")
@@ -168,7 +174,7 @@ def recording(seconds: float = 10.0) -> None:
         size = path.stat().st_size
     share = (cpu - start_cpu) / wall
     print(
-        f"recording, free running {seconds:g} s: real-time factor {factor_plain:.3f} without, "
+        f"recording, {pace} {seconds:g} s: real-time factor {factor_plain:.3f} without, "
         f"{factor_recording:.3f} with ({100 * (1 - factor_recording / factor_plain):.1f} % "
         f"slower); the writer process used {100 * share:.1f} % of a core "
         f"(goal < 10 %); {size / 1e6:.1f} MB"
