@@ -96,8 +96,6 @@ from typing import Any
 
 import rclpy
 from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
     ParameterDescriptor,
     ParameterType,
     SetParametersResult,
@@ -112,6 +110,7 @@ from rotor_sim_msgs.srv import Advance
 
 from rotor_sim_node import conversions as cv
 from rotor_sim_node.qos import COMMAND_QOS, LATCHED_QOS
+from rotor_sim_node.ros_params import descriptor
 from solver.simulation import InputError
 
 try:  # diagnostic_msgs is a separate wheel (ros-jazzy-diagnostic-msgs)
@@ -461,28 +460,6 @@ class TunerCore:
 
 
 # --- the node ---------------------------------------------------------------------------------
-def _descriptor(
-    description: str,
-    kind: int,
-    *,
-    read_only: bool = False,
-    floating: tuple[float, float] | None = None,
-    integer: tuple[int, int] | None = None,
-    constraints: str = "",
-) -> ParameterDescriptor:
-    d = ParameterDescriptor(
-        description=description,
-        type=kind,
-        read_only=read_only,
-        additional_constraints=constraints,
-    )
-    if floating is not None:
-        d.floating_point_range = [
-            FloatingPointRange(from_value=floating[0], to_value=floating[1], step=0.0)
-        ]
-    if integer is not None:
-        d.integer_range = [IntegerRange(from_value=integer[0], to_value=integer[1], step=1)]
-    return d
 
 
 _D, _I, _B = (
@@ -494,76 +471,76 @@ _DEFAULT = SearchSettings()
 PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     "min_frequency_hz": (
         _DEFAULT.min_frequency_hz,
-        _descriptor(
+        descriptor(
             "Lowest absorber natural frequency commanded (Hz, nonrotating)", _D,
             floating=(0.0, 1000.0), constraints="> 0, < max_frequency_hz; raised to 1.05 Omega/2pi",
         ),
     ),
     "max_frequency_hz": (
         _DEFAULT.max_frequency_hz,
-        _descriptor(
+        descriptor(
             "Highest absorber natural frequency commanded (Hz, nonrotating)", _D,
             floating=(0.0, 1000.0), constraints="> min_frequency_hz",
         ),
     ),
     "start_frequency_hz": (
         _DEFAULT.start_frequency_hz,
-        _descriptor(
+        descriptor(
             "First frequency commanded (Hz)", _D, floating=(0.0, 1000.0),
             constraints="within [min_frequency_hz, max_frequency_hz]",
         ),
     ),
     "damping_ratio": (
         _DEFAULT.damping_ratio,
-        _descriptor("Absorber damping ratio sent with every command (-)", _D, floating=(0.0, 5.0)),
+        descriptor("Absorber damping ratio sent with every command (-)", _D, floating=(0.0, 5.0)),
     ),
     "initial_step_hz": (
         _DEFAULT.initial_step_hz,
-        _descriptor(
+        descriptor(
             "First search step (Hz)", _D, floating=(0.0, 1000.0),
             constraints="> 0, <= max - min frequency",
         ),
     ),
     "min_step_hz": (
         _DEFAULT.min_step_hz,
-        _descriptor(
+        descriptor(
             "The search stops when its step would fall below this (Hz)", _D,
             floating=(0.0, 1000.0), constraints="> 0, < initial_step_hz",
         ),
     ),
     "settle_revolutions": (
         _DEFAULT.settle_revolutions,
-        _descriptor("Revolutions after a command before measuring", _I, integer=(1, 100_000)),
+        descriptor("Revolutions after a command before measuring", _I, integer=(1, 100_000)),
     ),
     "average_revolutions": (
         _DEFAULT.average_revolutions,
-        _descriptor("Revolutions averaged per evaluation", _I, integer=(1, 10_000)),
+        descriptor("Revolutions averaged per evaluation", _I, integer=(1, 10_000)),
     ),
     "restart_threshold": (
         _DEFAULT.restart_threshold,
-        _descriptor(
+        descriptor(
             "Relative change of the held 1/rev moment that restarts the search (-)", _D,
             floating=(0.0, 100.0), constraints="> 0",
         ),
     ),
     "scale_with_rotor_speed": (
         _DEFAULT.scale_with_rotor_speed,
-        _descriptor("On a rotor speed change restart at f Omega_new / Omega_old", _B),
+        descriptor("On a rotor speed change restart at f Omega_new / Omega_old", _B),
     ),
     "lockstep": (
         False,
-        _descriptor(
+        descriptor(
             "Drive a lockstep rotor_sim node through its advance service, one revolution per "
             "request", _B, read_only=True,
         ),
     ),
     "max_revolutions": (
         0,
-        _descriptor("Stop after this many revolutions seen; 0: never", _I, integer=(0, 10**9)),
+        descriptor("Stop after this many revolutions seen; 0: never", _I, integer=(0, 10**9)),
     ),
     "stop_when_converged": (
         False,
-        _descriptor("Stop once the search has converged and the held moment is measured", _B),
+        descriptor("Stop once the search has converged and the held moment is measured", _B),
     ),
 }  # fmt: skip
 _SEARCH_NAMES = tuple(f.name for f in fields(SearchSettings))
@@ -589,8 +566,8 @@ class AbsorberTunerNode(Node):
     def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
         self._ready = False
-        for name, (default, descriptor) in PARAMETERS.items():
-            self.declare_parameter(name, default, descriptor)
+        for name, (default, described) in PARAMETERS.items():
+            self.declare_parameter(name, default, described)
         self.core = TunerCore(self._settings({}), log=self._log)
         self.lockstep = bool(self.get_parameter("lockstep").value)
         self.finished = False

@@ -47,6 +47,7 @@ from rclpy.serialization import serialize_message
 
 from rotor_sim_node.interfaces import type_name_of
 from rotor_sim_node.mcap_recorder import offered_qos_profiles
+from rotor_sim_node.paths import directory_problem
 
 FLUSH_INTERVAL_S = 0.5
 """Wall-clock seconds between flushes of the recording to the file."""
@@ -111,18 +112,7 @@ def recording_path_problem(value: Any) -> str:
         )
     elif path.exists() and not os.access(path, os.W_OK):
         return f"recording: {value!r} exists and is not writable"
-    parent = path.absolute().parent
-    ancestor = parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        return (
-            f"recording: cannot create the directory {str(parent)!r}: {str(ancestor)!r} is a file"
-        )
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        what = "write to" if ancestor == parent else "create the directory"
-        return f"recording: cannot {what} {str(parent)!r}: {str(ancestor)!r} is not writable"
-    return ""
+    return directory_problem("recording", path)
 
 
 class BackgroundRecorder:

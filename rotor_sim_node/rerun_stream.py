@@ -114,6 +114,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 from numpy.typing import NDArray
 
+from rotor_sim_node.paths import directory_problem
 from solver.revolution import RevolutionSummary
 from solver.simulation import Outputs, RotorSimulation
 from solver.structure.element import shape_matrix
@@ -205,18 +206,7 @@ def rerun_target_problem(mode: str, target: Any) -> str:
         return f"rerun_target: {text!r} is a directory; give a file path such as run.rrd"
     if path.exists() and not os.access(path, os.W_OK):
         return f"rerun_target: {text!r} exists and is not writable"
-    parent = path.absolute().parent
-    ancestor = parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        return (
-            f"rerun_target: cannot create the directory {str(parent)!r}: {str(ancestor)!r} "
-            "is a file"
-        )
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        return f"rerun_target: cannot write to {str(parent)!r}: {str(ancestor)!r} is not writable"
-    return ""
+    return directory_problem("rerun_target", path)
 
 
 def rerun_port_problem(name: str, value: Any) -> str:

@@ -171,8 +171,6 @@ from typing import Any
 import rclpy
 from geometry_msgs.msg import WrenchStamped
 from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
     ParameterDescriptor,
     ParameterEvent,
     ParameterType,
@@ -211,6 +209,7 @@ from rotor_sim_node.rerun_stream import (
 )
 from rotor_sim_node.resimulate import METADATA_NAME as RUN_METADATA
 from rotor_sim_node.resimulate import PARAMETER_EVENTS, run_metadata
+from rotor_sim_node.ros_params import descriptor
 from solver.overrides import apply_changes
 from solver.params import Flight, load_preset
 from solver.simulation import (
@@ -251,34 +250,10 @@ class _Window:
     iterations_max: int = 0
 
 
-def _descriptor(
-    description: str,
-    kind: int,
-    *,
-    read_only: bool = False,
-    floating: tuple[float, float] | None = None,
-    integer: tuple[int, int] | None = None,
-    constraints: str = "",
-) -> ParameterDescriptor:
-    d = ParameterDescriptor(
-        description=description,
-        type=kind,
-        read_only=read_only,
-        additional_constraints=constraints,
-    )
-    if floating is not None:
-        d.floating_point_range = [
-            FloatingPointRange(from_value=floating[0], to_value=floating[1], step=0.0)
-        ]
-    if integer is not None:
-        d.integer_range = [IntegerRange(from_value=integer[0], to_value=integer[1], step=1)]
-    return d
-
-
 PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     "preset": (
         "stiff-inplane-1rev-absorber",
-        _descriptor(
+        descriptor(
             "Preset name (rotor-sim presets) or path to a TOML file",
             ParameterType.PARAMETER_STRING,
             read_only=True,
@@ -286,7 +261,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "air_loads": (
         True,
-        _descriptor(
+        descriptor(
             "Aerodynamic loads and Pitt-Peters inflow on (false: the blade in vacuum)",
             ParameterType.PARAMETER_BOOL,
             read_only=True,
@@ -294,7 +269,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "azimuth_step_deg": (
         1.0,
-        _descriptor(
+        descriptor(
             "Azimuth step (deg)",
             ParameterType.PARAMETER_DOUBLE,
             read_only=True,
@@ -304,7 +279,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "control_mode": (
         "trim",
-        _descriptor(
+        descriptor(
             "trim: trim to the flight state at start, then hold; external: pitch from the "
             "pitch_controls topic",
             ParameterType.PARAMETER_STRING,
@@ -313,7 +288,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "real_time_factor": (
         1.0,
-        _descriptor(
+        descriptor(
             "1.0: paced to the wall clock; k: k times faster; 0: as fast as possible",
             ParameterType.PARAMETER_DOUBLE,
             floating=(0.0, 1000.0),
@@ -321,7 +296,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "publish_every": (
         1,
-        _descriptor(
+        descriptor(
             "Publish the per-step topics every n-th step",
             ParameterType.PARAMETER_INTEGER,
             integer=(1, 1_000_000),
@@ -329,7 +304,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "duration_s": (
         0.0,
-        _descriptor(
+        descriptor(
             "Simulated seconds to fly after the start-up trim, then stop; 0: until stopped",
             ParameterType.PARAMETER_DOUBLE,
             floating=(0.0, 1.0e9),
@@ -337,7 +312,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "recording": (
         "",
-        _descriptor(
+        descriptor(
             "MCAP file to record the node's topics to (rosbag2 format); empty: no recording",
             ParameterType.PARAMETER_STRING,
             read_only=True,
@@ -347,7 +322,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "rerun": (
         "none",
-        _descriptor(
+        descriptor(
             "Rerun stream: none, save (an .rrd file), connect (a running viewer), serve (a web "
             "viewer on 127.0.0.1)",
             ParameterType.PARAMETER_STRING,
@@ -357,7 +332,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "rerun_target": (
         "",
-        _descriptor(
+        descriptor(
             "save: the .rrd path; connect: the viewer URL ('' for the default); serve: ''",
             ParameterType.PARAMETER_STRING,
             read_only=True,
@@ -365,7 +340,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "rerun_web_port": (
         9090,
-        _descriptor(
+        descriptor(
             "serve: the web viewer's port on 127.0.0.1 (0: a free one)",
             ParameterType.PARAMETER_INTEGER,
             read_only=True,
@@ -374,7 +349,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "rerun_grpc_port": (
         9876,
-        _descriptor(
+        descriptor(
             "serve: the port the web viewer reads the stream from on 127.0.0.1 (0: a free one)",
             ParameterType.PARAMETER_INTEGER,
             read_only=True,
@@ -383,7 +358,7 @@ PARAMETERS: dict[str, tuple[Any, ParameterDescriptor]] = {
     ),
     "lockstep": (
         False,
-        _descriptor(
+        descriptor(
             "true: step only through the advance service (rotor_sim_msgs/srv/Advance), not "
             "on the timer; false: step on the timer",
             ParameterType.PARAMETER_BOOL,
@@ -413,8 +388,8 @@ class RotorSimNode(Node):
         self._ready = False
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
-        for name, (default, descriptor) in PARAMETERS.items():
-            self.declare_parameter(name, default, descriptor)
+        for name, (default, described) in PARAMETERS.items():
+            self.declare_parameter(name, default, described)
         p = {name: self.get_parameter(name).value for name in PARAMETERS}
         reason = self._combination_problem(p)
         if reason:
