@@ -177,6 +177,7 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -412,15 +413,32 @@ class RotorSimNode(Node):
         self._topic_types: dict[int, tuple[str, str]] = {}
 
         self._output_messages = cv.OutputMessages(self.session.has_absorber, self.session.solidity)
-        self._pub_loads = self.create_publisher(RotorLoads, "rotor_loads", STREAM_QOS)
-        self._pub_absorber = self.create_publisher(AbsorberState, "absorber_state", STREAM_QOS)
-        self._pub_deflection = self.create_publisher(
-            BladeDeflection, "blade_deflection", STREAM_QOS
+        # No QoS event handlers on the publishers: each is an entity of the wait set that
+        # every executor spin pays for (the node's idle spin 377 -> 237 us, the lockstep
+        # latency with it); their only use would be a log line for a subscriber asking a QoS
+        # these reliable, volatile publishers cannot offer (`ros2 topic info -v` shows it).
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        self._pub_loads = self.create_publisher(
+            RotorLoads, "rotor_loads", STREAM_QOS, event_callbacks=quiet
         )
-        self._pub_wrench = self.create_publisher(WrenchStamped, "root_wrench", STREAM_QOS)
-        self._pub_harmonics = self.create_publisher(LoadHarmonics, "load_harmonics", STREAM_QOS)
-        self._pub_trim = self.create_publisher(TrimState, "trim_state", LATCHED_QOS)
-        self._pub_clock = self.create_publisher(ClockMsg, "/clock", STREAM_QOS)
+        self._pub_absorber = self.create_publisher(
+            AbsorberState, "absorber_state", STREAM_QOS, event_callbacks=quiet
+        )
+        self._pub_deflection = self.create_publisher(
+            BladeDeflection, "blade_deflection", STREAM_QOS, event_callbacks=quiet
+        )
+        self._pub_wrench = self.create_publisher(
+            WrenchStamped, "root_wrench", STREAM_QOS, event_callbacks=quiet
+        )
+        self._pub_harmonics = self.create_publisher(
+            LoadHarmonics, "load_harmonics", STREAM_QOS, event_callbacks=quiet
+        )
+        self._pub_trim = self.create_publisher(
+            TrimState, "trim_state", LATCHED_QOS, event_callbacks=quiet
+        )
+        self._pub_clock = self.create_publisher(
+            ClockMsg, "/clock", STREAM_QOS, event_callbacks=quiet
+        )
         self._step_publishers = {
             "rotor_loads": self._pub_loads,
             "absorber_state": self._pub_absorber,
@@ -431,7 +449,9 @@ class RotorSimNode(Node):
         self._pub_diagnostics = (
             None
             if DiagnosticArray is None
-            else self.create_publisher(DiagnosticArray, "/diagnostics", STREAM_QOS)
+            else self.create_publisher(
+                DiagnosticArray, "/diagnostics", STREAM_QOS, event_callbacks=quiet
+            )
         )
         if self._pub_diagnostics is None:  # pragma: no cover - depends on the environment
             self.get_logger().warning(
