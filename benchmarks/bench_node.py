@@ -93,7 +93,8 @@ def latency(n: int = 2000) -> None:
     try:
         _wait_for(process, "stepping")
         rclpy.init()
-        client = Node("latency_client")
+        # a lean client (no parameter services): its own executor spins cost less
+        client = Node("latency_client", start_parameter_services=False)
         executor = SingleThreadedExecutor()
         executor.add_node(client)
         pitch = client.create_publisher(PitchControl, "pitch_controls", 10)
