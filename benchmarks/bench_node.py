@@ -84,8 +84,10 @@ def _children(pid: int) -> list[int]:
 
 def latency(n: int = 2000) -> None:
     import rclpy
+    from rclpy.event_handler import PublisherEventCallbacks
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
+    from rclpy.parameter import Parameter
     from rotor_sim_msgs.msg import PitchControl
     from rotor_sim_msgs.srv import Advance
 
@@ -93,11 +95,17 @@ def latency(n: int = 2000) -> None:
     try:
         _wait_for(process, "stepping")
         rclpy.init()
-        # a lean client (no parameter services): its own executor spins cost less
-        client = Node("latency_client", start_parameter_services=False)
+        # a lean client (no parameter or type-description services, no QoS event handlers on
+        # its publisher): every entity costs each of its executor's spins
+        client = Node(
+            "latency_client",
+            start_parameter_services=False,
+            parameter_overrides=[Parameter("start_type_description_service", value=False)],
+        )
         executor = SingleThreadedExecutor()
         executor.add_node(client)
-        pitch = client.create_publisher(PitchControl, "pitch_controls", 10)
+        quiet = PublisherEventCallbacks(use_default_callbacks=False)
+        pitch = client.create_publisher(PitchControl, "pitch_controls", 10, event_callbacks=quiet)
         advance = client.create_client(Advance, "advance")
         advance.wait_for_service(timeout_sec=30.0)
         end = time.monotonic() + 10.0

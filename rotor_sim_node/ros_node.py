@@ -177,7 +177,7 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import PublisherEventCallbacks
+from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -408,6 +408,8 @@ class RotorSimNode(Node):
         self.session = FlightSession(model, float(p["azimuth_step_deg"]), p["control_mode"])
         self.sim = self.session.sim
         self.counters = self.session.counters
+        self.incompatible_publishers: dict[str, int] = {}
+        """Per command topic, publishers seen whose QoS cannot match the subscription."""
         self.finished = False
         self.recording: BackgroundRecorder | None = None
         self._topic_types: dict[int, tuple[str, str]] = {}
@@ -458,15 +460,20 @@ class RotorSimNode(Node):
                 "diagnostic_msgs is not installed (pip install ros-jazzy-diagnostic-msgs): "
                 "/diagnostics is not published"
             )
+        # the subscriptions keep one event handler, the warning a user needs: a publisher
+        # whose QoS cannot match (e.g. best effort to these reliable ones)
         self._sub_pitch = self.create_subscription(
-            PitchControl, "pitch_controls", self._on_pitch, COMMAND_QOS
-        )
+            PitchControl, "pitch_controls", self._on_pitch, COMMAND_QOS,
+            event_callbacks=self._qos_warning("pitch_controls"),
+        )  # fmt: skip
         self._sub_flight = self.create_subscription(
-            FlightState, "flight_state", self._on_flight, COMMAND_QOS
-        )
+            FlightState, "flight_state", self._on_flight, COMMAND_QOS,
+            event_callbacks=self._qos_warning("flight_state"),
+        )  # fmt: skip
         self._sub_absorber = self.create_subscription(
-            AbsorberCommand, "absorber_command", self._on_absorber, COMMAND_QOS
-        )
+            AbsorberCommand, "absorber_command", self._on_absorber, COMMAND_QOS,
+            event_callbacks=self._qos_warning("absorber_command"),
+        )  # fmt: skip
         if p["recording"]:
             self._start_recording(p["recording"])
         self.rerun = open_rerun_stream(
@@ -503,6 +510,19 @@ class RotorSimNode(Node):
             )
             + (f", recording to {self.recording.path}" if self.recording else "")
         )
+
+    def _qos_warning(self, topic: str) -> SubscriptionEventCallbacks:
+        """Event callbacks of a command subscription: only the incompatible-QoS warning."""
+
+        def warn(event: Any) -> None:
+            self.incompatible_publishers[topic] = self.incompatible_publishers.get(topic, 0) + 1
+            self.get_logger().warning(
+                f"{topic}: a publisher offers a QoS this subscription (reliable, volatile) "
+                f"cannot take (policy {event.last_policy_kind}); its messages are not received",
+                throttle_duration_sec=LOG_THROTTLE_S,
+            )
+
+        return SubscriptionEventCallbacks(incompatible_qos=warn, use_default_callbacks=False)
 
     # --- recording -------------------------------------------------------------------------
     def _start_recording(self, path: str) -> None:
@@ -971,6 +991,9 @@ class RotorSimNode(Node):
             "last_failed_step": c.last_failure,
             "retried_steps": str(c.retried_steps),
             "last_retried_step": c.last_retry,
+            "incompatible_qos_publishers": ", ".join(
+                f"{topic} {n}" for topic, n in sorted(self.incompatible_publishers.items())
+            ),
             "control_mode": self.session.mode,
             "trim": c.trim_message,
             "finished": str(self.finished).lower(),

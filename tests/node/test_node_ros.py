@@ -330,3 +330,17 @@ def test_duration_s_stops_after_that_simulated_time(
     assert sim_node.sim.time_s == pytest.approx(0.5, abs=0.6 * sim_node.sim.dt)
     assert ros_node.NODE_NAME == sim_node.get_name()
     sim_node.destroy_node()
+
+
+def test_a_best_effort_command_publisher_is_reported(
+    ros_context: Context, executor: SingleThreadedExecutor, client: Node
+) -> None:
+    """The command subscriptions are reliable: a best-effort publisher cannot reach them, and
+    the node says so (its one QoS event handler per subscription) in /diagnostics."""
+    sim_node = make_node(ros_context)
+    executor.add_node(sim_node)
+    client.create_publisher(PitchControl, "pitch_controls", BEST_EFFORT)
+    assert spin_until(executor, lambda: bool(sim_node.incompatible_publishers))
+    assert sim_node.incompatible_publishers == {"pitch_controls": 1}
+    assert sim_node.diagnostics_values()["incompatible_qos_publishers"] == "pitch_controls 1"
+    sim_node.destroy_node()
