@@ -42,6 +42,12 @@ SetOpt = Annotated[
         " or blade.segments[*].ei_lag_nm2=1e6 (repeatable; validated like the preset).",
     ),
 ]
+SchedulerOpt = Annotated[
+    str | None, typer.Option(help="Dask scheduler address; default: a LocalCluster.")
+]
+WorkersOpt = Annotated[
+    int | None, typer.Option(help="LocalCluster workers (default 2; 0: serial, no Dask).")
+]
 AbsorberMassOpt = Annotated[float | None, typer.Option(help="Absorber mass (kg).")]
 AbsorberFrequencyOpt = Annotated[
     float | None, typer.Option(help="Absorber nonrotating natural frequency (Hz).")
@@ -348,12 +354,8 @@ def sweep_cli(
     plot: Annotated[
         Path | None, typer.Option(help="Plot the outputs against the first varied field.")
     ] = None,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address; default: a LocalCluster.")
-    ] = None,
-    workers: Annotated[
-        int | None, typer.Option(help="LocalCluster workers (default 2; 0: serial, no Dask).")
-    ] = None,
+    scheduler: SchedulerOpt = None,
+    workers: WorkersOpt = None,
     force_amplitude: Annotated[float | None, typer.Option(help="shake: force (N).")] = None,
     force_frequency: Annotated[float | None, typer.Option(help="shake: frequency (Hz).")] = None,
     absorber_mass: AbsorberMassOpt = None,
@@ -774,12 +776,8 @@ def design_cli(
     ] = 30,
     out: Annotated[Path | None, typer.Option(help="Write the designs (.csv or .parquet).")] = None,
     plot: Annotated[Path | None, typer.Option(help="Plot the trade-off curve (.png).")] = None,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address; default: a LocalCluster.")
-    ] = None,
-    workers: Annotated[
-        int | None, typer.Option(help="LocalCluster workers (default 2; 0: serial, no Dask).")
-    ] = None,
+    scheduler: SchedulerOpt = None,
+    workers: WorkersOpt = None,
     set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
@@ -872,12 +870,8 @@ def reproduce_cli(
             help="coarse: 3-9 points a sweep (--all in minutes on 2 cores); paper: 10-25."
         ),
     ] = "coarse",
-    workers: Annotated[
-        int | None, typer.Option(help="LocalCluster workers (default 2; 0: serial, no Dask).")
-    ] = None,
-    scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address; default: a LocalCluster.")
-    ] = None,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
     """Regenerate the paper's figures and tables (PNG + JSON data) and report.md, every number
