@@ -136,7 +136,7 @@ class FlightSession:
         self.has_absorber = model.absorber is not None
         self.recorder = RevolutionRecorder.for_azimuth_step(
             self.azimuth_step_deg,
-            channels=REVOLUTION_CHANNELS if self.has_absorber else REVOLUTION_CHANNELS[:-1],
+            channels=tuple(c for c in REVOLUTION_CHANNELS if self.has_absorber or c != "stroke_m"),
         )
         self.counters = Counters()
         self.pending: dict[str, float] = {}

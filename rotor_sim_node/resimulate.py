@@ -240,6 +240,11 @@ class _Comparison:
             self.topics[topic] = TopicDeviation(topic)
         return self.topics[topic]
 
+    def recorded_step(self, time_ns: int) -> bool:
+        """True if the recording has a per-step message at ``time_ns`` (``publish_every``
+        decimated the others: those steps need no messages built)."""
+        return any(time_ns in by_time for by_time in self.recorded.per_step.values())
+
     def produced(self, topic: str, msg: Any, time_ns: int) -> None:
         rec = self.recorded
         if topic in PER_STEP_TOPICS:
@@ -346,8 +351,9 @@ def resimulate(
             msg = messages.harmonics(summary)
             comparison.produced("load_harmonics", msg, round(summary.end_time_s * 1e9))
         stamp = round(out.time_s * 1e9)
-        for topic, msg in messages.per_step(out, session.blade_to_hub()):
-            comparison.produced(topic, msg, stamp)
+        if comparison.recorded_step(stamp):
+            for topic, msg in messages.per_step(out, session.blade_to_hub()):
+                comparison.produced(topic, msg, stamp)
 
     def trim(requested: bool) -> None:
         flight = session.pending_trim if requested else session.flight
