@@ -110,6 +110,24 @@ Fast paths
   inverse is less accurate than the triangular solves only at round-off, ``cond(S) eps``
   relative to dq, which changes the Newton path and not the converged tolerance.
   (Measurements: ``benchmarks/README.md``.)
+- tangents kept by phase (``newton="reuse"``, :attr:`NewmarkIntegrator.tangent_slots` > 0):
+  for a system whose tangent repeats with a phase (the rotor's azimuth in forward flight), the
+  caller names the slot of each step's phase (:attr:`NewmarkIntegrator.tangent_slot`). Each
+  factorization's inverse is kept under the slot of its step; a step in another slot than the
+  inverse in use starts from that slot's kept inverse when there is one (one revolution old in
+  periodic flight, where a single kept tangent goes stale within a few steps). The tests decide
+  convergence as before; the first correction with a kept inverse is always tested on its
+  residual (the contraction estimate of the step before is another matrix's). A kept inverse
+  that fails the ratio test in the step it is tried (one from a revolution before, while the
+  response is still changing) is dropped and the step starts again from its predictor with
+  what it replaced: the step then is the step of a single kept tangent, bit for bit, for the
+  cost of the residual evaluations lost. After a kept inverse is dropped the next 1, then 3,
+  7, ... (2^f - 1 after f dropped in a row, at most all slots) kept ones are passed over, so a
+  response that changes from one revolution to the next costs few tries.
+  The kept inverses are forgotten when ``dt`` changes, by
+  :meth:`NewmarkIntegrator.invalidate_tangent`, by :meth:`NewmarkIntegrator.reset` and after
+  a failed step; they are part of :meth:`NewmarkIntegrator.save`. A factorization makes a new
+  inverse array, so kept ones are never written again (a snapshot holds them by reference).
 - compiled reuse iterations: for ``newton="reuse"`` a system may provide compiled residual
   iterations (`solver.system.BladeSystem` does): an attribute ``compiled_newton``, the
   iterations of `_newton_reuse` compiled for its residual by :func:`compiled_newton`, and
@@ -468,7 +486,11 @@ class IntegratorSnapshot:
     generalized-alpha acceleration, and the norm weights), the time step ``dt`` (s) and the
     kept Newton matrices (``S`` and its LU pivots, ``S_inv``, the contraction estimate, which
     factorization is valid): with them the Newton path, and so the result, of the next step
-    is reproduced exactly. About ``2 n^2`` floats (130 kB at n = 91).
+    is reproduced exactly. About ``2 n^2`` floats (130 kB at n = 91), and the inverses kept by
+    slot (``slot_tangents``, None where none is kept; held by reference, never written again)
+    with the slot of the inverse in use (``active_slot``, -1: none) and the inverse a kept one
+    and the back-off of the tries (``slot_tries``: kept inverses dropped in a row, kept ones
+    still to pass over).
     """
 
     t: float
@@ -481,6 +503,9 @@ class IntegratorSnapshot:
     flags: tuple[bool, bool, bool]
     fresh_iterations: int
     extra_corrections: int
+    slot_tangents: tuple[FloatArray | None, ...] = ()
+    active_slot: int = -1
+    slot_tries: tuple[int, int] = (0, 0)
 
     def state_vector(self) -> FloatArray:
         """``z = (q, q_dot, q_ddot, a)`` (4 n,), a copy: what one step maps to the next (the
@@ -868,6 +893,15 @@ class NewmarkIntegrator:
         self._tangent_valid = False  # S holds a factorized (possibly stale) effective tangent
         self._fresh_iterations = 0  # corrections of the last step begun with a fresh tangent
         self._extra_corrections = 0  # beyond the fresh count, since the factorization
+        self._slot_tangents: list[FloatArray | None] = []  # kept inverses by slot
+        self._slot = -1  # slot of the next step (tangent_slot)
+        self._active_slot = -1  # slot whose inverse is in scratch.S_inv
+        # what a kept inverse tried in this step replaced: (S_inv, extra corrections, eta)
+        self._replaced: tuple[FloatArray, int, float] | None = None
+        self._failed_tries = 0  # kept inverses dropped in a row
+        self._skip_tries = 0  # kept inverses to pass over before trying one again
+        self.n_tangents_taken = 0  # kept inverses tried (counter)
+        self.n_tangents_dropped = 0  # of which dropped
         self.last_iterations = 0
         self.last_step_compiled = False
         self.n_steps = 0
@@ -897,6 +931,7 @@ class NewmarkIntegrator:
         self._write_control_settings()
         self._lu_valid = False
         self._tangent_valid = False
+        self._forget_slot_tangents()
 
     @property
     def params(self) -> NewmarkParams:
@@ -940,6 +975,85 @@ class NewmarkIntegrator:
         (commits only through them: they converged)."""
         return self._tangent_valid and self._compiled_reuse
 
+    @property
+    def tangent_slots(self) -> int:
+        """Number of slots of kept inverses (module docstring, "tangents kept by phase");
+        0 (default) keeps one inverse. Setting it forgets the kept ones."""
+        return len(self._slot_tangents)
+
+    @tangent_slots.setter
+    def tangent_slots(self, n: int) -> None:
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
+            raise ValueError(f"tangent_slots must be an int >= 0, got {n!r}")
+        self._slot_tangents = [None] * int(n)
+        self._slot = -1
+        self._active_slot = -1
+
+    @property
+    def tangent_slot(self) -> int:
+        """Slot of the next step's phase, 0 <= slot < `tangent_slots` (-1: none)."""
+        return self._slot
+
+    @tangent_slot.setter
+    def tangent_slot(self, slot: int) -> None:
+        if not -1 <= slot < len(self._slot_tangents):
+            n = len(self._slot_tangents)
+            raise ValueError(f"tangent_slot must be in [-1, {n}), got {slot}")
+        self._slot = slot
+
+    def _forget_slot_tangents(self) -> None:
+        for i in range(len(self._slot_tangents)):
+            self._slot_tangents[i] = None
+        self._active_slot = -1
+        self._replaced = None
+        self._failed_tries = self._skip_tries = 0
+
+    def _failed_step(self) -> None:
+        """A step that failed: the next starts with a fresh tangent and no kept inverses."""
+        self._tangent_valid = False
+        self._forget_slot_tangents()
+
+    def _take_slot_tangent(self) -> None:
+        """A step in another slot than the inverse in use tries that slot's kept inverse, if
+        any (module docstring). Its first correction has no contraction estimate (eta
+        infinite), so the residual it leaves is evaluated and the ratio test judges it."""
+        self._replaced = None
+        slot = self._slot
+        if slot == self._active_slot or slot < 0:
+            return
+        self._active_slot = slot
+        kept = self._slot_tangents[slot]
+        if kept is None or not (self._tangent_valid and self._use_inverse):
+            return
+        if self._skip_tries > 0:
+            self._skip_tries -= 1
+            return
+        s = self.scratch
+        self._replaced = (s.S_inv, self._extra_corrections, float(s.contraction[1]))
+        s.S_inv = kept
+        self._extra_corrections = 0
+        s.contraction[1] = math.inf
+        self.n_tangents_taken += 1
+
+    def _drop_tried_tangent(self) -> bool:
+        """The kept inverse tried in this step failed the ratio test: drop it and put back what
+        it replaced (True; the step then starts again), unless none was tried (False)."""
+        if self._replaced is None:
+            return False
+        s = self.scratch
+        self._slot_tangents[self._active_slot] = None
+        s.S_inv, self._extra_corrections, s.contraction[1] = self._replaced
+        self._replaced = None
+        self._failed_tries += 1  # back off: pass over the next 1, 3, 7, ... kept inverses
+        self._skip_tries = min(2**self._failed_tries - 1, len(self._slot_tangents))
+        self.n_tangents_dropped += 1
+        return True
+
+    def _tried_tangent_converged(self) -> None:
+        if self._replaced is not None:
+            self._replaced = None
+            self._failed_tries = 0
+
     def _update_fast_path(self) -> None:
         self._compiled_newton: Any = getattr(self.system, "compiled_newton", None)
         self._compiled_reuse = (
@@ -964,6 +1078,9 @@ class NewmarkIntegrator:
             flags=(self._tangent_valid, self._lu_valid, self._use_inverse),
             fresh_iterations=self._fresh_iterations,
             extra_corrections=self._extra_corrections,
+            slot_tangents=tuple(self._slot_tangents),
+            active_slot=self._active_slot,
+            slot_tries=(self._failed_tries, self._skip_tries),
         )
 
     def load(self, snapshot: IntegratorSnapshot) -> None:
@@ -978,12 +1095,18 @@ class NewmarkIntegrator:
         self._sync_state_rows()
         s.vectors[...] = snapshot.vectors
         s.S[...] = snapshot.S
-        s.S_inv[...] = snapshot.S_inv
+        s.S_inv = np.array(snapshot.S_inv, order="F")  # a kept inverse is never written
         s.piv = None if snapshot.piv is None else snapshot.piv.copy()
         s.contraction[...] = snapshot.contraction
         self._tangent_valid, self._lu_valid, self._use_inverse = snapshot.flags
         self._fresh_iterations = snapshot.fresh_iterations
         self._extra_corrections = snapshot.extra_corrections
+        if len(snapshot.slot_tangents) == len(self._slot_tangents):
+            self._slot_tangents = list(snapshot.slot_tangents)
+            self._active_slot = snapshot.active_slot
+            self._failed_tries, self._skip_tries = snapshot.slot_tries
+        else:  # saved with another number of slots (or none): start them afresh
+            self._forget_slot_tangents()
         self.state.t = snapshot.t
 
     def reset(self, state: State) -> None:
@@ -998,6 +1121,7 @@ class NewmarkIntegrator:
         self.state.t = float(state.t)
         self._tangent_valid = False
         self._lu_valid = False
+        self._forget_slot_tangents()
 
     def refresh_tangent(self) -> None:
         """Evaluate the tangents at the current state and factorize the effective tangent now
@@ -1015,6 +1139,7 @@ class NewmarkIntegrator:
         that would detect the stale tangent.
         """
         self._tangent_valid = False
+        self._forget_slot_tangents()
 
     # --- helpers ----------------------------------------------------------------------------
     def _factorize(self) -> None:
@@ -1032,13 +1157,14 @@ class NewmarkIntegrator:
         s.piv = piv
         # "reuse" and the linear path: many corrections per factorization (module docstring)
         self._use_inverse = self.is_linear or self.params.newton == "reuse"
-        if self._use_inverse:
-            s.S_inv[...] = s.S
-            inv, info = _getri(s.S_inv, piv, lwork=self._getri_lwork, overwrite_lu=1)
+        if self._use_inverse:  # a new array: a kept inverse is never written again
+            inv, info = _getri(s.S.copy(order="F"), piv, lwork=self._getri_lwork, overwrite_lu=1)
             if info != 0:  # pragma: no cover - getrf already caught a singular S
                 raise np.linalg.LinAlgError(f"getri info = {info}")
-            if inv is not s.S_inv:  # pragma: no cover - only if LAPACK had to copy
-                s.S_inv[...] = inv
+            s.S_inv = inv
+            if self._slot >= 0:
+                self._slot_tangents[self._slot] = inv
+                self._active_slot = self._slot
         self._tangent_valid = True
         self.n_factorizations += 1
 
@@ -1080,6 +1206,8 @@ class NewmarkIntegrator:
         self._sync_state_rows()
         st = self.state
         self.last_step_compiled = False
+        if self._slot_tangents:
+            self._take_slot_tangent()
         if self._tangent_valid and self._compiled_reuse:
             return self._step_compiled(st.t + self._dt)  # predictor, history in compiled code
         s, p = self.scratch, self.params
@@ -1135,7 +1263,7 @@ class NewmarkIntegrator:
             res = _scaled_inf_norm(s.r, s.r_scale)
             s.residual_history[k] = res
             if not math.isfinite(res):
-                self._tangent_valid = False
+                self._failed_step()
                 raise NewmarkConvergenceError(t1, k, res, "non-finite residual")
             # The predictor (k = 0) has no increment: accept it on an active residual test only.
             inc_ok = inc <= p.tol_increment if k > 0 else math.isfinite(p.tol_residual)
@@ -1157,6 +1285,9 @@ class NewmarkIntegrator:
                 break
             if reuse and not need_tangent and k > 0:
                 if res > p.reuse_ratio * prev:
+                    if self._drop_tried_tangent():  # the step again with the replaced inverse
+                        self.n_iterations += k
+                        return self.step()
                     # convergence slowed: fresh tangent at this iterate (r is recomputed)
                     sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
                     need_tangent = True
@@ -1169,7 +1300,7 @@ class NewmarkIntegrator:
             inc_prev = inc
             inc = _scaled_inf_norm(dq, s.q_scale)
             _correct_iterate(dq, a0, a1, s.vectors, s.alpha)
-        self._tangent_valid = False
+        self._failed_step()
         raise NewmarkConvergenceError(
             t1,
             p.max_iter,
@@ -1207,6 +1338,7 @@ class NewmarkIntegrator:
             status = newton(floats, ints, out_floats, out_ints, out, c, s.vectors, s.S_inv)
             k = int(c[_CONTROL_ITERATE])
             if status == STEP_CONVERGED:  # the compiled call has committed the iterate
+                self._tried_tangent_converged()
                 since = int(c[_CONTROL_SINCE_FACTORIZATION])
                 if fresh_start or since > p.reuse_max_iter:
                     self._reuse_bookkeeping(fresh_start, k, since)
@@ -1218,10 +1350,10 @@ class NewmarkIntegrator:
                 return st
             res = c[_CONTROL_RESIDUAL]
             if status == STEP_NON_FINITE:
-                self._tangent_valid = False
+                self._failed_step()
                 raise NewmarkConvergenceError(t1, k, res, "non-finite residual")
             if status == STEP_MAX_ITER:
-                self._tangent_valid = False
+                self._failed_step()
                 raise NewmarkConvergenceError(
                     t1,
                     p.max_iter,
@@ -1229,8 +1361,12 @@ class NewmarkIntegrator:
                     f"tol_residual {p.tol_residual:.1e}, last scaled increment "
                     f"{c[_CONTROL_INCREMENT]:.3e}, tol_increment {p.tol_increment:.1e}",
                 )
-            # STEP_NEED_TANGENT: convergence slowed; fresh tangent at this iterate
-            sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)
+            # STEP_NEED_TANGENT: convergence slowed
+            if self._drop_tried_tangent():  # the step again with the replaced inverse
+                self.n_iterations += k
+                c[_CONTROL_PREDICT] = 1.0
+                continue
+            sysm.evaluate(t1, s.q, s.q_dot, s.q_ddot, s.r, s.M, s.C, s.K)  # fresh tangent here
             self._factorize()
             self._correct_once(res, k)
 
@@ -1259,6 +1395,7 @@ class NewmarkIntegrator:
         c[_CONTROL_SINCE_FACTORIZATION] = 1
 
     def _accept(self, t1: float, k: int) -> State:
+        self._tried_tangent_converged()
         self.last_iterations = k
         self.n_iterations += k
         self._commit(t1)

@@ -9,7 +9,10 @@ bench) builds its Newmark parameters and norm weights here, from a :class:`StepS
   Newton fails (`solver.newmark`).
 - Newton: the factorized tangent kept across steps (``newton="reuse"``), refreshed when a
   correction contracts slowly, or when the extra corrections it has cost since it was
-  factorized add up to about what a refresh costs (`REUSE_BUDGET`).
+  factorized add up to about what a refresh costs (`REUSE_BUDGET`). With the air loads, whose
+  tangent changes with azimuth in forward flight, one kept tangent per azimuth sector
+  (`TANGENTS_PER_REVOLUTION`), each refreshed in its sector and taken again there a revolution
+  later.
 - Residual test: ``max_i |r_i| / r_scale_i <= tol_residual`` with ``r_scale =
   BladeSystem.residual_scale(F)`` (F on force DOFs, F l_e on moment DOFs), F the blade weight
   by default: every residual below 0.06 N for the Table 1 blade.
@@ -53,6 +56,12 @@ REUSE_BUDGET = 20
 evaluation and LU with the inverse, ~0.25 ms at 91 DOF) costs about twenty residual
 evaluations, so refreshing earlier costs more than the corrections it saves (the Sec. III
 shake at 1e-6: 16 % less CPU time than refreshing after the first slow step)."""
+TANGENTS_PER_REVOLUTION = 72
+"""Azimuth sectors of kept tangents with the air loads (-): 5 deg each. In forward flight one
+kept tangent contracts too slowly after about 10 deg of azimuth; a tangent kept per sector
+from the revolution before does not (the trimmed 1/rev absorber rotor at mu 0.15, 1 deg: a
+refresh every 10 steps with one, about one a revolution with 72 sectors, 4.8 MB of kept
+inverses at 91 DOF; with 36 sectors one every 18 steps; `benchmarks/README.md`)."""
 GRAVITY_M_S2 = 9.80665
 """Standard gravity (m/s^2), for the force scale ``W = m_blade g``."""
 
@@ -80,6 +89,9 @@ class StepSettings:
     reuse_budget : int
         Extra corrections a kept tangent may cost before it is refreshed
         (`NewmarkParams.reuse_budget`).
+    tangents_per_revolution : int
+        With the air loads and ``newton="reuse"``: azimuth sectors, each with a kept tangent
+        (`solver.newmark`, "tangents kept by phase"); 0 keeps one tangent.
     """
 
     rho_inf: float = BLADE_RHO_INF
@@ -91,8 +103,12 @@ class StepSettings:
     newton: str = "reuse"
     max_iter: int = 20
     reuse_budget: int = REUSE_BUDGET
+    tangents_per_revolution: int = TANGENTS_PER_REVOLUTION
 
     def __post_init__(self) -> None:
+        n = self.tangents_per_revolution
+        if isinstance(n, bool) or not isinstance(n, int) or not 0 <= n <= 3600:
+            raise ValueError(f"tangents_per_revolution must be an int in [0, 3600], got {n!r}")
         if self.force_scale_n is not None and not (
             math.isfinite(self.force_scale_n) and self.force_scale_n > 0.0
         ):

@@ -385,6 +385,11 @@ class RotorSimulation:
                     f"revolution (360 / {azimuth_step_deg} deg is not; no time_step_s)"
                 )
             self._coupling = InflowCoupling(system, round(steps))
+        self._sectors_per_rad = 0.0  # kept tangents by azimuth sector (air loads only)
+        n_sectors = self.settings.tangents_per_revolution
+        if model.aerodynamics_enabled and self.settings.newton == "reuse" and n_sectors > 0:
+            self._integrator.tangent_slots = n_sectors
+            self._sectors_per_rad = n_sectors / (2.0 * math.pi)
 
     @classmethod
     def from_preset(
@@ -608,6 +613,9 @@ class RotorSimulation:
         if not compiled:
             np.copyto(self._backup, ig.scratch.vectors)
         system.loads_deflections = self._deflections if out is None else out.deflections
+        if self._sectors_per_rad:  # the azimuth sector of t_{n+1}
+            psi = system.azimuth(ig.state.t + ig.dt) % (2.0 * math.pi)
+            ig.tangent_slot = int(psi * self._sectors_per_rad) % ig.tangent_slots
         try:
             st = ig.step()
         except NewmarkConvergenceError as error:

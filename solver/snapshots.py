@@ -2,7 +2,8 @@
 the node start from).
 
 One ``.npz`` file (numpy's zip of arrays, no pickle): the arrays of the `Snapshot` (the
-integrator's state rows and kept Newton matrices, the inflow coupling's state) and a JSON
+integrator's state rows and kept Newton matrices with the inverses kept by azimuth sector,
+the inflow coupling's state) and a JSON
 header with everything else: the format version, the model (the preset's TOML layout,
 `solver.overrides.model_to_dict`), the azimuth step, the step settings and the scalar parts
 of the snapshot (time, time step, azimuth origin, inputs in force, counters). Loading builds
@@ -53,6 +54,9 @@ def save_simulation(sim: RotorSimulation, path: str | Path, **extra: Any) -> Pat
         "flags": list(ig.flags),
         "fresh_iterations": ig.fresh_iterations,
         "extra_corrections": ig.extra_corrections,
+        "tangent_slots": len(ig.slot_tangents),
+        "active_slot": ig.active_slot,
+        "slot_tries": list(ig.slot_tries),
         "azimuth_origin": list(snap.azimuth_origin),
         "inputs": dataclasses.asdict(snap.inputs),
         "model_name": snap.model_name,
@@ -67,6 +71,10 @@ def save_simulation(sim: RotorSimulation, path: str | Path, **extra: Any) -> Pat
     }
     if ig.piv is not None:
         arrays["piv"] = ig.piv
+    kept = [(i, inv) for i, inv in enumerate(ig.slot_tangents) if inv is not None]
+    if kept:
+        arrays["slot_tangent_index"] = np.array([i for i, _ in kept], dtype=np.int64)
+        arrays["slot_tangents"] = np.stack([inv for _, inv in kept])
     if snap.inflow is not None:
         arrays["inflow"] = snap.inflow
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -93,6 +101,11 @@ def load_simulation(path: str | Path, **settings: Any) -> RotorSimulation:
         sim = RotorSimulation(model, header["azimuth_step_deg"], settings=step_settings)
     else:
         sim = RotorSimulation(model, time_step_s=header["time_step_s"], settings=step_settings)
+    slot_tangents: list[np.ndarray | None] = [None] * int(header.get("tangent_slots", 0))
+    for i, inv in zip(
+        arrays.get("slot_tangent_index", ()), arrays.get("slot_tangents", ()), strict=True
+    ):
+        slot_tangents[int(i)] = np.asfortranarray(inv)
     integrator = IntegratorSnapshot(
         t=float(header["t"]),
         dt=float(header["dt"]),
@@ -104,6 +117,9 @@ def load_simulation(path: str | Path, **settings: Any) -> RotorSimulation:
         flags=tuple(bool(f) for f in header["flags"]),  # type: ignore[arg-type]
         fresh_iterations=int(header["fresh_iterations"]),
         extra_corrections=int(header["extra_corrections"]),
+        slot_tangents=tuple(slot_tangents),
+        active_slot=int(header.get("active_slot", -1)),
+        slot_tries=tuple(int(n) for n in header.get("slot_tries", (0, 0))),  # type: ignore[arg-type]
     )
     snapshot = Snapshot(
         integrator=integrator,

@@ -77,6 +77,9 @@ def test_a_saved_state_continues_bit_for_bit(tmp_path: Path) -> None:
     path = save_simulation(sim, tmp_path / "trimmed", note="two revolutions")
     assert path.suffix == ".npz"
     assert read_header(path)["extra"] == {"note": "two revolutions"}
+    assert read_header(path)["tangent_slots"] == 72  # the tangents kept by azimuth sector
+    with np.load(path) as saved:
+        assert saved["slot_tangents"].shape[1:] == (sim.system.n_dof, sim.system.n_dof)
     loaded = load_simulation(path)
     assert loaded.model == sim.model
     assert loaded.inputs == sim.inputs
