@@ -195,12 +195,14 @@ def run_bench(
 ) -> dict[str, dict[str, float | int | str]]:
     """The structural cases and the aeroelastic one; ``{"nonrotating": {...}, "rotating":
     {...}, "aeroelastic": {...}}`` (see :class:`StepTiming`). ``changes`` (preset paths, as
-    ``--set``) apply to the bench blade of the structural cases."""
+    ``--set``) apply to the bench blade of the structural cases. The aeroelastic case is
+    timed over whole revolutions: ``n_steps`` to the nearest multiple of 360, at least 360."""
     out = {}
     for case, rpm in (("nonrotating", 0.0), ("rotating", BENCH_RPM)):
         model = apply_changes(bench_model(rpm), changes or {})
         out[case] = time_steps(model, n_steps=n_steps, newton=newton).to_dict()
-    out["aeroelastic"] = time_aeroelastic_steps(n_steps=n_steps).to_dict()
+    revolutions = max(1, round(n_steps / 360))
+    out["aeroelastic"] = time_aeroelastic_steps(n_steps=360 * revolutions).to_dict()
     return out
 
 
@@ -215,25 +217,16 @@ def aeroelastic_simulation() -> RotorSimulation:
     )
 
 
-def time_aeroelastic_steps(n_steps: int = 200, warmup_revolutions: int = 2) -> StepTiming:
-    """Wall time of the full aeroelastic step (us): `aeroelastic_simulation` at the preset's
-    flight state (advance ratio 0.15, shaft angle -1 deg) and the closed-form collective of
-    its C_T (`solver.flight.initial_controls`; the cyclic of a trim changes the cost little),
-    the air loads at every Gauss point, the Pitt-Peters inflow and the tip-path plane advanced
-    every step; timed after ``warmup_revolutions`` revolutions."""
-    from solver.flight import initial_controls
-    from solver.simulation import Inputs
-
+def time_aeroelastic_steps(n_steps: int = 360, warmup_revolutions: int = 1) -> StepTiming:
+    """Wall time of the full aeroelastic step (us): `aeroelastic_simulation` trimmed to the
+    preset's flight state (advance ratio 0.15, C_T 0.006, shaft angle -1 deg; the flight the
+    node flies after its start-up trim), the air loads at every Gauss point, the Pitt-Peters
+    inflow and the tip-path plane advanced every step; timed after ``warmup_revolutions``
+    revolutions. Over whole revolutions (360 steps each) the mean is the time a revolution
+    takes: its real-time factor at 300 rpm is ``1 / (1800 mean)``."""
     sim = aeroelastic_simulation()
-    flight = sim.model.flight
-    omega = sim.inputs.rotor_speed_rad_s
-    x0 = initial_controls(sim.model, flight, 0.05, omega)
-    first = Inputs(
-        collective_rad=float(x0[0]),
-        advance_ratio=flight.advance_ratio,
-        shaft_angle_rad=flight.shaft_angle_rad,
-    )
-    out = sim.step(first)
+    sim.trim()
+    out = sim.step()
     for _ in range(360 * warmup_revolutions):
         sim.step(out=out)
     return _timed_steps(sim, out, n_steps)
