@@ -2,10 +2,8 @@
 
 No physics here: inputs are validated by :class:`solver.simulation.Inputs` (an ``InputError``
 names the field), outputs are copied from :class:`solver.simulation.Outputs` field by field
-(the message fields carry the same names). The one computation is a change of frame for
-``geometry_msgs/WrenchStamped``: the root forces, given in the blade frame, turned into the
-hub frame by the solver's own rotation (``solver.loads.hinge_angles`` and
-``solver.kinematics``), the rotation that gives the hub-frame moments of RotorLoads.
+(the message fields carry the same names; ``geometry_msgs/WrenchStamped`` takes the solver's
+hub-frame root force and moments).
 """
 
 from __future__ import annotations
@@ -141,17 +139,15 @@ def fill_blade_deflection(msg: Any, out: Outputs) -> Any:
     return msg
 
 
-def fill_root_wrench(msg: Any, out: Outputs, blade_to_hub: np.ndarray) -> Any:
+def fill_root_wrench(msg: Any, out: Outputs) -> Any:
     """WrenchStamped in the hub frame (x radial out, y along the rotation, z up): the torque
-    is RotorLoads' hub-frame moment vector (torsion about +x, flap about -y, lag about +z);
-    the force is the blade-frame root force (axial, lag shear, flap shear) turned by
-    ``blade_to_hub`` (3, 3), the rotation of the hub-frame moments."""
+    is RotorLoads' hub-frame moment vector (torsion about +x, flap about -y, lag about +z),
+    the force the solver's root force in the hub frame (radial, in-plane, vertical)."""
     set_stamp(msg.header, out.time_s)
     msg.header.frame_id = HUB_FRAME
-    force = blade_to_hub @ np.array(
-        [out.root_axial_force_n, out.root_lag_shear_n, out.root_flap_shear_n]
-    )
-    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(v) for v in force)
+    force = msg.wrench.force
+    force.x, force.y = out.root_radial_force_hub_n, out.root_inplane_force_hub_n
+    force.z = out.root_vertical_force_hub_n
     msg.wrench.torque.x = out.root_torsion_moment_hub_nm
     msg.wrench.torque.y = -out.root_flap_moment_hub_nm
     msg.wrench.torque.z = out.root_lag_moment_hub_nm
@@ -240,13 +236,13 @@ class OutputMessages:
         self.load_harmonics = LoadHarmonics()
         self.trim_state = TrimState()
 
-    def per_step(self, out: Outputs, blade_to_hub: np.ndarray) -> list[tuple[str, Any]]:
-        """The per-step topics of ``out`` (``blade_to_hub``: the rotation at its state)."""
+    def per_step(self, out: Outputs) -> list[tuple[str, Any]]:
+        """The per-step topics of ``out``."""
         messages = [("rotor_loads", fill_rotor_loads(self.rotor_loads, out))]
         if self.has_absorber:
             messages.append(("absorber_state", fill_absorber_state(self.absorber_state, out)))
         messages.append(("blade_deflection", fill_blade_deflection(self.blade_deflection, out)))
-        messages.append(("root_wrench", fill_root_wrench(self.root_wrench, out, blade_to_hub)))
+        messages.append(("root_wrench", fill_root_wrench(self.root_wrench, out)))
         sec, nanosec = divmod(round(out.time_s * 1e9), 1_000_000_000)
         self.clock.clock.sec, self.clock.clock.nanosec = int(sec), int(nanosec)
         messages.append(("clock", self.clock))

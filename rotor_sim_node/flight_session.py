@@ -19,12 +19,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from rotor_sim_node import conversions as cv
 from solver.flight import TrimmedRotor, solidity
-from solver.kinematics import T_fr, T_lf, T_pl
-from solver.loads import hinge_angles
 from solver.params import BladeModel, Flight
 from solver.revolution import RevolutionRecorder, RevolutionSummary
 from solver.simulation import (
@@ -316,11 +312,6 @@ class FlightSession:
         tries = ", ".join(str(n) for n in RETRY_SUBSTEPS)
         self.counters.last_failure = f"{first}; failed cut into {tries} substeps too"
         return None
-
-    def blade_to_hub(self) -> np.ndarray:
-        """Rotation (3, 3) from the blade (pitch) frame to the hub frame at the state."""
-        beta, zeta, theta = hinge_angles(self.sim.system, self.sim.state.q, self.sim.time_s)
-        return T_fr(beta).T @ T_lf(zeta).T @ T_pl(theta).T
 
 
 def _topic_of(field_name: str) -> str:

@@ -352,7 +352,7 @@ def resimulate(
             comparison.produced("load_harmonics", msg, round(summary.end_time_s * 1e9))
         stamp = round(out.time_s * 1e9)
         if comparison.recorded_step(stamp):
-            for topic, msg in messages.per_step(out, session.blade_to_hub()):
+            for topic, msg in messages.per_step(out):
                 comparison.produced(topic, msg, stamp)
 
     def trim(requested: bool) -> None:

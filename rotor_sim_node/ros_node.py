@@ -788,7 +788,7 @@ class RotorSimNode(Node):
 
     def _publish(self, out: Outputs) -> None:
         t = out.time_s
-        for topic, msg in self._output_messages.per_step(out, self.session.blade_to_hub()):
+        for topic, msg in self._output_messages.per_step(out):
             self._send(self._step_publishers[topic], msg, t)
 
     def _tick(self) -> None:

@@ -19,13 +19,15 @@ from solver.structure.element import (
 # element-local DOF indices (docs/solver-conventions.md)
 _U1, _V1, _VP1, _W1, _WP1, _PHI1 = 0, 4, 5, 8, 9, 12
 _VP2 = 7
+N_VALUES = 13
+"""The loads a call writes: `solver.loads.LOAD_NAMES` then `solver.loads.HUB_FORCE_NAMES`."""
 
 
 @numba.njit(**JIT)
 def _packed_loads(q, mf, mi, theta_p, deflections):  # pragma: no cover - numba
     """`_loads_kernel` on the packed arrays of `CompiledLoads` (layout of its constructor):
-    the loads go into ``mf[-60:-50]``, ``mf[-50:]`` is work space."""
-    values, work = mf[mf.shape[0] - 60 : mf.shape[0] - 50], mf[mf.shape[0] - 50 :]
+    the loads go into ``mf[-N_VALUES - 50 : -50]``, ``mf[-50:]`` is work space."""
+    values, work = mf[mf.shape[0] - N_VALUES - 50 : mf.shape[0] - 50], mf[mf.shape[0] - 50 :]
     g, n_nodes, tip_on_node = mi[0], mi[1], mi[2] != 0
     root_idx, tip_idx, hinge_idx = mi[3:18], mi[18:33], mi[33:36]
     nodal_idx = mi[36 : 36 + 4 * n_nodes].reshape((4, n_nodes))
@@ -59,6 +61,15 @@ def _gather_element_dofs(q, idx, out):  # pragma: no cover - numba
 
 
 @numba.njit(**JIT)
+def _blade_to_hub(x0, x1, x2, ct, st, cz, sz, cb, sb):  # pragma: no cover - numba
+    """``T_fr^T T_lf^T T_pl^T x`` (Eq. 5) from the cos and sin of theta, zeta and beta."""
+    x1, x2 = ct * x1 - st * x2, st * x1 + ct * x2
+    x0, x1 = cz * x0 + sz * x1, -sz * x0 + cz * x1
+    x0, x2 = cb * x0 - sb * x2, sb * x0 + cb * x2
+    return x0, x1, x2
+
+
+@numba.njit(**JIT)
 def _loads_kernel(
     q, root_idx, S_g, wl_g, props0, trig0, tip_on_node, tip_idx, tip_props_g, tip_trig_g,
     tip_S, tip_props, tip_ct, tip_st, hinge_idx, precone, theta_p, nodal_idx,
@@ -72,16 +83,17 @@ def _loads_kernel(
     beta = precone + (q[hinge_idx[0]] if hinge_idx[0] >= 0 else 0.0)
     zeta = q[hinge_idx[1]] if hinge_idx[1] >= 0 else 0.0
     theta = theta_p + (q[hinge_idx[2]] if hinge_idx[2] >= 0 else 0.0)
-    # M_hub = T_fr^T T_lf^T T_pl^T M_blade, M_blade = (m_tor, -m_flap, m_lag)
-    c, s = math.cos(theta), math.sin(theta)
-    x0, x1, x2 = m_tor, c * -m_flap - s * m_lag, s * -m_flap + c * m_lag
-    c, s = math.cos(zeta), math.sin(zeta)
-    x0, x1 = c * x0 + s * x1, -s * x0 + c * x1
-    c, s = math.cos(beta), math.sin(beta)
-    x0, x2 = c * x0 - s * x2, s * x0 + c * x2
+    # M_hub = T_fr^T T_lf^T T_pl^T M_blade, M_blade = (m_tor, -m_flap, m_lag); F alike
+    ct, st = math.cos(theta), math.sin(theta)
+    cz, sz = math.cos(zeta), math.sin(zeta)
+    cb, sb = math.cos(beta), math.sin(beta)
+    x0, x1, x2 = _blade_to_hub(m_tor, -m_flap, m_lag, ct, st, cz, sz, cb, sb)
     values[0], values[1], values[2] = m_lag, m_flap, m_tor
     values[3], values[4], values[5] = x2, -x1, x0
     values[7], values[8], values[9] = -fe[_U1], -fe[_V1], -fe[_W1]
+    values[10], values[11], values[12] = _blade_to_hub(
+        -fe[_U1], -fe[_V1], -fe[_W1], ct, st, cz, sz, cb, sb
+    )
     _gather_element_dofs(q, tip_idx, q_e)
     if tip_on_node:
         _element_elastic_force_trig(q_e, S_g, wl_g, tip_props_g, tip_trig_g, fe, z, g)

@@ -14,7 +14,9 @@ which equal the internal resultants at the root (linear limit in brackets):
 
 Blade frame: the pitch frame at the root (x along the pitch axis, y toward the leading edge,
 z up when the pitch is zero). Hub frame: the rotating hub frame; the moment vector is rotated
-by the pitch (and any hinge angles) as in Eq. 5: ``M_hub = T_fr^T T_lf^T T_pl^T M_blade``.
+by the pitch (and any hinge angles) as in Eq. 5: ``M_hub = T_fr^T T_lf^T T_pl^T M_blade``,
+and the root force (axial, lag shear, flap shear) alike into its hub components: radial (x,
+out), in-plane (y, along the rotation) and vertical (z, up along the shaft).
 
 The tip lag moment (Sec. IV-D, Fig. 33-34) is the internal lag bending moment just inboard of
 the absorber: the element's nodal force ``f_E[v'_2]`` when the absorber sits on a node, the
@@ -29,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from solver._loads_kernel import _packed_loads
+from solver._loads_kernel import N_VALUES, _packed_loads
 from solver.kinematics import T_fr, T_lf, T_pl
 from solver.structure.element import section_energy_density, shape_matrix
 from solver.system import BladeSystem
@@ -53,6 +55,9 @@ class RootLoads:
     lag_shear: float
     flap_shear: float
     tip_lag_moment: float
+    radial_force_hub: float
+    inplane_force_hub: float
+    vertical_force_hub: float
 
 
 def root_loads(system: BladeSystem, q: np.ndarray, t: float = 0.0) -> RootLoads:
@@ -64,6 +69,7 @@ def root_loads(system: BladeSystem, q: np.ndarray, t: float = 0.0) -> RootLoads:
     beta, zeta, theta = hinge_angles(system, q, t)
     rotation = T_fr(beta).T @ T_lf(zeta).T @ T_pl(theta).T
     moment_hub = rotation @ moment_blade
+    force_hub = rotation @ np.array([-f[_U1], -f[_V1], -f[_W1]])
     return RootLoads(
         lag_moment_blade=float(m_lag),
         flap_moment_blade=float(m_flap),
@@ -75,6 +81,9 @@ def root_loads(system: BladeSystem, q: np.ndarray, t: float = 0.0) -> RootLoads:
         lag_shear=float(-f[_V1]),
         flap_shear=float(-f[_W1]),
         tip_lag_moment=tip_lag_moment(system, q),
+        radial_force_hub=float(force_hub[0]),
+        inplane_force_hub=float(force_hub[1]),
+        vertical_force_hub=float(force_hub[2]),
     )
 
 
@@ -90,7 +99,15 @@ LOAD_NAMES = (
     "root_lag_shear_n",
     "root_flap_shear_n",
 )
-"""The entries of `CompiledLoads.evaluate`'s ``values``, named as in RotorLoads.msg."""
+"""The first entries of `CompiledLoads.evaluate`'s ``values``, named as in RotorLoads.msg."""
+HUB_FORCE_NAMES = (
+    "root_radial_force_hub_n",
+    "root_inplane_force_hub_n",
+    "root_vertical_force_hub_n",
+)
+"""The last entries of ``values``: the root force in the hub frame (the root wrench's force)."""
+if N_VALUES != len(LOAD_NAMES) + len(HUB_FORCE_NAMES):  # pragma: no cover - a wrong edit
+    raise AssertionError("solver._loads_kernel.N_VALUES does not match the load names")
 DEFLECTION_NAMES = ("axial_m", "lag_m", "flap_m", "torsion_rad")
 """The rows of `CompiledLoads.evaluate`'s ``deflections``: u, v, w, phi at the nodes."""
 
@@ -135,18 +152,18 @@ class CompiledLoads:
         self.span_station_m: NDArray[np.float64] = np.arange(n_el + 1, dtype=np.float64) * length
         self.span_station_m.flags.writeable = False
         # one float and one int array for the compiled call (dispatch costs per argument):
-        # the section data, then the loads (10, `values`) and work space (50)
+        # the section data, then the loads (`values`) and work space (50)
         floats = (
             self._S_g, self._wl_g, self._props0, self._trig0, self._tip_props_g,
             self._tip_trig_g, self._tip_S, self._tip_props, self._tip_trig,
-            np.array([self._precone]), np.zeros(60),
+            np.array([self._precone]), np.zeros(N_VALUES + 50),
         )  # fmt: skip
         self._mf = np.concatenate([np.asarray(a, dtype=np.float64).ravel() for a in floats])
         head = [S_g.shape[0], n_el + 1, int(self._tip_on_node)]
         ints = (head, self._root_idx, self._tip_idx, self._hinge_idx, nodal.ravel())
         self._mi = np.concatenate([np.asarray(a, dtype=np.int64).ravel() for a in ints])
-        self.values: NDArray[np.float64] = self._mf[-60:-50]
-        """The loads of the last evaluation (10,), `LOAD_NAMES` (N m, N)."""
+        self.values: NDArray[np.float64] = self._mf[-N_VALUES - 50 : -50]
+        """The loads of the last evaluation (13,), `LOAD_NAMES` + `HUB_FORCE_NAMES` (N m, N)."""
 
     @property
     def n_nodes(self) -> int:
@@ -159,7 +176,7 @@ class CompiledLoads:
         return self._mf, self._mi
 
     def evaluate(self, q: np.ndarray, swashplate_pitch_rad: float, deflections: np.ndarray) -> bool:
-        """The loads at state ``q`` (n_dof,) into :attr:`values` (10,) (`LOAD_NAMES`: N m, N)
+        """The loads at state ``q`` (n_dof,) into :attr:`values` (13,) (N m, N)
         and u, v, w, phi at the nodes into ``deflections`` (4, n_nodes) (m, rad); the pitch
         frame at the root is turned by the swashplate pitch ``theta_p`` (rad) in force at
         q's time. Returns False if q or any output is not finite."""

@@ -207,7 +207,8 @@ class InputsInForce:
 class Outputs:
     """The step's results at its end, ``t_{n+1}`` (SI units, rad), names of the messages.
 
-    Loads (RotorLoads.msg: blade and hub frame, signs in `solver.loads`), absorber
+    Loads (RotorLoads.msg: blade and hub frame, signs in `solver.loads`; the root force in
+    the hub frame too, the root wrench's force: radial, in-plane, vertical), absorber
     (AbsorberState.msg; NaN without absorber), deflections (BladeDeflection.msg: arrays over
     the beam nodes ``span_station_m``, root to tip; ``axial_m, lag_m, flap_m, torsion_rad``
     are the rows of ``deflections`` (4, n_nodes)), the Newton corrections of the step and the
@@ -226,6 +227,9 @@ class Outputs:
     root_axial_force_n: float
     root_lag_shear_n: float
     root_flap_shear_n: float
+    root_radial_force_hub_n: float
+    root_inplane_force_hub_n: float
+    root_vertical_force_hub_n: float
     stroke_m: float
     velocity_m_s: float
     chordwise_position_m: float
@@ -653,7 +657,7 @@ class RotorSimulation:
             d = self._deflections.copy()
             result = Outputs(
                 t, psi, v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9],
-                stroke, velocity, position,
+                v[10], v[11], v[12], stroke, velocity, position,
                 inp.absorber_stiffness_n_m, inp.absorber_damping_ratio,
                 self._loads.span_station_m, d[0], d[1], d[2], d[3], d, iterations, inp,
             )  # fmt: skip
@@ -666,6 +670,8 @@ class RotorSimulation:
             out.root_torsion_moment_blade_nm, out.root_lag_moment_hub_nm,
             out.root_flap_moment_hub_nm, out.root_torsion_moment_hub_nm, out.tip_lag_moment_nm,
             out.root_axial_force_n, out.root_lag_shear_n, out.root_flap_shear_n,
+            out.root_radial_force_hub_n, out.root_inplane_force_hub_n,
+            out.root_vertical_force_hub_n,
         ) = v  # fmt: skip
         out.stroke_m, out.velocity_m_s, out.chordwise_position_m = stroke, velocity, position
         out.newton_iterations = iterations

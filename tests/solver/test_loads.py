@@ -72,6 +72,24 @@ def test_hub_frame_rotates_the_moments_by_the_pitch() -> None:
     )
 
 
+def test_hub_frame_rotates_the_root_force_by_the_pitch() -> None:
+    """A tip flap force P on the blade pitched by theta: the root flap shear P along the blade
+    z axis, in the hub frame P sin(theta) against the rotation (-y) and P cos(theta) up; the
+    radial force is the axial force (no flap or lag hinge angle)."""
+    theta = math.radians(10.0)
+    system, q = _static("w", 100.0, collective_rad=theta)
+    loads = root_loads(system, q)
+    assert loads.flap_shear == pytest.approx(100.0, rel=1e-4)
+    assert loads.radial_force_hub == pytest.approx(loads.axial_force, abs=1e-9)
+    c, s = math.cos(theta), math.sin(theta)
+    assert loads.inplane_force_hub == pytest.approx(
+        c * loads.lag_shear - s * loads.flap_shear, rel=1e-12
+    )
+    assert loads.vertical_force_hub == pytest.approx(
+        s * loads.lag_shear + c * loads.flap_shear, rel=1e-12
+    )
+
+
 def test_rotating_blade_root_axial_force_is_the_centrifugal_force() -> None:
     """Exact reference: EA u'' = -m Omega^2 (x + u), u(0) = 0, u'(L) = 0 gives the root
     tension EA (1 / cos(k L) - 1), k^2 = m Omega^2 / EA. The paper's root load is the elastic
