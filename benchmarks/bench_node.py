@@ -193,7 +193,7 @@ def _recording(seconds: float, rtf: float) -> None:
 def free(seconds: float = 10.0) -> None:
     from solver.bench import time_aeroelastic_steps
 
-    step_us = time_aeroelastic_steps().median_us
+    step_us = time_aeroelastic_steps().mean_us  # over a revolution: its time
     dt_us = 1e6 * 1.0 / 360.0 / 5.0  # 1 deg at 300 rpm
     process = _node("-p", "real_time_factor:=0.0", "-p", f"duration_s:={seconds}")
     factor, _ = _summary(process, 10 * seconds + 120.0)

@@ -145,8 +145,8 @@ def test_outputs_use_the_inputs_of_their_step(model) -> None:
         want = (ref.lag_moment_hub, ref.flap_moment_hub, ref.tip_lag_moment)
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-9)
         np.testing.assert_allclose(out.root_axial_force_n, ref.axial_force, rtol=1e-12)
-        got = (out.root_radial_force_hub_n, out.root_inplane_force_hub_n)
-        np.testing.assert_allclose(got, (ref.radial_force_hub, ref.inplane_force_hub), rtol=1e-10)
+        force = (out.root_radial_force_hub_n, out.root_inplane_force_hub_n)
+        np.testing.assert_allclose(force, (ref.radial_force_hub, ref.inplane_force_hub), rtol=1e-10)
         assert out.root_vertical_force_hub_n == pytest.approx(ref.vertical_force_hub, rel=1e-9)
         # with the previous step's collective the same state is far from equilibrium
         system.controls = dataclasses.replace(
