@@ -203,9 +203,10 @@ class ShakeResult:
     steps_per_period : int
         Time steps per forcing period (``dt = 1 / (f N)``).
     steps, newton_iterations : int
-        Time steps and Newton corrections of both runs together, shooting included.
+        Time steps and Newton corrections of both runs together, shooting included (a bare
+        run kept from an earlier call, `BASELINE_MEMORY`, counts those it took then).
     wall_time_s : float
-        Wall-clock time of both runs (s).
+        Wall-clock time of both runs in this call (s; a kept bare run counts 0).
     notes : tuple of str
         Plain sentences on how each run ended when it was not simply a settled march.
     time_s : ndarray (N,)
@@ -617,6 +618,19 @@ def steady_response(
     )
 
 
+BASELINE_MEMORY = 64
+"""Bare-blade runs `run_shake` keeps per process (-): a design search or a sweep over the
+absorber runs the same bare blade at the same forcing for every candidate; the run is
+deterministic, so the kept one is the one it would compute (about 80 % of a shake design's
+time before)."""
+_baselines: dict[tuple[Any, ...], SteadyResponse] = {}
+
+
+def forget_baselines() -> None:
+    """Drop the bare-blade runs kept by `run_shake` (`BASELINE_MEMORY`)."""
+    _baselines.clear()
+
+
 def run_shake(
     model: BladeModel,
     *,
@@ -731,9 +745,22 @@ def run_shake(
             )
         return response
 
-    base = one(0, "baseline", bare)
+    key = (bare, F0, f, N, max_p, rt, shooting, require_steady)
+    kept = _baselines.get(key)
+    if kept is None:
+        base = one(0, "baseline", bare)
+        for a in (base.t, base.moment, base.stroke):  # shared by the results that reuse it
+            if a is not None:
+                a.flags.writeable = False
+        while len(_baselines) >= BASELINE_MEMORY:  # the oldest first (dicts keep order)
+            del _baselines[next(iter(_baselines))]
+        _baselines[key] = base
+        base_wall = base.wall_time_s
+    else:
+        base, base_wall = kept, 0.0
+        reporter(0, "baseline")(1.0, "the same bare blade and forcing as an earlier run: kept")
     run = one(1, "absorber", with_absorber) if chosen is not None else base
-    wall = base.wall_time_s + (run.wall_time_s if chosen is not None else 0.0)
+    wall = base_wall + (run.wall_time_s if chosen is not None else 0.0)
     if progress is not None:
         progress(1.0)
     steps = base.steps + (run.steps if chosen is not None else 0)

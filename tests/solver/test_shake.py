@@ -53,6 +53,7 @@ from solver.params import Absorber, BladeModel, ParameterError, load_preset
 from solver.shake import (
     NotSteadyError,
     ShakeResult,
+    forget_baselines,
     periods_to_settle,
     root_lag_moment,
     run_shake,
@@ -218,6 +219,36 @@ def test_not_steady_is_reported() -> None:
     assert d["steps_per_period"] == 16 and d["notes"] == list(res.notes)
 
 
+def test_the_bare_blade_run_is_kept_for_the_next_absorber() -> None:
+    """A second absorber on the same bare blade and forcing reuses the bare run (the same
+    arrays, read-only, and the status says so); after `forget_baselines` the bare run made
+    again is the kept one to the bit (the run is deterministic); another forcing frequency
+    is run anew."""
+    forget_baselines()
+    model = _lag_beam_model()
+    said: list[str] = []
+
+    def shake(absorber: Absorber, frequency_hz: float = F_HZ) -> ShakeResult:
+        return run_shake(
+            model, force_amplitude_n=F0, force_frequency_hz=frequency_hz, absorber=absorber,
+            steps_per_period=16, max_periods=40, rtol=1e-3, status=said.append,
+        )  # fmt: skip
+
+    first = shake(Absorber(6.0, 5.0, 0.1, 6.0))
+    second = shake(Absorber(6.0, 5.5, 0.05, 6.0))
+    assert second.baseline_root_lag_moment_nm is first.baseline_root_lag_moment_nm
+    assert not first.baseline_root_lag_moment_nm.flags.writeable
+    assert any("as an earlier run: kept" in t for t in said)
+    assert second.root_lag_moment_amplitude != first.root_lag_moment_amplitude
+    forget_baselines()
+    again = shake(Absorber(6.0, 5.5, 0.05, 6.0))
+    assert again.baseline_root_lag_moment_nm is not first.baseline_root_lag_moment_nm
+    assert np.array_equal(again.baseline_root_lag_moment_nm, first.baseline_root_lag_moment_nm)
+    assert again.baseline_root_lag_moment_amplitude == first.baseline_root_lag_moment_amplitude
+    other = shake(Absorber(6.0, 5.5, 0.05, 6.0), frequency_hz=4.0)
+    assert other.baseline_root_lag_moment_amplitude != first.baseline_root_lag_moment_amplitude
+
+
 def test_progress_and_shapes() -> None:
     """progress is monotone in [0, 1] and ends at 1; histories have N samples per period.
     Three periods cannot settle, so both runs go through shooting: status names the run and
@@ -225,6 +256,7 @@ def test_progress_and_shapes() -> None:
     seen: list[float] = []
     said: list[str] = []
     model = _lag_beam_model()
+    forget_baselines()  # the bare run is made here, not kept from another test
     res = run_shake(
         model,
         force_amplitude_n=F0,
