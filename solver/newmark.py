@@ -487,10 +487,9 @@ class IntegratorSnapshot:
     kept Newton matrices (``S`` and its LU pivots, ``S_inv``, the contraction estimate, which
     factorization is valid): with them the Newton path, and so the result, of the next step
     is reproduced exactly. About ``2 n^2`` floats (130 kB at n = 91), and the inverses kept by
-    slot (``slot_tangents``, None where none is kept; held by reference, never written again)
-    with the slot of the inverse in use (``active_slot``, -1: none) and the inverse a kept one
-    and the back-off of the tries (``slot_tries``: kept inverses dropped in a row, kept ones
-    still to pass over).
+    slot (``slot_tangents``, None where none is kept; held by reference, never written again),
+    the slot of the inverse in use (``active_slot``, -1: none) and the back-off of the tries
+    (``slot_tries``: kept inverses dropped in a row, kept ones still to pass over).
     """
 
     t: float
