@@ -474,7 +474,12 @@ def bench_cli(
 
     def render(d: dict[str, Any]) -> None:
         for case, value in d["step_time_us"].items():
-            typer.echo(f"{case:>12}: {value:9.1f} us per step (median)")
+            timing = d["details"][case]
+            factor = timing["time_step_us"] / timing["mean_us"]
+            typer.echo(
+                f"{case:>12}: {value:9.1f} us per step (median), {timing['mean_us']:.1f} us "
+                f"mean: {factor:.1f}x real time at dt {timing['time_step_us']:.0f} us"
+            )
         if d["trim_wall_time_s"] is not None:
             trim_details = d["details"]["trim"]
             typer.echo(

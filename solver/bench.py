@@ -42,7 +42,9 @@ PLUCK_TIP_LAG_M = 1e-3
 class StepTiming:
     """Timing of one case (microseconds per step).
 
-    ``max_us`` is the slowest timed step; ``tangent_refresh_us`` what a tangent refresh adds to
+    ``time_step_us`` is the simulated time a step advances (us): ``time_step_us / mean_us`` is
+    the real-time factor the steps alone allow. ``max_us`` is the slowest timed step;
+    ``tangent_refresh_us`` what a tangent refresh adds to
     a step (tangent evaluation and factorization with the inverse, median of 5): the worst case
     a real-time loop must budget for, when the Newton iterations ask for a fresh tangent
     (rare on the pluck, a few per cent of the steps under a large force).
@@ -60,6 +62,7 @@ class StepTiming:
     n_dof: int
     newton: str
     stop_test: str
+    time_step_us: float
 
     def to_dict(self) -> dict[str, float | int | str]:
         return dict(self.__dict__)
@@ -177,6 +180,7 @@ def _timed_steps(sim: RotorSimulation, out: Outputs, n_steps: int) -> StepTiming
         n_dof=sim.system.n_dof,
         newton=sim.settings.newton,
         stop_test=sim.settings.stop_test,
+        time_step_us=1e6 * sim.dt,
     )
 
 

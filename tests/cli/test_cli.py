@@ -135,6 +135,9 @@ def test_bench_json_shape() -> None:
     for d in data["details"].values():
         assert d["p10_us"] <= d["median_us"] <= d["max_us"]
         assert d["tangent_refresh_us"] > d["median_us"]  # a tangent costs more than a step
+        assert d["time_step_us"] == pytest.approx(1e6 / 5.0 / 360.0)  # 1 deg at 300 rpm
+    text = plain(invoke("bench", "--steps", "3", "--no-trim").output)
+    assert "us per step (median)" in text and "x real time at dt 556 us" in text
 
 
 def test_console_script_is_installed() -> None:
