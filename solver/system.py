@@ -180,8 +180,6 @@ class BladeSystem:
         self._iterate_force = iterate_force
         self._iterate_buffer = np.zeros(self.n_dof)
         self._tangent_scratch: np.ndarray | None = None
-        self._air_loads = model.aerodynamics_enabled
-        self._disk_residual = np.zeros(self.n_dof) if self._air_loads else np.zeros(0)
         self._loads_packed = (np.zeros(0), np.zeros(0, dtype=np.int64))
         self.loads_deflections = np.zeros((0, 0))
         self.compiled_newton: Any = None if iterate_force is not None else _BLADE_NEWTON
@@ -385,10 +383,7 @@ class BladeSystem:
         """Residual r (N, N m) and, when the outputs are given, the tangents M, C, K.
 
         Without any tangent output only r is computed (residual-only kernels, much cheaper);
-        if some but not all are given, the missing ones go to internal scratch. With the air
-        loads a tangent evaluation also runs the residual-only kernels, which alone leave the
-        blade's forcing of the inflow (`solver.terms.aerodynamics.DISK`): every evaluation
-        leaves it at its own iterate (``newton="full"`` evaluates only with tangents).
+        if some but not all are given, the missing ones go to internal scratch.
         """
         self._step_inputs(t)
         if M_out is None and C_out is None and K_out is None:
@@ -403,8 +398,6 @@ class BladeSystem:
             _terms_residual_tangent(
                 self._floats, self._ints, q, q_dot, q_ddot, r_out, M_out, C_out, K_out
             )
-            if self._air_loads:  # the disk forcing of the inflow is left by the residual only
-                _terms_residual(self._floats, self._ints, q, q_dot, q_ddot, self._disk_residual)
         if self._iterate_force is not None:
             buffer = self._iterate_buffer
             buffer.fill(0.0)

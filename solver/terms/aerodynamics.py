@@ -40,11 +40,12 @@ speed of sound, advance ratio, shaft angle, the three inflow states and the tip-
 normal (`solver.aero.coupling` writes the last two). Reads the step block: azimuth, pitch,
 rotor speed. Units: N, N m.
 
-Every residual evaluation also leaves the blade's share of the rotor forcing of the inflow
-in the slot `DISK`: the thrust ``T_b = int F_up dl`` (N, along the shaft, up) and its first
-moment ``M_b = int (r_x / R) F_up dl`` (N, r_x the undeformed radius of the point) of the
-loads it evaluated (the last evaluation of a step is at the accepted iterate or at the one
-before its last correction, within the step's Newton tolerance).
+Every evaluation (residual, or residual and tangents) also leaves the blade's share of the
+rotor forcing of the inflow in the slot `DISK`: the thrust ``T_b = int F_up dl`` (N, along
+the shaft, up) and its first moment ``M_b = int (r_x / R) F_up dl`` (N, r_x the undeformed
+radius of the point) of the loads it evaluated (the last evaluation of a step is at the
+accepted iterate or at the one before its last correction, within the step's Newton
+tolerance).
 """
 
 from __future__ import annotations
@@ -385,8 +386,9 @@ def residual(f, i, step, q, qd, qdd, r):  # pragma: no cover - numba
 def element_residual_tangent(
     f, i, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
 ):  # pragma: no cover - numba
-    """f_loc -= Q_A and X_loc += its tangents (C, K; M = 0) of element e's air loads
-    (without reference counting, as `residual`)."""
+    """f_loc -= Q_A and X_loc += its tangents (C, K; M = 0) of element e's air loads, and
+    its points' thrust and first moment added to `DISK` (zeroed at element 0: the elements
+    come in order); without reference counting, as `residual`."""
     geometry, inputs = floats_1d(f, i, GEOMETRY), floats_1d(f, i, INPUTS)
     in_wl, in_x = floats_2d(f, i, WEIGHT), floats_2d(f, i, STATION)
     in_J, in_twist = floats_3d(f, i, JACOBIAN), floats_2d(f, i, TWIST)
@@ -396,6 +398,10 @@ def element_residual_tangent(
     kin, E, dE = floats_2d(f, i, KIN), floats_2d(f, i, AXES), floats_3d(f, i, FRAME)
     loads, hessian = floats_1d(f, i, LOADS), floats_2d(f, i, HESSIAN)
     vec, force = floats_2d(f, i, VEC), floats_1d(f, i, FORCE)
+    disk = floats_1d(f, i, DISK)
+    if e == 0:
+        disk[0], disk[1] = 0.0, 0.0
+    root, radius = geometry[5], geometry[4]
     z, zd = zs[0], zs[1]
     psi, Omega = step[STEP_AZIMUTH], step[STEP_OMEGA]
     air = air_velocity(geometry, inputs, psi, Omega)
@@ -414,6 +420,9 @@ def element_residual_tangent(
             z[:9], zd[:9], in_x[e, g], in_twist[e, g], geometry, inputs, airfoil, air, Omega,
             True, kin, E, dE, loads, hessian, vec, force, fz, X_z,
         )  # fmt: skip
+        dT = wl * force[2]  # rotating z is up along the shaft (as `residual`)
+        disk[0] += dT
+        disk[1] += dT * (root + in_x[e, g]) / radius
         accumulate(
             Jg, 9, wl, fz, X_z[0], X_z[1], X_z[2], True, f_loc, X_loc[0], X_loc[1], X_loc[2],
             Tw, i0,

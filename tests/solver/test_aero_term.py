@@ -249,15 +249,20 @@ def test_stiff_blade_hover_thrust_is_blade_element_theory() -> None:
     )
 
 
-def test_residual_leaves_the_blade_thrust_and_its_moment() -> None:
-    """The slot DISK after a residual evaluation: the thrust of the Gauss-point loads and its
-    first moment ``int (r / R) dT`` (the rotor forcing of the inflow), against `_thrust`'s
-    independent sum; tolerance 1e-12 relative (the same sums in another order)."""
+@pytest.mark.parametrize("tangents", [False, True], ids=["residual", "with-tangents"])
+def test_evaluation_leaves_the_blade_thrust_and_its_moment(tangents: bool) -> None:
+    """The slot DISK after an evaluation, residual only or with the tangents (the inflow's
+    forcing must not depend on which: newton="full" evaluates only with tangents): the thrust
+    of the Gauss-point loads and its first moment ``int (r / R) dT`` (the rotor forcing of
+    the inflow), against `_thrust`'s independent sum; tolerance 1e-12 relative (the same sums
+    in another order)."""
     system, q0 = _stiff_hover()
     model = system.model
     n = system.n_dof
-    system.evaluate(0.0, q0, np.zeros(n), np.zeros(n), np.zeros(n), None, None, None)
     disk = system.term_array("aerodynamics", aero.DISK)
+    disk[:] = np.nan  # whatever an earlier evaluation left
+    tangent_out = [np.zeros((n, n)) if tangents else None for _ in range(3)]
+    system.evaluate(0.0, q0, np.zeros(n), np.zeros(n), np.zeros(n), *tangent_out)
     assert model.hinges.root_offset_m == 0.0
     thrust, moment = _thrust_and_moment(system, q0)
     assert thrust > 1000.0  # N: 8 deg of collective at 300 rpm
