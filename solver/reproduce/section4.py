@@ -13,11 +13,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from solver.reproduce.core import Claim, Data, Figure, axes, failures, good, save
 from solver.reproduce.runs import Runs, trimmed_revolution
 from solver.reproduce.section3 import plot_table
+
+if TYPE_CHECKING:
+    from solver.params import BladeModel
 
 BASELINE = "stiff-inplane-baseline"
 ABSORBER_1REV = "stiff-inplane-1rev-absorber"
@@ -317,20 +320,27 @@ COLUMNS = {
 }
 
 
+def table4_model(name: str) -> BladeModel:
+    """The preset ``name`` as a Table 4 column: its absorber (if any) tuned to
+    `TABLE4_ABSORBER_PER_REV` times Omega nonrotating, in place of its operating tuning."""
+    from solver.params import load_preset
+
+    model = load_preset(name)
+    if name in TABLE4_ABSORBER_PER_REV:
+        assert model.absorber is not None
+        f_a = TABLE4_ABSORBER_PER_REV[name] * OMEGA / (2.0 * math.pi)
+        model = model.with_changes(
+            absorber=dataclasses.replace(model.absorber, natural_frequency_hz=f_a)
+        )
+    return model
+
+
 def _table4(runs: Runs, resolution: str) -> Data:
     from solver.modes import compute_modes
-    from solver.params import load_preset
 
     out: dict[str, Any] = {"unit": "/rev", "rotor_speed_rpm": RPM, "columns": {}}
     for name in TABLE4_PAPER:
-        model = load_preset(name)
-        if name in TABLE4_ABSORBER_PER_REV:
-            assert model.absorber is not None
-            f_a = TABLE4_ABSORBER_PER_REV[name] * OMEGA / (2.0 * math.pi)
-            model = model.with_changes(
-                absorber=dataclasses.replace(model.absorber, natural_frequency_hz=f_a)
-            )
-        modes = compute_modes(model, OMEGA, 16, include_damping=False)
+        modes = compute_modes(table4_model(name), OMEGA, 16, include_damping=False)
         by_label = {m.label: m.per_rev for m in modes}
         out["columns"][name] = {label: by_label[label] for label in TABLE4_PAPER[name]}
         if "A" in by_label:

@@ -94,9 +94,11 @@ def test_table2_beside_modes_command(cheap: tuple[Path, dict]) -> None:
 
 
 def test_table4_beside_the_table4_test(cheap: tuple[Path, dict]) -> None:
-    """The paper's values are test_table4's copy; ours are compute_modes on its models."""
+    """The paper's values are test_table4's copy; ours are compute_modes on the Table 4
+    models (`table4_model`, which test_table4 holds to the paper)."""
     from solver.modes import compute_modes
-    from tests.solver.test_table4 import OMEGA, TABLE4, _table4_model
+    from solver.reproduce.section4 import table4_model
+    from tests.solver.test_table4 import OMEGA, TABLE4
 
     _, summary = cheap
     data = json.loads((cheap[0] / "table4.json").read_text())
@@ -105,7 +107,7 @@ def test_table4_beside_the_table4_test(cheap: tuple[Path, dict]) -> None:
     for name, column in TABLE4.items():
         modes = {
             m.label: m.per_rev
-            for m in compute_modes(_table4_model(name), OMEGA, 16, include_damping=False)
+            for m in compute_modes(table4_model(name), OMEGA, 16, include_damping=False)
         }
         for label, paper in column.items():
             assert data["columns"][name][label] == pytest.approx(modes[label], rel=1e-12)

@@ -18,13 +18,13 @@ is checked to be absorber-dominated and reported (not listed in Table 4).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import pytest
 
 from solver.modes import Mode, compute_modes
 from solver.params import load_preset
+from solver.reproduce.section4 import table4_model
 
 RPM = 300.0
 OMEGA = RPM * 2.0 * math.pi / 60.0  # rad/s
@@ -42,23 +42,6 @@ TABLE4 = {
 }  # fmt: skip
 """Paper Table 4 (/rev)."""
 
-TABLE4_ABSORBER_PER_REV = {
-    "stiff-inplane-1rev-absorber": math.sqrt(2.0),
-    "stiff-inplane-2rev-absorber": math.sqrt(5.0),
-}
-"""Nonrotating absorber frequency of the Table 4 columns, over Omega (-)."""
-
-
-def _table4_model(name: str):
-    model = load_preset(name)
-    if name in TABLE4_ABSORBER_PER_REV:
-        assert model.absorber is not None
-        f_a = TABLE4_ABSORBER_PER_REV[name] * OMEGA / (2.0 * math.pi)
-        model = model.with_changes(
-            absorber=dataclasses.replace(model.absorber, natural_frequency_hz=f_a)
-        )
-    return model
-
 
 def _by_label(modes: list[Mode]) -> dict[str, Mode]:
     return {m.label: m for m in modes}
@@ -71,9 +54,7 @@ def test_table4_frequencies(name: str, include_damping: bool) -> None:
 
     include_damping=True is the path of ``rotor-sim modes NAME --rpm 300`` (|lambda| of the
     damped system); False the undamped natural frequencies the presets were fitted to."""
-    modes = _by_label(
-        compute_modes(_table4_model(name), OMEGA, 16, include_damping=include_damping)
-    )
+    modes = _by_label(compute_modes(table4_model(name), OMEGA, 16, include_damping=include_damping))
     for label, paper in TABLE4[name].items():
         ours = modes[label].per_rev
         assert ours is not None
@@ -102,7 +83,7 @@ def test_absorber_mode_identity(name: str, below_1l: bool) -> None:
     """The absorber mode is absorber-dominated, distinct from 1L, on the side of 1L where its
     uncoupled rotating frequency sqrt(omega_a^2 - Omega^2) (1 or 2/rev) lies: below 1L = 1.54
     for the 1/rev absorber, above 1L = 1.45 for the 2/rev one."""
-    modes = _by_label(compute_modes(_table4_model(name), OMEGA, 16, include_damping=False))
+    modes = _by_label(compute_modes(table4_model(name), OMEGA, 16, include_damping=False))
     absorber, lag = modes["A"], modes["1L"]
     assert absorber.energy_fractions["A"] > 0.5
     assert lag.energy_fractions["A"] < 0.5
