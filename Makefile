@@ -11,7 +11,7 @@ MSG_SOURCES := $(wildcard msg_defs/msg/*.msg) $(wildcard msg_defs/srv/*.srv) msg
 export ROS_LOG_DIR ?= $(CURDIR)/build/ros_log
 export PIP_DISABLE_PIP_VERSION_CHECK := 1
 
-.PHONY: setup run test lint typecheck pytest clean lock tables sample-recording
+.PHONY: setup run test lint typecheck pytest test-portable clean lock tables sample-recording
 
 setup: $(VENV)/.installed
 
@@ -54,7 +54,18 @@ typecheck: setup
 pytest: setup
 	$(BIN)/pytest
 
-test: lint typecheck pytest
+# The numerics-sensitive tests (marker `numerics`: eigen solves, stability, LAPACK results
+# compared within their error bounds, the sample recording's resimulation) again under forced
+# OpenBLAS kernels: other kernels sum in another order and change the last digits, never a
+# verdict. tests/conftest.py stops the run if OpenBLAS ignores the name.
+PORTABLE_CORETYPES ?= Sandybridge Prescott
+test-portable: setup
+	@for coretype in $(PORTABLE_CORETYPES); do \
+	  echo "OPENBLAS_CORETYPE=$$coretype $(BIN)/pytest -m numerics"; \
+	  OPENBLAS_CORETYPE=$$coretype $(BIN)/pytest -q -m numerics || exit 1; \
+	done
+
+test: lint typecheck pytest test-portable
 
 clean:
 	rm -rf $(VENV) build .mypy_cache .pytest_cache .ruff_cache

@@ -27,6 +27,8 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    # help texts name TOML tables ([flight]) that rich markup would swallow as tags
+    rich_markup_mode="markdown",
 )
 
 PresetArg = Annotated[

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -70,8 +71,20 @@ def presets_command() -> dict[str, Any]:
     for name in available_presets():
         model = load_preset(name)
         text = " ".join(model.description.split())
-        items.append({"name": name, "summary": text.split(". ")[0][:100], "description": text})
+        items.append({"name": name, "summary": first_sentence(text), "description": text})
     return {"presets": items}
+
+
+_SENTENCE_END = re.compile(
+    r"(?<!\bSec)(?<!\bEq)(?<!\bFig)(?<!\bTab)(?<!\be\.g)(?<!\bi\.e)\.(?:\s|$)"
+)
+"""A full stop that ends a sentence: not the one of "Sec. IV", "Eq. 5", "Fig. 17", "e.g."."""
+
+
+def first_sentence(text: str) -> str:
+    """The first sentence of ``text``, without its full stop."""
+    end = _SENTENCE_END.search(text)
+    return text[: end.start()] if end else text.rstrip(".")
 
 
 def modes_command(

@@ -23,7 +23,8 @@ when the Krylov space closes (becomes invariant) early, which is what a repeated
 Shift-invert is also the more accurate of the two for the low modes: against Newton-refined
 eigenpairs (residuals in long double, ``tests/reference/dense_modes.py``) the Arnoldi
 frequencies are within 5e-12 (relative) and damping ratios 5e-14 on the presets, QZ on the
-unscaled pencil (K ~ 1e10 N/m next to M ~ 1 kg) within 1.5e-8 and 7e-9.
+unscaled pencil (K ~ 1e10 N/m next to M ~ 1 kg) within 2e-7 and 1e-8 (the digits depend on the
+BLAS kernels; each error stays within its bound, below).
 
 Stability
 ---------
@@ -118,8 +119,9 @@ class Mode:
     shape : ndarray (n_dof,)
         Displacement part of the eigenvector, scaled to unit largest entry.
     growth_rate_tolerance_1_s : float
-        Accuracy of Re(lambda) (1/s): ten times the first-order error bound of the computed
-        eigenvalue (module docstring); a growth rate at or below it is round-off.
+        Accuracy of lambda (1/s): ten times the first-order error bound of the computed
+        eigenvalue (module docstring), so it bounds the errors of Re(lambda) and of
+        2 pi frequency_hz alike; a growth rate at or below it is round-off.
     """
 
     label: str
@@ -418,6 +420,32 @@ def _inverse_iteration(A: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------------ modes
+def eigenpairs(
+    M: np.ndarray,
+    C: np.ndarray,
+    K: np.ndarray,
+    n_modes: int | None = None,
+    *,
+    method: EigenMethod = "krylov",
+) -> tuple[np.ndarray, np.ndarray]:
+    """The eigenpairs :func:`modes_of` reports: ``lam`` (k,) complex (1/s), one of each
+    conjugate pair, ascending in ``|lam|``, and the eigenvectors ``X`` (n, k) of
+    ``(lam^2 M + lam C + K) x = 0``."""
+    if method not in ("krylov", "dense"):
+        raise ValueError(f"method must be 'krylov' or 'dense', got {method!r}")
+    n = M.shape[0]
+    found = None
+    if method == "krylov" and n_modes is not None and 4 * n_modes + 24 < n:
+        found = _krylov_eigenpairs(M, C, K, n_modes)
+    if found is None:
+        lam, X = _dense_eigenpairs(M, C, K)
+        radius = math.inf
+    else:
+        lam, X, radius = found
+    chosen = _select(lam, radius)[:n_modes]
+    return lam[chosen], X[:, chosen]
+
+
 def modes_of(
     M: np.ndarray,
     C: np.ndarray,
@@ -433,19 +461,7 @@ def modes_of(
     ``n_modes`` lowest (all when None); ``method`` as in the module docstring ("krylov"
     falls back to "dense" where it cannot answer).
     """
-    if method not in ("krylov", "dense"):
-        raise ValueError(f"method must be 'krylov' or 'dense', got {method!r}")
-    n = M.shape[0]
-    found = None
-    if method == "krylov" and n_modes is not None and 4 * n_modes + 24 < n:
-        found = _krylov_eigenpairs(M, C, K, n_modes)
-    if found is None:
-        lam, X = _dense_eigenpairs(M, C, K)
-        radius = math.inf
-    else:
-        lam, X, radius = found
-    chosen = _select(lam, radius)[:n_modes]
-    lam, X = lam[chosen], X[:, chosen]
+    lam, X = eigenpairs(M, C, K, n_modes, method=method)
     MX = _both(M, np.hstack([X.real, X.imag]))
     tolerance = _growth_tolerances(M, C, K, lam, X, MX)
     fractions = energy_fractions(X, MX, dofs.groups())

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -14,7 +15,7 @@ from typer.testing import CliRunner, Result
 
 from rotor_sim_node.cli import app
 from solver.bench import bench_model
-from solver.commands import write_preset
+from solver.commands import first_sentence, write_preset
 from tests.reference.beam_closed_form import cantilever_bending_frequencies, torsion_frequencies
 from tests.solver.test_absorber_rotating import _eigenvalues
 
@@ -124,6 +125,30 @@ def test_bad_preset_file_is_a_usage_error(tmp_path: Path) -> None:
 def test_presets_lists_the_uniform_blade() -> None:
     data = json.loads(invoke("presets", "--json").output)
     assert "uniform-blade" in [p["name"] for p in data["presets"]]
+    # each summary is the description's whole first sentence ("Sec. IV" does not end it)
+    summaries = {p["name"]: p["summary"] for p in data["presets"]}
+    assert summaries["stiff-inplane-baseline"].startswith("Sec. IV baseline stiff in-plane blade")
+    assert summaries["uniform-blade"].startswith(
+        "The uniform blade of the paper's Table 1 (Sec. III): a"
+    )
+    for p in data["presets"]:
+        assert p["description"].startswith(p["summary"] + ". "), p["name"]
+
+
+@pytest.mark.parametrize(
+    ("text", "sentence"),
+    [
+        (
+            "Sec. IV blade, Eq. 5 and Fig. 17 (e.g. here). Then more.",
+            "Sec. IV blade, Eq. 5 and Fig. 17 (e.g. here)",
+        ),
+        ("One sentence.", "One sentence"),
+        ("No stop", "No stop"),
+        ("Ends at 6.6 Hz. Next.", "Ends at 6.6 Hz"),
+    ],
+)
+def test_first_sentence_skips_abbreviations(text: str, sentence: str) -> None:
+    assert first_sentence(text) == sentence
 
 
 def test_bench_json_shape() -> None:
@@ -237,3 +262,24 @@ def test_a_diverging_run_is_an_error_message_not_a_traceback(
         result.output + (result.stderr if result.stderr_bytes is not None else "")
     )
     assert "Traceback" not in result.output
+
+
+def _help_texts() -> list[tuple[str, str]]:
+    """(command, text) of every command's help and every option's."""
+    import typer.main
+
+    group = typer.main.get_command(app)
+    out = []
+    for name, command in group.commands.items():  # type: ignore[attr-defined]
+        out.append((name, command.help or ""))
+        out += [(name, getattr(p, "help", None) or "") for p in command.params]
+    return out
+
+
+@pytest.mark.parametrize("name", sorted({name for name, _ in _help_texts()}))
+def test_help_keeps_every_bracketed_word(name: str) -> None:
+    """Rich markup would take ``[flight]`` for a style tag and print nothing (issue 20)."""
+    shown = plain(invoke(name, "--help").output)
+    words = [w for n, text in _help_texts() if n == name for w in re.findall(r"\[[^\]\s]+\]", text)]
+    for word in words:
+        assert word in shown, (name, word)

@@ -32,6 +32,7 @@ def test_the_sample_reads_with_rosbags() -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.numerics  # bit for bit on any kernels: the solver's own arithmetic decides
 def test_the_sample_is_reproduced_by_the_solver() -> None:
     report = resimulate(SAMPLE)
     assert report.matches, (

@@ -28,21 +28,32 @@ import numpy as np
 import scipy.linalg
 
 
-def _refine(
-    M: np.ndarray, C: np.ndarray, K: np.ndarray, lam: complex, x: np.ndarray, steps: int = 4
-) -> complex:
+def _newton_system(
+    M: np.ndarray, C: np.ndarray, K: np.ndarray, lam: complex, x: np.ndarray, k: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The residual ``Q(lambda) x`` in long double, rounded to double (n,), and the bordered
+    Jacobian (n + 1, n + 1) of the pair normalized by ``x_k = 1``."""
     n = M.shape[0]
     Ml, Cl, Kl = (A.astype(np.longdouble) for A in (M, C, K))
+    xl, ll = x.astype(np.clongdouble), np.clongdouble(lam)
+    residual = (Kl @ xl + ll * (Cl @ xl) + ll * ll * (Ml @ xl)).astype(complex)
+    J = np.zeros((n + 1, n + 1), dtype=complex)
+    J[:n, :n] = K + lam * C + lam * lam * M
+    J[:n, n] = (C + 2.0 * lam * M) @ x
+    J[n, k] = 1.0
+    return residual, J
+
+
+def refine_eigenvalue(
+    M: np.ndarray, C: np.ndarray, K: np.ndarray, lam: complex, x: np.ndarray, steps: int = 4
+) -> complex:
+    """The eigenvalue of ``M, C, K`` nearest the approximate pair ``(lam, x)`` (1/s): ``steps``
+    Newton steps of the bordered system (module docstring)."""
+    n = M.shape[0]
     k = int(np.argmax(np.abs(x)))
     x = x / x[k]
     for _ in range(steps):
-        xl = x.astype(np.clongdouble)
-        ll = np.clongdouble(lam)
-        residual = (Kl @ xl + ll * (Cl @ xl) + ll * ll * (Ml @ xl)).astype(complex)
-        J = np.zeros((n + 1, n + 1), dtype=complex)
-        J[:n, :n] = K + lam * C + lam * lam * M
-        J[:n, n] = (C + 2.0 * lam * M) @ x
-        J[n, k] = 1.0
+        residual, J = _newton_system(M, C, K, lam, x, k)
         step = np.linalg.solve(J, -np.concatenate([residual, [0.0]]))
         x = x + step[:n]
         lam = complex(lam + step[n])
@@ -58,4 +69,19 @@ def lowest_eigenvalues(M: np.ndarray, C: np.ndarray, K: np.ndarray, count: int) 
     lam, vec = scipy.linalg.eig(A, B)
     upper = np.flatnonzero(np.isfinite(lam) & (lam.imag > 0.0))
     upper = upper[np.argsort(np.abs(lam[upper]))][:count]
-    return np.array([_refine(M, C, K, lam[i], vec[:n, i]) for i in upper])
+    return np.array([refine_eigenvalue(M, C, K, lam[i], vec[:n, i]) for i in upper])
+
+
+def eigenvector_error(
+    M: np.ndarray, C: np.ndarray, K: np.ndarray, lam: complex, x: np.ndarray
+) -> float:
+    """First-order error of the eigenvector ``x / x_k`` (k its largest entry) of an approximate
+    eigenpair, largest entry: the Newton correction ``J^-1 r`` of `refine_eigenvalue` (residual
+    ``r = Q(lam) x / x_k`` in long double, J the bordered Jacobian), the a-posteriori estimate of
+    iterative refinement; it holds whatever solver produced the pair, to second order in the
+    error."""
+    k = int(np.argmax(np.abs(x)))
+    x = x / x[k]
+    residual, J = _newton_system(M, C, K, lam, x, k)
+    step = np.linalg.solve(J, np.concatenate([residual, [0.0]]))
+    return float(np.max(np.abs(step[:-1])))

@@ -24,6 +24,8 @@ from solver.modes import linearized_matrices, static_equilibrium
 from solver.params import Absorber, BladeModel, Rotor, StructuralDamping, load_preset
 from solver.system import BladeSystem
 
+pytestmark = pytest.mark.numerics  # eigen solves: again under forced kernels (make test-portable)
+
 RPM = 300.0
 F_OMEGA = RPM / 60.0  # Hz
 

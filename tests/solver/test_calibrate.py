@@ -38,6 +38,8 @@ from solver.params import StructuralDamping, load_preset
 from tests.reference.beam_closed_form import cantilever_bending_frequencies
 from tests.reference.rotating_beam import rotating_beam_frequencies
 
+pytestmark = pytest.mark.numerics  # eigen solves: again under forced kernels (make test-portable)
+
 # 6 elements keep the test fast; the scaling law holds on any mesh, and the 1L mesh error
 # (6.6e-6 relative, nonrotating) stays below the closed-form and Wright tolerances.
 BASE = load_preset("uniform-blade").with_changes(damping=StructuralDamping(), n_elements=6)

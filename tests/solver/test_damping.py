@@ -37,6 +37,8 @@ from solver.modes import bare_blade_modes
 from solver.params import ParameterError, load_preset
 from solver.system import BladeSystem
 
+pytestmark = pytest.mark.numerics  # eigen solves: again under forced kernels (make test-portable)
+
 
 def companion_eigs(M, C, K):
     """Upper-half-plane eigenvalues of the quadratic problem, sorted by |lambda| (naive)."""

@@ -40,6 +40,8 @@ from solver.params import BladeModel, StructuralDamping, load_preset
 from tests.reference.beam_closed_form import cantilever_bending_frequencies, torsion_frequencies
 from tests.reference.rayleigh_beam import rayleigh_cantilever_frequencies
 
+pytestmark = pytest.mark.numerics  # eigen solves: again under forced kernels (make test-portable)
+
 TOL = 5e-3  # 0.5 %, relative
 TWO_PI = 2.0 * math.pi
 TINY_INERTIA = 1e-9  # kg m: rotary inertia "off" (r^2 = J / (m L^2) ~ 3e-12)

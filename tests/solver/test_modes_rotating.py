@@ -59,6 +59,8 @@ from tests.reference.beam_closed_form import axial_frequencies
 from tests.reference.rigid_blade import rigid_blade_inertia, rigid_blade_nu
 from tests.reference.rotating_beam import rotating_beam_frequencies, rotating_flap_mu
 
+pytestmark = pytest.mark.numerics  # eigen solves: again under forced kernels (make test-portable)
+
 TABLE1_EA = 1.0e8  # N
 STIFF_EA = 1.0e10  # N
 TINY_INERTIA = 1e-9  # kg m

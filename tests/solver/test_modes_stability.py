@@ -5,19 +5,23 @@ times the first-order error bound of the computed eigenvalue (residual and its r
 over ``|y^T Q'(lambda) x|``, module docstring). What is checked, and against what:
 
 - round-off is not instability: the uniform blade at 436 rpm, whose QZ growth rates (the former
-  path, computed here with scipy directly) are positive for some undamped modes (~1e-7 1/s, the
-  UNSTABLE marks of issue 7), is stable with both eigensolvers;
+  path, computed here with scipy directly) are positive for some undamped modes (~1e-8 1/s, the
+  UNSTABLE marks of issue 7) but within their own error bound, is stable with both eigensolvers;
 - physical instabilities stay: the Sec. III absorber spun to 300 rpm diverges (a real root of
-  +12.5 1/s, the largest real eigenvalue of the companion matrix, numpy); a mode given a known
-  negative damping, growth 1e-3 1/s (a decoupled mode: ``lambda = sigma +- i sqrt(omega^2 -
-  sigma^2)``), is flagged with that growth rate, in a small system (to 1e-9) and on the blade
-  matrices (1F of the uniform blade at 300 rpm with ``-2 sigma M phi phi^T M`` on its
-  mass-normalized real shape; to 1e-4, the in-plane part of 1F that the real shape leaves out:
-  measured 2e-5);
+  +12.5 1/s: the largest real eigenvalue of the companion matrix, numpy, refined by Newton on
+  the quadratic problem, `tests.reference.dense_modes`); a mode given a known negative damping,
+  growth 1e-3 1/s (a decoupled mode: ``lambda = sigma +- i sqrt(omega^2 - sigma^2)``), is
+  flagged with that growth rate, in a small system and on the blade matrices (1F of the uniform
+  blade at 300 rpm with ``-2 sigma M phi phi^T M`` on its mass-normalized real shape; to 1e-4,
+  the in-plane part of 1F that the real shape leaves out: measured 2e-5);
 - an undamped divergence ``+-a`` is reported by its growing root;
 - repeated eigenvalues (identical flap and lag sections at rest) and a singular K (free hinges
   at rest: rigid-body modes at 0 Hz, stable) give the dense path's modes;
 - no import cycle: `solver.system` and `solver.damping` import without `solver.modes`.
+
+Where the exact eigenvalue is known (or refined), a computed one is compared within its own
+``growth_rate_tolerance_1_s``, never at fixed digits: those depend on the BLAS kernels (the
+suite also runs under forced OpenBLAS core types, `make test-portable`).
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ from solver.dofs import DofMap
 from solver.modes import (
     EigenMethod,
     _arnoldi,
+    _growth_tolerances,
     compute_modes,
     linearized_about_equilibrium,
     modes_of,
@@ -44,6 +49,9 @@ from solver.modes import (
 )
 from solver.params import Hinge, Hinges, load_preset
 from solver.system import BladeSystem
+from tests.reference.dense_modes import refine_eigenvalue
+
+pytestmark = pytest.mark.numerics  # eigen solves: again under forced kernels (make test-portable)
 
 RPM = 2.0 * math.pi / 60.0
 METHODS: list[EigenMethod] = ["krylov", "dense"]
@@ -84,15 +92,18 @@ def test_436_rpm_is_stable_although_qz_growth_rates_are_positive() -> None:
     n = M.shape[0]
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-K, -C]])
     B = np.block([[np.eye(n), np.zeros((n, n))], [np.zeros((n, n)), M]])
-    lam = scipy.linalg.eig(A, B, right=True)[0]  # as the former path (with eigenvectors)
-    lam = lam[(lam.imag > 0.0) & np.isfinite(lam)]
-    lam = lam[np.argsort(np.abs(lam))][:10]
-    assert np.max(lam.real) > 0.0  # QZ round-off (1e-9 here, 1e-7 with two BLAS threads)
+    lam, vec = scipy.linalg.eig(A, B, right=True)  # as the former path
+    # QZ's own growth rates are round-off: positive for some modes (1e-9 to 2e-8 1/s with the
+    # OpenBLAS kernels tried, 1e-7 with two BLAS threads), each within its own error bound
+    upper = (lam.imag > 0.0) & np.isfinite(lam)
+    roots, X = lam[upper], vec[:n, upper]
+    order = np.argsort(np.abs(roots))[:10]
+    roots, X = roots[order], X[:, order]
+    bound = _growth_tolerances(M, C, K, roots, X, M @ X)
+    assert np.all(roots.real <= bound)
     for method in METHODS:
         modes = compute_modes(model, None, 10, method=method)
         assert all(m.stable for m in modes), method
-        for mode, root in zip(modes, lam, strict=True):
-            assert root.real <= mode.growth_rate_tolerance_1_s  # covered by the tolerance
 
 
 # ----------------------------------------------------------------------- physical growth
@@ -104,12 +115,16 @@ def test_diverging_absorber_stays_unstable(method: EigenMethod) -> None:
     companion = np.block(
         [[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, C)]]
     )
-    growth = float(np.max(np.linalg.eigvals(companion).real))
+    roots, vectors = np.linalg.eig(companion)
+    i = int(np.argmax(roots.real))
+    # the companion's root refined on M, C, K (its own error, eps ||M^-1 K|| / |y^T x|, is
+    # larger than the mode's bound)
+    growth = refine_eigenvalue(M, C, K, roots[i], vectors[:n, i]).real
     assert growth == pytest.approx(12.5, abs=0.05)
     modes = compute_modes(model, None, 6, method=method)
     unstable = [m for m in modes if not m.stable]
     assert [m.label for m in unstable] == ["A"]
-    assert unstable[0].growth_rate_1_s == pytest.approx(growth, rel=1e-9)
+    assert abs(unstable[0].growth_rate_1_s - growth) <= unstable[0].growth_rate_tolerance_1_s
     assert unstable[0].damping_ratio == pytest.approx(-1.0, abs=1e-12)  # a real root
     assert unstable[0].growth_rate_tolerance_1_s < 1e-6
 
@@ -127,8 +142,9 @@ def test_small_negative_damping_is_flagged(method: EigenMethod) -> None:
     M, C, K = _rotated(np.diag(masses), C, np.diag(masses * omega**2))
     modes = modes_of(M, C, K, _toy_dofs(n), 0.0, 5, method=method)
     assert [m.stable for m in modes] == [True, True, False, True, True]
-    assert modes[2].growth_rate_1_s == pytest.approx(sigma, rel=1e-9)
-    assert modes[2].frequency_hz == pytest.approx(30.0 / (2.0 * math.pi), rel=1e-12)
+    # exact: lambda = sigma +- i sqrt(30^2 - sigma^2), |lambda| = 30 rad/s; each within the bound
+    assert abs(modes[2].growth_rate_1_s - sigma) <= modes[2].growth_rate_tolerance_1_s
+    assert abs(2.0 * math.pi * modes[2].frequency_hz - 30.0) <= modes[2].growth_rate_tolerance_1_s
     assert all(m.growth_rate_tolerance_1_s < 1e-6 for m in modes)
 
 
@@ -171,7 +187,7 @@ def test_undamped_divergence_reports_the_growing_root(method: EigenMethod) -> No
     stiffness[1] = -(a**2)  # roots +-a of about equal size: one mode, the growing one
     M, C, K = _rotated(np.eye(n), np.zeros((n, n)), np.diag(stiffness))
     modes = modes_of(M, C, K, _toy_dofs(n), 0.0, 4, method=method)
-    assert modes[0].growth_rate_1_s == pytest.approx(a, rel=1e-9)
+    assert abs(modes[0].growth_rate_1_s - a) <= modes[0].growth_rate_tolerance_1_s
     assert modes[0].damping_ratio == pytest.approx(-1.0, abs=1e-12)
     assert not modes[0].stable
     assert all(m.stable for m in modes[1:])
@@ -187,7 +203,8 @@ def test_repeated_eigenvalues_are_all_found() -> None:
     omega = np.repeat(10.0 * np.arange(1, n // 2 + 1), 2)
     M, C, K = _rotated(np.eye(n), np.zeros((n, n)), np.diag(omega**2))
     modes = modes_of(M, C, K, _toy_dofs(n), 0.0, 8)
-    assert np.allclose([2.0 * math.pi * m.frequency_hz for m in modes], omega[:8], rtol=1e-12)
+    for mode, exact in zip(modes, omega[:8], strict=True):
+        assert abs(2.0 * math.pi * mode.frequency_hz - exact) <= mode.growth_rate_tolerance_1_s
     base = load_preset("uniform-blade")
     seg = dataclasses.replace(
         base.segments[0],
