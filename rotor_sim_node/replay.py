@@ -72,6 +72,35 @@ MAX_CLOCK_HZ = 10_000.0
 PROGRESS_PERIOD_S = 0.5
 """Wall-clock seconds between progress reports."""
 MCAP_MAGIC = b"\x89MCAP0\r\n"
+
+
+def damage_description(path: Path, error: Exception) -> str:
+    """What is wrong with a file the mcap reader failed on: not MCAP (no opening magic bytes),
+    truncated (no closing ones: the writer never finished, e.g. it was killed or the disk
+    filled) or corrupt, with its size and the reader's error."""
+    try:
+        size = path.stat().st_size
+        with path.open("rb") as stream:
+            starts_well = stream.read(len(MCAP_MAGIC)) == MCAP_MAGIC
+            stream.seek(max(0, size - len(MCAP_MAGIC)))
+            ends_well = stream.read() == MCAP_MAGIC
+    except OSError as problem:
+        return f"recording: cannot read {str(path)!r}: {problem}"
+    reason = f"{type(error).__name__}: {error}"
+    if not starts_well:
+        return (
+            f"recording: {str(path)!r} is not an MCAP file"
+            " (it does not start with the MCAP magic bytes)"
+        )
+    if not ends_well:
+        return (
+            f"recording: {str(path)!r} is truncated: its {size} bytes end without the MCAP"
+            " footer and closing magic bytes (the writer did not finish: killed, or the disk"
+            f" filled); the reader stopped at: {reason}"
+        )
+    return f"recording: {str(path)!r} is a corrupt MCAP file ({size} bytes; {reason})"
+
+
 INPUT_TOPICS = ("pitch_controls", "flight_state", "absorber_command")
 LATCHED_TOPICS = ("trim_state",)
 OFFERED_QOS_KEY = "offered_qos_profiles"
@@ -228,10 +257,7 @@ class Recording:
         except OSError as error:
             raise RecordingError(f"recording: cannot read {str(self.path)!r}: {error}") from None
         except Exception as error:  # the mcap reader on a damaged file: any of its errors
-            raise RecordingError(
-                f"recording: {str(self.path)!r} is a corrupt or truncated MCAP file"
-                f" ({type(error).__name__}: {error})"
-            ) from None
+            raise RecordingError(damage_description(self.path, error)) from None
 
     def _read_summary(self, stream: IO[bytes]) -> None:
         stream.seek(0)
@@ -671,7 +697,9 @@ def publish_command(
     mapping = dict(parse_remap(text) for text in remap)
     context = Context()
     # rclpy's handlers would shut the context down inside a publish: ours only stop the player
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    # args=[]: rcl would read the command line (sys.argv) and warn that --remap's FROM:=TO is
+    # its deprecated remap syntax; the remapping is the Player's own (output_names)
+    rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
     player: Player | None = None
     previous: dict[signal.Signals, Any] = {}
 

@@ -44,6 +44,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rotor_sim_node import conversions as cv
 from rotor_sim_node.flight_session import INPUT_TOPICS, FlightSession, StepResult
 from rotor_sim_node.interfaces import message_class
+from rotor_sim_node.replay import damage_description
 from solver.overrides import model_to_dict
 from solver.params import BladeModel, ParameterError, model_from_dict
 
@@ -151,10 +152,23 @@ class ResimulationReport:
         }
 
 
+def _decode(data: bytes, cls: Any, path: Path, topic: str, log_time_ns: int | None) -> Any:
+    """A recorded message, or `ResimulationError` when its bytes are not a CDR ``cls``."""
+    try:
+        return deserialize_message(data, cls)
+    except Exception as error:  # rclpy's RMWError
+        when = "" if log_time_ns is None else f" at log time {log_time_ns * 1e-9:.6f} s"
+        raise ResimulationError(
+            f"recording: {str(path)!r} is a corrupt MCAP file: a {topic} message{when} does"
+            f" not decode as {cls.__name__} ({error})"
+        ) from None
+
+
 class _Recorded:
     """The recording's messages: inputs and parameter changes in order, outputs by topic."""
 
     def __init__(self, path: Path) -> None:
+        self.path = path
         from mcap.exceptions import McapError
         from mcap.reader import make_reader
 
@@ -184,7 +198,7 @@ class _Recorded:
                     topic = _relative(channel.topic, namespace)
                     if topic in INPUT_TOPICS or channel.topic == PARAMETER_EVENTS:
                         cls = message_class(schema.name)
-                        msg = deserialize_message(message.data, cls)
+                        msg = _decode(message.data, cls, path, channel.topic, message.log_time)
                         self.commands.append((message.log_time, topic, msg))
                     elif channel.topic in NOT_COMPARED:
                         continue
@@ -195,7 +209,7 @@ class _Recorded:
                         self.sequences[topic].append((message.log_time, bytes(message.data)))
                         self.last_output_ns = max(self.last_output_ns, message.log_time)
         except (McapError, OSError, EOFError, ValueError, struct.error) as error:
-            raise ResimulationError(f"{path}: cannot read it as MCAP: {error}") from error
+            raise ResimulationError(damage_description(path, error)) from error
 
 
 def _relative(topic: str, namespace: str) -> str:
@@ -268,7 +282,7 @@ class _Comparison:
             t.identical += 1
             return
         # the bytes may differ in CDR alignment padding (not initialized): compare the fields
-        recorded = deserialize_message(data, type(msg))
+        recorded = _decode(data, type(msg), self.recorded.path, topic, None)
         same = True
         for (path, new), (_, old) in zip(_fields(msg), _fields(recorded), strict=True):
             key = (topic, path)

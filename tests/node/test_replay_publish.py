@@ -496,7 +496,7 @@ def test_bad_files_and_options_are_refused_with_the_reason(
     whole = _write_mcap(tmp_path / "run.mcap", records, types).read_bytes()
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(whole[: len(whole) // 2])
-    with pytest.raises(RecordingError, match="corrupt or truncated"):
+    with pytest.raises(RecordingError, match="is truncated: its"):
         Recording(cut)
     json_file = tmp_path / "json.mcap"
     with json_file.open("wb") as stream:
@@ -606,3 +606,19 @@ def test_cli_process_stops_on_sigint_with_exit_0(tmp_path: Path) -> None:
     assert process.returncode == 0, out
     assert "interrupted: " in out, out
     assert "Traceback" not in out
+
+
+def test_cli_remap_takes_no_deprecated_rcl_syntax(tmp_path: Path) -> None:
+    """rcl reads sys.argv unless given args: `--remap FROM:=TO` made it warn of its deprecated
+    remap syntax (issue 20); the remapping is the Player's own."""
+    records, types = _synthetic_records()
+    path = str(_write_mcap(tmp_path / "run.mcap", records, types))
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="OFF")
+    command = [sys.executable, "-m", "rotor_sim_node.cli", "replay", path, "--publish"]
+    command += ["--remap", "/rotor_loads:=/other", "--delay", "0", "--rate", "50"]
+    done = subprocess.run(
+        command, capture_output=True, cwd=REPO, env=env, text=True, timeout=60, check=False
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "/rotor_loads -> /other: 40 messages" in done.stdout
+    assert "deprecated" not in done.stdout + done.stderr

@@ -30,6 +30,7 @@ from rotor_sim_node.resimulate import ResimulationError, resimulate
 from rotor_sim_node.ros_node import RotorSimNode
 from tests.node.ros_helpers import spin_until
 from tests.node.test_node_lockstep import advance
+from tests.node.test_sample_recording import SAMPLE
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -194,8 +195,19 @@ def test_a_file_without_run_metadata_is_refused(tmp_path: Path) -> None:
         resimulate(plain)
     not_mcap = tmp_path / "text.mcap"
     not_mcap.write_text("hello")
-    with pytest.raises(ResimulationError, match="cannot read it as MCAP"):
+    with pytest.raises(ResimulationError, match="is not an MCAP file"):
         resimulate(not_mcap)
+    whole = SAMPLE.read_bytes()
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(whole[: len(whole) - 500])  # as a killed writer leaves it
+    with pytest.raises(ResimulationError, match=r"is truncated: its \d+ bytes end without"):
+        resimulate(cut)
+    damaged = bytearray(whole)
+    damaged[len(whole) // 2 : len(whole) // 2 + 64] = b"\xff" * 64
+    broken = tmp_path / "broken.mcap"
+    broken.write_bytes(bytes(damaged))
+    with pytest.raises(ResimulationError, match="is a corrupt MCAP file"):
+        resimulate(broken)
     with pytest.raises(ResimulationError, match="no such file"):
         resimulate(tmp_path / "missing.mcap")
 
