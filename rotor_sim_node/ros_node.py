@@ -900,10 +900,12 @@ class RotorSimNode(Node):
         """What the run did, for the terminal: trim, the last revolution's loads, the pace,
         the files and how to open them."""
         session, sim = self.session, self.sim
+        after = " after the start-up trim" if self._run_start_s > 0.0 else ""
         lines = [
-            f"rotor_sim: flew {sim.time_s - self._run_start_s:.3f} s of simulated time "
+            f"rotor_sim: flew {sim.time_s - self._run_start_s:.3f} s of simulated time{after} "
             f"({session.model.name}, {session.azimuth_step_deg:g} deg steps, "
-            f"control_mode {session.mode}, {self.counters.steps} steps)"
+            f"control_mode {session.mode}, {self.counters.steps} steps; simulation clock "
+            f"{self._run_start_s:.3f} -> {sim.time_s:.3f} s)"
         ]
         trim = session.last_trim
         if trim is not None:
@@ -921,7 +923,8 @@ class RotorSimNode(Node):
             h = rev.harmonics
             lag = rev.channels.index("root_lag_moment_hub_nm")
             lines.append(
-                f"  last revolution (#{rev.revolution}, ending at {rev.end_time_s:.3f} s): "
+                f"  last revolution (#{rev.revolution} of the simulation clock, ending at "
+                f"t = {rev.end_time_s:.3f} s): "
                 f"root lag moment (hub) 1/rev {h.amplitude[1, lag]:.1f} N m, "
                 f"2/rev {h.amplitude[2, lag]:.1f} N m, mean {h.mean[lag]:.1f} N m"
             )

@@ -9,7 +9,9 @@ The grid is the Cartesian product of the varied fields, the first varying slowes
 returns one row: every varied value and fixed option under its own name, then the outputs of
 the analysis flattened (``root_lag_moment_harmonics.1``; for modes ``modes.1L.frequency_hz``,
 by label), and ``error`` (empty, or the message
-of a point that failed: one failed point does not stop the sweep).
+of a point that failed: one failed point does not stop the sweep). An output named like an
+input of the row (trim's achieved ``thrust_coefficient``, ``beta1c_deg``, ``beta1s_deg``
+beside the targets given) is ``achieved.NAME``: the input columns keep what was asked for.
 
 The points run on a Dask cluster: a `distributed.LocalCluster` of ``workers`` single-threaded
 processes by default (nothing to set up), or an existing scheduler by its address
@@ -209,6 +211,7 @@ def run_point(
         else:
             point_changes[field] = value
     row: dict[str, Any] = {**point, **options}
+    inputs = set(row)
     if analysis == "trim":
         warm = _warm_controls(previous)
         row["warm_started"] = warm is not None
@@ -227,7 +230,8 @@ def run_point(
                 label, k = f"{mode['label']}{k}", k + 1
             by_label[label] = {key: mode[key] for key in MODE_COLUMNS}
         data["modes"] = by_label
-    row.update(flatten(data, skip=("history", "details", "notes", "warnings")))
+    for name, value in flatten(data, skip=("history", "details", "notes", "warnings")).items():
+        row[f"achieved.{name}" if name in inputs else name] = value
     row["error"] = ""
     return row
 

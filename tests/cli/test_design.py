@@ -247,10 +247,13 @@ def test_a_tight_stroke_limit_moves_the_optimum_to_more_damping(case: Case, free
     """A limit of 90 % of the free optimum's excursion: the search's optimum keeps within it
     (every state), takes more damping (x1.1 at least) and a larger worst moment, and is the
     twin's optimum under the same limit: frequency within 0.5 %, damping within 3 %, moment
-    within 2 % (measured +0.09 %, -0.1 %, +0.8 %; the twin's damping there is 1.29 times the
-    free optimum's). The trade-off curve rises monotonically as the allowed stroke shrinks."""
+    within 2 % (measured +0.1 %, +-0.1 %, +0.9 % on the kernels tried; the twin's damping
+    there is 1.29 times the free optimum's). The trade-off curve rises monotonically as the
+    allowed stroke shrinks."""
     limit = 0.9 * free["optimum"]["worst_excursion_m"]
-    tight = _search(case, limit)
+    # 40 designs: with 20 the constrained search stops on the way, where round-off (the BLAS
+    # kernels) decides how far it got (+2.3 % under OpenBLAS's Prescott kernels, +0.9 % here)
+    tight = _search(case, limit, max_evaluations=40)
     o, o_free = tight["optimum"], free["optimum"]
     assert tight["feasible"]
     assert o["worst_excursion_m"] <= limit
@@ -349,7 +352,8 @@ def test_states_and_their_groups() -> None:
 def test_a_trim_design_reports_the_harmonic_and_the_excursion() -> None:
     """One design, one flight state (two trims): the worst moment is the trim's n/rev root
     lag moment (== `trim_command` run directly, both cold starts), for n = 1 and 2, and the
-    excursion is |mean position - cavity centre| + stroke / 2 of that trim."""
+    excursion is |mean position - cavity centre| + stroke / 2 of that trim; the same with the
+    state's thrust target given."""
     preset, centre = "stiff-inplane-1rev-absorber", 0.01
     direct = trim_command(preset, advance_ratio=0.15, absorber_frequency=6.6, absorber_damping=0.05)
     assert direct["converged"]
@@ -368,6 +372,13 @@ def test_a_trim_design_reports_the_harmonic_and_the_excursion() -> None:
         stroke, mean = direct["absorber_stroke_peak_to_peak"], direct["absorber_offset_mean"]
         assert o["worst_excursion_m"] == pytest.approx(abs(mean - centre) + 0.5 * stroke, rel=1e-12)
         assert mean < 0.0  # behind the pitch axis: the centrifugal offset of Sec. IV-B
+    # a state with a thrust target (the preset's own C_T): the trim's row kept its target, not
+    # the achieved C_T, so the design finds it (every design was "not run" before)
+    data = design_command(
+        preset, 1, 0.3, flight=["mu=0.15,ct=0.006"], frequency_range="6.5:6.7",
+        damping_range="0.04:0.0625", grid="1x1", max_evaluations=0, workers=0,
+    )  # fmt: skip
+    assert data["optimum"]["worst_moment_nm"] == direct["root_lag_moment_harmonics"]["1"]
 
 
 # ---------------------------------------------------------------------------------- the CLI

@@ -104,6 +104,23 @@ def test_a_failed_point_is_reported_in_its_row() -> None:
         run_sweep(PRESET, "modes", [TUNING], options={"force_amplitude": 1.0}, workers=0)
 
 
+@pytest.mark.slow
+def test_a_varied_target_keeps_its_column_beside_the_achieved_value() -> None:
+    """A trim's outputs named like its inputs (the achieved C_T and tilts) do not overwrite the
+    targets: ``achieved.NAME``, within the trim's tolerances of the target."""
+    rows = run_sweep(
+        PRESET, "trim", [Vary("thrust_coefficient", (0.005, 0.006))], workers=0,
+        options={"beta1c_deg": 0.0},
+    )  # fmt: skip
+    assert [r["thrust_coefficient"] for r in rows] == [0.005, 0.006]
+    for row in rows:
+        assert row["error"] == "" and row["converged"] is True
+        assert row["beta1c_deg"] == 0.0
+        assert abs(row["achieved.thrust_coefficient"] - row["thrust_coefficient"]) <= 1e-5
+        assert abs(row["achieved.beta1c_deg"]) <= 0.01
+        assert "achieved.advance_ratio" not in row  # not an output of the trim
+
+
 def test_tables_round_trip(tmp_path: Path) -> None:
     rows = [{"f": 6.0, "ratio": 0.5, "error": ""}, {"f": 7.0, "error": "ValueError: no"}]
     with write_table(rows, tmp_path / "t.csv").open() as f:

@@ -42,6 +42,7 @@ from solver.revolution import RevolutionRecorder
 from solver.simulation import NO_CHANGE, Inputs, RotorSimulation, Snapshot
 from tests.node.ros_helpers import spin_until
 from tests.reference.section4_cases import squared_parabola_minimum
+from tests.stated import README, stated
 
 pytestmark = pytest.mark.ros
 
@@ -351,14 +352,14 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
     graph: list[Node],
     reference: dict[str, Any],
 ) -> None:
-    """Measured: from 6.0 Hz (3113.7 N m) to 6.725 Hz (1570.6 N m, -50 %) in 16 evaluations,
-    409 revolutions; the offline held scan's optimum 6.726 Hz (its best point 1576.7 N m at
-    6.75 Hz; at 6.725 Hz 1570.8 N m against the tuner's held 1570.7), the trimmed rotors'
-    6.730 Hz. Then 300 -> 280 rpm: the restart at 6.725 x 280/300 = 6.277 Hz, converged at
-    6.227 Hz (1272.7 N m; the scan of the node's state: about 6.25 Hz) in one run, 6.252 Hz
-    (1331.1 N m; scan 6.264 Hz) in another. The two differ because the pilot's FlightState is
-    not synchronised with the tuner's requests: the node retrims with the tuner's restart
-    command in force or not, and its held controls differ. The reference is therefore the
+    """Measured: from 6.0 Hz (3130.1 N m) to 6.725 Hz (1572.5 N m, -50 %) in 16 evaluations,
+    converged at revolution 384 (the README's figures, checked here); the offline held scan's
+    optimum 6.728 Hz, the trimmed rotors' 6.730 Hz. Then 300 -> 280 rpm: the restart at
+    6.725 x 280/300 = 6.277 Hz, converged at 6.227 Hz (1272.7 N m; the scan of the node's
+    state: about 6.25 Hz) in one run, 6.252 Hz (1331.1 N m; scan 6.264 Hz) in another. The
+    two differ because the pilot's FlightState is not synchronised with the tuner's requests:
+    the node retrims with the tuner's restart command in force or not, and its held controls
+    differ. The reference is therefore the
     node's own state after the retrim.
 
     Tolerances: the frequency within 0.05 Hz of the scan's vertex (the search's last step
@@ -390,6 +391,20 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
     assert abs(best_300 - trimmed_optimum([6.6, 6.7, 6.8])) <= 0.1
     assert sim_node.sim.inputs.absorber_natural_frequency_hz == pytest.approx(best_300)
     assert sim_node.sim.inputs.absorber_damping_ratio == DAMPING
+    # the README's figures of this run, as printed (other BLAS kernels move the moments by
+    # 1e-11; the search's steps and counts are exact)
+    start_nm, best_hz, best_nm, change, evaluations, revolution = stated(
+        README,
+        "from 6.0 Hz and (N) N m to (N) Hz and (N) N m ((N) %) in (N) evaluations"
+        " (converged at revolution (N))",
+    )
+    assert start_nm.holds(first.moment_nm) and best_nm.holds(core.best_nm)
+    assert best_hz.holds(best_300) and change.holds(100.0 * (core.best_nm / first.moment_nm - 1))
+    assert (len(core.evaluations), core.converged_at[0]) == (evaluations, revolution)
+    (scanned,) = stated(
+        README, "a direct offline scan of the same plant puts the optimum at (N) Hz"
+    )
+    assert scanned.holds(reference["optimum_hz"])
 
     # the rotor slows down: the node retrims, the tuner restarts from the scaled frequency
     client = Node("pilot", context=ros_context)

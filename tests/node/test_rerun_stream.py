@@ -432,7 +432,7 @@ def test_connect_streams_to_a_listening_viewer(tmp_path: Path) -> None:
                 t, values = Rrd(received).scalars("loads/root/lag_moment_hub_nm")
                 if t.tolist() == times:
                     break
-            except (OSError, ValueError):
+            except (OSError, ValueError, RuntimeError):  # not there yet, or half a frame
                 pass
             assert time.monotonic() < deadline, "the viewer did not write the steps"
             time.sleep(0.1)
