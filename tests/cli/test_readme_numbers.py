@@ -53,7 +53,8 @@ def _flown(preset: str, harmonic: int, limit: float, flights: list[str], f: floa
     """The design (f Hz, z) flown in every state: (worst moment N m, worst excursion m)."""
     # a 1 x 1 grid is the centre of its ranges: arithmetic in frequency, geometric in damping
     data = design_command(
-        preset, harmonic, limit, flight=flights or None, frequency_range=(f - 0.01, f + 0.01),
+        preset, harmonic, limit, flight=tuple(flights) or None,
+        frequency_range=(f - 0.01, f + 0.01),
         damping_range=(z / 1.01, z * 1.01), grid="1x1", max_evaluations=0, workers=0,
     )  # fmt: skip
     [design] = data["designs"]
