@@ -1,4 +1,4 @@
-"""The numbers the README states, checked against the commands that give them (issue 20).
+"""The README's commands and the numbers it states, checked against what they give (issue 20).
 
 Each figure is read from the README as printed (`tests.stated`): a change that moves one fails
 until the text is updated. Figures that depend on the machine (wall times, step times) are
@@ -15,14 +15,20 @@ tests/cli/test_design.py's (against the tuned-mass damper's twin and Den Hartog)
 
 from __future__ import annotations
 
+import json
 import math
+import re
+import shlex
+from pathlib import Path
 
 import pytest
 
+from rotor_sim_node.cli import app
 from solver.commands import design_command, trim_command
 from solver.params import load_preset
 from solver.simulation import RotorSimulation
-from tests.stated import README, stated
+from tests.cli.test_cli import runner
+from tests.stated import README, ROOT, stated
 
 
 def test_the_azimuth_step_in_time() -> None:
@@ -92,3 +98,79 @@ def test_the_stated_design_optima(
     for df, dz in ((1.005, 1.0), (0.995, 1.0), (1.0, 1.05), (1.0, 0.95)):
         m, e = _flown(preset, harmonic, limit, flights, f_hz * df, z * dz)
         assert m > moment or e > limit, (df, dz, m, e)
+
+
+def _readme_commands() -> list[str]:
+    """The ``rotor-sim`` command lines of the README's sh blocks (continuations joined,
+    comments dropped)."""
+    lines = []
+    for block in re.findall(r"```sh\n(.*?)```", README.read_text(), re.S):
+        for line in block.replace("\\\n", " ").splitlines():
+            command = line.split("  #")[0].strip()
+            for prefix in ("rotor-sim ", ".venv/bin/rotor-sim "):
+                if command.startswith(prefix):
+                    lines.append(command.removeprefix(prefix))
+    return lines
+
+
+LONG = ("design ", "reproduce --all")
+"""Minutes each: the designs' optima are checked above, reproduce --all below."""
+SLOW = ("sweep ", "reproduce ")
+
+
+def _marks(command: str) -> list[pytest.MarkDecorator]:
+    return [pytest.mark.slow] if command.startswith(SLOW) else []
+
+
+@pytest.mark.parametrize(
+    "command",
+    [pytest.param(c, marks=_marks(c)) for c in _readme_commands() if not c.startswith(LONG)],
+)
+def test_every_quick_readme_command_runs(
+    command: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """As a user copies it, from a directory of its own (the files it writes land there)."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "OFF")
+    args = [a.replace("recordings/", f"{ROOT}/recordings/") for a in shlex.split(command)]
+    result = runner.invoke(app, args, catch_exceptions=False)
+    assert result.exit_code == 0, (command, result.output)
+    for word in args:  # what it was told to write, it wrote
+        if word.endswith((".npz", ".csv", ".png", ".toml")) and not word.startswith("-"):
+            assert (tmp_path / word).is_file(), (command, word)
+
+
+def test_the_readme_lists_the_commands_it_documents() -> None:
+    commands = _readme_commands()
+    assert len(commands) >= 15
+    for name in ("presets", "modes", "shake", "calibrate", "trim", "sweep", "bench", "version",
+                 "replay", "design", "reproduce"):  # fmt: skip
+        assert any(c.split()[0] == name for c in commands), name
+
+
+@pytest.mark.slow
+def test_reproduce_all_differs_from_the_paper_only_where_the_readme_says(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """``rotor-sim reproduce --all`` (about a minute): exit 0, every figure but the two
+    schematics done, and the numbers outside the paper's tolerance exactly the README's list
+    (Table 2's 1F, 2F, 2L; Fig. 20's static offset, at the stated % chord)."""
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["reproduce", "--all", "--out", "report"], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    summary = json.loads((tmp_path / "report" / "summary.json").read_text())
+    not_done = [i["name"] for i in summary["items"] if i["status"] != "done"]
+    assert not_done == ["Fig. 22", "Fig. 33"]
+    differing = {
+        c["quantity"]: c["ours"]
+        for item in summary["items"]
+        for c in item["claims"]
+        if not c["agrees"]
+    }
+    assert sorted(differing) == [
+        "Table 2, 1F", "Table 2, 2F", "Table 2, 2L",
+        "static backward offset of the absorber, 1 % damping",
+    ]  # fmt: skip
+    assert "Where ours differs: Table 2's 1F, 2F, 2L" in " ".join(README.read_text().split())
+    (percent,) = stated(README, "Fig. 20's static offset ((N) % chord against 10-15 %)")
+    assert percent.holds(differing["static backward offset of the absorber, 1 % damping"])
