@@ -23,8 +23,9 @@ class Figure(float):
 
     def __new__(cls, text: str) -> Figure:
         figure = super().__new__(cls, float(text))
-        decimals = len(text.partition(".")[2])
-        figure.resolution = 0.5 * 10.0**-decimals
+        mantissa, _, exponent = text.lower().partition("e")
+        decimals = len(mantissa.partition(".")[2])
+        figure.resolution = 0.5 * 10.0 ** (int(exponent or 0) - decimals)
         return figure
 
     def holds(self, value: float, rel: float = 0.0) -> bool:
@@ -39,7 +40,7 @@ def stated(path: Path, pattern: str) -> tuple[Figure, ...]:
     written ``(N)`` for a number)."""
     text = " ".join(path.read_text().split())
     parts = pattern.split("(N)")
-    regex = r"(-?[0-9]+(?:\.[0-9]+)?)".join(re.escape(p) for p in parts)
+    regex = r"(-?[0-9]+(?:\.[0-9]+)?(?:e-?[0-9]+)?)".join(re.escape(p) for p in parts)
     found = re.findall(regex, text)
     where = path.relative_to(ROOT)
     assert len(found) == 1, (

@@ -15,6 +15,7 @@ tests/cli/test_design.py's (against the tuned-mass damper's twin and Den Hartog)
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 import re
@@ -23,12 +24,37 @@ from pathlib import Path
 
 import pytest
 
+from rotor_sim_node.absorber_tuner import SearchSettings
 from rotor_sim_node.cli import app
+from rotor_sim_node.recording import FLUSH_INTERVAL_S
+from rotor_sim_node.replay import DEFAULT_CLOCK_HZ, publish_command
+from solver.bench import bench_model
 from solver.commands import design_command, trim_command
 from solver.params import load_preset
 from solver.simulation import RotorSimulation
+from solver.system import BladeSystem
+from solver.trim import THRUST_TOLERANCE, TILT_TOLERANCE_RAD
 from tests.cli.test_cli import runner
 from tests.stated import README, ROOT, stated
+
+
+def test_the_defaults_the_readme_states() -> None:
+    """The tolerances, periods and defaults the README quotes are the code's."""
+    ct_tol, tilt_tol = stated(README, "until C_T is within (N), both tilts within (N) deg")
+    assert (ct_tol, tilt_tol) == (THRUST_TOLERANCE, math.degrees(TILT_TOLERANCE_RAD))
+    (flush_s,) = stated(README, "flushed every (N) s so that a SIGKILL leaves a file")
+    assert flush_s == FLUSH_INTERVAL_S
+    (clock_hz,) = stated(README, "`--clock` publishes `/clock` ((N) Hz wall clock, `--clock-hz`)")
+    assert clock_hz == DEFAULT_CLOCK_HZ
+    (delay_s,) = stated(README, "`--delay` ((N) s)")
+    assert delay_s == inspect.signature(publish_command).parameters["start_delay_s"].default
+    settle, average = stated(README, "((N) revolutions to settle after each command, the next (N)")
+    (threshold,) = stated(README, "or the held moment jumps by (N) %")
+    search = SearchSettings(start_frequency_hz=6.6)
+    assert (settle, average) == (search.settle_revolutions, search.average_revolutions)
+    assert threshold == 100.0 * search.restart_threshold
+    (n_dof,) = stated(README, "(outputs included; (N) DOF, one BLAS thread")
+    assert n_dof == BladeSystem(bench_model(300.0)).n_dof
 
 
 def test_the_azimuth_step_in_time() -> None:
