@@ -187,9 +187,10 @@ def fill_trim_state(
     solidity: float,
     iteration: int,
     converged: bool,
+    status: str,
 ) -> Any:
     """TrimState: controls (rad), measured ``(C_T, beta_1c, beta_1s)`` against the targets of
-    ``flight``; the residual norm with C_T scaled by 1 / ``solidity``."""
+    ``flight``; the residual norm with C_T scaled by 1 / ``solidity``; ``status`` in words."""
     set_stamp(msg.header, time_s)
     msg.collective_rad, msg.lateral_cyclic_rad, msg.longitudinal_cyclic_rad = (
         float(v) for v in controls_rad
@@ -206,6 +207,7 @@ def fill_trim_state(
     )
     msg.iteration = int(iteration)
     msg.converged = bool(converged)
+    msg.status = status
     return msg
 
 
@@ -263,13 +265,33 @@ class OutputMessages:
         )
         return fill_trim_state(
             self.trim_state, time_s, controls, measured, targets, self.solidity,
-            progress.revolution, False,
+            progress.revolution, False, "trimming",
         )  # fmt: skip
 
-    def trim_result(self, time_s: float, result: Any, targets: Flight) -> Any:
-        """The final TrimState of a `solver.flight.TrimmedRotor`."""
+    def trim_result(
+        self,
+        time_s: float,
+        result: Any,
+        targets: Flight,
+        controls_rad: tuple[float, float, float],
+        status: str,
+    ) -> Any:
+        """The final TrimState of a `solver.flight.TrimmedRotor`: the controls then in force
+        (the trim's, or those of the flight returned to) and the status
+        (`FlightSession.trim_outcome`)."""
         t = result.trim
         return fill_trim_state(
-            self.trim_state, time_s, t.controls_rad, t.measured, targets, self.solidity,
-            t.revolutions, result.converged,
+            self.trim_state, time_s, controls_rad, t.measured, targets, self.solidity,
+            t.revolutions, result.converged, status,
+        )  # fmt: skip
+
+    def returned(
+        self, time_s: float, controls_rad: tuple[float, float, float], targets: Flight, why: str
+    ) -> Any:
+        """TrimState of a return to the last good flight (`FlightSession.recover`): the held
+        controls, nothing measured yet (NaN)."""
+        nan = (math.nan, math.nan, math.nan)
+        return fill_trim_state(
+            self.trim_state, time_s, controls_rad, nan, targets, self.solidity, 0, False,
+            f"returned: {why}",
         )  # fmt: skip

@@ -15,6 +15,7 @@ commands pending at that moment (the flight condition of the message first).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -29,6 +30,7 @@ from solver.simulation import (
     Inputs,
     Outputs,
     RotorSimulation,
+    Snapshot,
     StepFailedError,
 )
 
@@ -54,6 +56,16 @@ REVOLUTION_CHANNELS = (
 hub-frame root lag moment, the tip lag moment) and the absorber stroke (only with one)."""
 RETRY_SUBSTEPS = (2, 4, 8)
 """A failed step is tried again cut into these many Newmark steps (`RotorSimulation.step`)."""
+ENVELOPE_MOMENT = 0.5
+"""The loads envelope: a root moment (hub frame) beyond this times ``m Omega^2 R^2`` (the
+blade's centrifugal force times its radius, over 1 MN m on the Sec. IV rotor; trimmed flight
+there is under 20 kN m) is no flight the blade survives."""
+ENVELOPE_STROKE_CHORDS = 1.0
+"""... nor an absorber more than this many chords from its initial position."""
+STEADY_CHANGE = 0.05
+"""A completed revolution becomes the flight to return to (`FlightSession.recover`) when its
+harmonics changed by at most this (`RevolutionSummary.change`) from the one before: a flight
+settled or settling, not one running away."""
 
 
 @dataclass
@@ -69,9 +81,12 @@ class Counters:
     """Steps that failed at every `RETRY_SUBSTEPS` too (the state stayed as it was)."""
     retried_steps: int = 0
     """Steps that failed, then succeeded cut into substeps."""
+    recoveries: int = 0
+    """Returns to the last good flight (`FlightSession.recover`)."""
     last_rejection: str = ""
     last_failure: str = ""
     last_retry: str = ""
+    last_recovery: str = ""
     stalled: bool = False
     trim_message: str = ""
     trim_converged: bool | None = None
@@ -85,6 +100,9 @@ class StepResult:
     out: Outputs | None
     summary: RevolutionSummary | None = None
     problem: str = ""
+    recovered: bool = False
+    """The step left the envelope or could not be taken: the session returned to the last
+    good flight (``problem`` says why and where to)."""
 
 
 def whole_steps(azimuth_step_deg: float) -> bool:
@@ -142,6 +160,12 @@ class FlightSession:
         self.last_revolution: RevolutionSummary | None = None
         """The last completed revolution (`REVOLUTION_CHANNELS`)."""
         self.last_trim: TrimmedRotor | None = None
+        rotor = model.rotor
+        self.moment_limit_nm = ENVELOPE_MOMENT * model.blade_mass_kg * rotor.radius_m**2
+        """Times Omega^2 (the larger of the model's and the one in force): `ENVELOPE_MOMENT`."""
+        self.stroke_limit_m = ENVELOPE_STROKE_CHORDS * rotor.chord_m
+        self._good: Snapshot = self.sim.snapshot()
+        self._good_flight: Flight = self.flight
 
     @property
     def last_outputs(self) -> Outputs | None:
@@ -220,13 +244,79 @@ class FlightSession:
 
     # --- trims and steps -------------------------------------------------------------------
     def trim(self, flight: Flight, progress: Callable[[Any], None] | None = None) -> TrimmedRotor:
-        """Trim to ``flight`` (`RotorSimulation.trim`), then restart the revolution recorder."""
+        """Trim to ``flight`` (`RotorSimulation.trim`), then restart the revolution recorder.
+        Trimmed, the flight is the one to return to; not trimmed (a target out of reach), the
+        session returns to the last good flight and holds its controls (`recover`)."""
         result = self.sim.trim(flight, progress=progress)
         self.counters.trim_converged = result.converged
         self.counters.trim_message = result.message
         self.recorder.restart()
         self.last_trim = result
+        if result.converged:
+            self._keep_good()
+        else:
+            self.recover(f"not trimmed to {_flight_text(flight)}: {result.message}")
         return result
+
+    @property
+    def controls_rad(self) -> tuple[float, float, float]:
+        """The controls in force ``(theta_0, theta_1c, theta_1s)`` (rad)."""
+        inputs = self.sim.inputs
+        return (inputs.collective_rad, inputs.lateral_cyclic_rad, inputs.longitudinal_cyclic_rad)
+
+    def trim_outcome(self, result: TrimmedRotor) -> tuple[tuple[float, float, float], str]:
+        """The controls in force after ``result`` (rad: the trim's, or those of the flight the
+        session returned to) and its status for TrimState."""
+        if result.converged:
+            return self.controls_rad, result.message
+        return self.controls_rad, f"not trimmed: {result.message}; {self.counters.last_recovery}"
+
+    def envelope_problem(self, out: Outputs) -> str:
+        """Why ``out`` is no flight the blade survives ('' if it is): a load not finite, a
+        root moment beyond the envelope (`ENVELOPE_MOMENT`), the absorber out of its chord."""
+        omega = max(out.inputs.rotor_speed_rad_s, self.model.rotor.rotor_speed_rad_s)
+        limit = self.moment_limit_nm * omega**2 if omega > 0.0 else math.inf
+        for name in ENVELOPE_MOMENTS:
+            value = getattr(out, name)
+            if not math.isfinite(value) or abs(value) > limit:
+                return f"{name} {value:.4g} N m, beyond the envelope of {limit:.3g} N m"
+        if self.has_absorber:
+            stroke = out.stroke_m
+            if not math.isfinite(stroke) or abs(stroke) > self.stroke_limit_m:
+                return (
+                    f"absorber {stroke:.4g} m from its initial position, more than "
+                    f"{ENVELOPE_STROKE_CHORDS:g} chord ({self.stroke_limit_m:g} m)"
+                )
+        return ""
+
+    def recover(self, why: str) -> str:
+        """Return to the last good flight: its state and inputs (controls, flight state,
+        absorber tuning), a whole number of revolutions later so that time runs on (at most
+        one revolution ahead of now); the pending commands and trim are dropped and the
+        trim targets are that flight's. Returns the log line (also ``last_recovery``)."""
+        good, now = self._good, self.sim.time_s
+        omega = good.inputs.rotor_speed_rad_s
+        period = 2.0 * math.pi / omega if omega > 0.0 else 0.0
+        elapsed = max(now - good.time_s, 0.0)
+        turns = math.ceil(elapsed / period - 1e-9) if period > 0.0 else 0
+        shift = turns * period if period > 0.0 else elapsed
+        self.sim.restore(good.shifted(shift))
+        self.pending.clear()
+        self.pending_trim = None
+        self.flight = self._good_flight
+        self.recorder.restart()
+        c = self.counters
+        c.recoveries += 1
+        c.stalled = False
+        c.last_recovery = (
+            f"{why}; returned to the flight of t = {good.time_s:.3f} s ({turns} revolutions "
+            f"on, t = {self.sim.time_s:.3f} s) and holding its controls"
+        )
+        return c.last_recovery
+
+    def _keep_good(self) -> None:
+        self._good = self.sim.snapshot()
+        self._good_flight = self.flight
 
     def run_requested_trim(
         self,
@@ -284,16 +374,22 @@ class FlightSession:
             if inputs is not NO_CHANGE:
                 c.last_failure += "; dropped the new inputs of that step"
                 pending.clear()
-            else:
-                c.stalled = True
-            return StepResult(None, problem=f"step failed: {c.last_failure}")
+                return StepResult(None, problem=f"step failed: {c.last_failure}")
+            # the state itself cannot advance: back to where it could
+            why = self.recover(f"step failed: {c.last_failure}")
+            return StepResult(None, problem=why, recovered=True)
         pending.clear()
+        outside = self.envelope_problem(out)
+        if outside:
+            return StepResult(None, problem=self.recover(outside), recovered=True)
         self._out = out
         c.stalled = False
         c.steps += 1
         summary = self.recorder.push(out)
         if summary is not None:
             self.last_revolution = summary
+            if summary.change <= STEADY_CHANGE:
+                self._keep_good()
         return StepResult(out, summary, problem)
 
     def _retry(self, inputs: Inputs, first: StepFailedError) -> Outputs | None:
@@ -312,6 +408,20 @@ class FlightSession:
         tries = ", ".join(str(n) for n in RETRY_SUBSTEPS)
         self.counters.last_failure = f"{first}; failed cut into {tries} substeps too"
         return None
+
+
+ENVELOPE_MOMENTS = (
+    "root_lag_moment_hub_nm",
+    "root_flap_moment_hub_nm",
+    "root_torsion_moment_hub_nm",
+)
+
+
+def _flight_text(flight: Flight) -> str:
+    return (
+        f"mu {flight.advance_ratio:g}, C_T {flight.thrust_coefficient:g}, shaft "
+        f"{math.degrees(flight.shaft_angle_rad):g} deg"
+    )
 
 
 def _topic_of(field_name: str) -> str:

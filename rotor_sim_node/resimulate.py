@@ -358,6 +358,11 @@ def resimulate(
 
     def on_step(result: StepResult) -> None:
         out = result.out
+        if result.recovered:
+            msg = messages.returned(
+                sim.time_s, session.controls_rad, session.flight, result.problem
+            )
+            comparison.produced("trim_state", msg, now_ns())
         if out is None:
             return
         if result.summary is not None:
@@ -383,7 +388,8 @@ def resimulate(
             else session.trim(flight, trim_progress)
         )
         assert result is not None
-        final = messages.trim_result(sim.time_s, result, flight)
+        controls, status = session.trim_outcome(result)
+        final = messages.trim_result(sim.time_s, result, flight, controls, status)
         comparison.produced("trim_state", final, now_ns())
 
     if session.mode == "trim":

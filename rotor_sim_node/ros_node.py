@@ -734,16 +734,16 @@ class RotorSimNode(Node):
         )
         assert result is not None
         time_s = self.sim.time_s
-        self._send(self._pub_trim, messages.trim_result(time_s, result, flight), time_s)
+        controls, status = session.trim_outcome(result)
+        final = messages.trim_result(time_s, result, flight, controls, status)
+        self._send(self._pub_trim, final, time_s)
         if self.rerun is not None:
-            self.rerun.log_trim(result.trim.controls_rad, result.trim.measured, result.converged)
-        theta = ", ".join(f"{math.degrees(v):.3f}" for v in result.trim.controls_rad)
+            self.rerun.log_trim(controls, result.trim.measured, result.converged)
+        theta = ", ".join(f"{math.degrees(v):.3f}" for v in controls)
         if result.converged:
             self.get_logger().info(f"{result.message}: controls ({theta}) deg, holding them")
         else:
-            self.get_logger().warning(
-                f"NOT trimmed: {result.message}; holding controls ({theta}) deg"
-            )
+            self.get_logger().error(f"NOT trimmed: {status}; controls ({theta}) deg")
 
     def _run_requested_trim(self) -> None:
         flight = self.session.pending_trim
@@ -761,7 +761,14 @@ class RotorSimNode(Node):
     def _handle_step(self, result: StepResult, elapsed_s: float = 0.0) -> None:
         """Log, time and publish one step's result."""
         out = result.out
-        if result.problem:  # one call site per severity (rclpy's throttling wants that)
+        if result.recovered:  # rare and important: every one is logged and published
+            self.get_logger().error(result.problem)
+            session, time_s = self.session, self.sim.time_s
+            msg = self._output_messages.returned(
+                time_s, session.controls_rad, session.flight, result.problem
+            )
+            self._send(self._pub_trim, msg, time_s)
+        elif result.problem:  # one call site per severity (rclpy's throttling wants that)
             log = self.get_logger()
             if out is None and self.counters.failed_steps:
                 log.error(result.problem, throttle_duration_sec=LOG_THROTTLE_S)
@@ -994,6 +1001,8 @@ class RotorSimNode(Node):
             "last_failed_step": c.last_failure,
             "retried_steps": str(c.retried_steps),
             "last_retried_step": c.last_retry,
+            "returns_to_good_flight": str(c.recoveries),
+            "last_return_to_good_flight": c.last_recovery,
             "incompatible_qos_publishers": ", ".join(
                 f"{topic} {n}" for topic, n in sorted(self.incompatible_publishers.items())
             ),
@@ -1029,11 +1038,11 @@ class RotorSimNode(Node):
         elif self.recording is not None and self.recording.error:
             status.level = DiagnosticStatus.WARN
             status.message = f"recording failed: {self.recording.error}"
-        elif c.failed_steps or sum(c.rejected.values()) or c.overruns:
+        elif c.failed_steps or sum(c.rejected.values()) or c.overruns or c.recoveries:
             status.level = DiagnosticStatus.WARN
             status.message = (
                 f"{sum(c.rejected.values())} inputs refused, {c.failed_steps} failed steps, "
-                f"{c.overruns} overruns"
+                f"{c.recoveries} returns to the last good flight, {c.overruns} overruns"
             )
         else:
             status.level = DiagnosticStatus.OK

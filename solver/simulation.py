@@ -297,6 +297,17 @@ class Snapshot:
         """This snapshot with its state ``(q, q_dot, q_ddot, a)`` replaced by ``z``."""
         return dataclasses.replace(self, integrator=self.integrator.with_state_vector(z))
 
+    def shifted(self, delta_s: float) -> Snapshot:
+        """The same state ``delta_s`` (s) later: time and azimuth origin moved together, so
+        the blade is at the same azimuth. For ``delta_s`` a whole number of revolutions, the
+        state a periodic flight would have then (restoring it keeps a clock monotonic)."""
+        psi0, t0 = self.azimuth_origin
+        return dataclasses.replace(
+            self,
+            integrator=dataclasses.replace(self.integrator, t=self.integrator.t + delta_s),
+            azimuth_origin=(psi0, t0 + delta_s),
+        )
+
 
 class RotorSimulation:
     """The blade-absorber rotor, stepped in azimuth (module docstring).

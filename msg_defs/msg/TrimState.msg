@@ -1,5 +1,7 @@
 # Progress of the wind-tunnel trim (paper Sec. II-F, Eq. 16-19): controls x = (theta_0,
-# theta_1c, theta_1s), targets y = (C_T, beta_1c, beta_1s).
+# theta_1c, theta_1s), targets y = (C_T, beta_1c, beta_1s). Also published when the node
+# returns to its last good flight (a target out of reach, a step that cannot be taken, loads
+# beyond the envelope): then the controls are those held, the achieved values NaN.
 
 std_msgs/Header header  # stamp: simulation time after the trim update; frame_id: unused
 
@@ -17,3 +19,4 @@ float64 beta_1s_target_rad          # target beta_1s (rad)
 float64 residual_norm               # |y - y_target| with beta in rad, C_T scaled by 1/sigma (-)
 uint32 iteration                    # trim iteration count (one per revolution)
 bool converged                      # residual below tolerance
+string status                       # "trimming"; "trimmed in N revolutions"; "not trimmed: why; returned to ..."; "returned: why ..."

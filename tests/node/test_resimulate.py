@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from mcap.reader import make_reader
+from mcap.reader import SeekingReader, make_reader
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -202,8 +202,13 @@ def test_a_file_without_run_metadata_is_refused(tmp_path: Path) -> None:
     cut.write_bytes(whole[: len(whole) - 500])  # as a killed writer leaves it
     with pytest.raises(ResimulationError, match=r"is truncated: its \d+ bytes end without"):
         resimulate(cut)
+    with SAMPLE.open("rb") as stream:  # a chunk's compression name made unreadable
+        chunks = SeekingReader(stream).get_summary().chunk_indexes  # type: ignore[union-attr]
+    # a Chunk record: opcode 1, length 8, start and end time 8 + 8, size 8, CRC 4, then the
+    # compression name (a uint32 length and its bytes)
+    start = chunks[0].chunk_start_offset + 1 + 8 + 8 + 8 + 8 + 4
     damaged = bytearray(whole)
-    damaged[len(whole) // 2 : len(whole) // 2 + 64] = b"\xff" * 64
+    damaged[start + 4 : start + 8] = b"\xff" * 4
     broken = tmp_path / "broken.mcap"
     broken.write_bytes(bytes(damaged))
     with pytest.raises(ResimulationError, match="is a corrupt MCAP file"):

@@ -33,6 +33,7 @@ from solver.newmark import State, _scaled_inf_norm
 from solver.params import load_preset
 from solver.simulation import (
     INPUT_LIMITS,
+    NO_CHANGE,
     InputError,
     Inputs,
     Outputs,
@@ -92,6 +93,26 @@ def test_snapshot_restore_reproduces_100_steps_bit_for_bit(model) -> None:
     again = [_record(sim.step(_inputs(k))) for k in range(100)]
     assert again == first
     assert len({r[0] for r in first}) == 100  # the times advanced
+
+
+def test_a_snapshot_shifted_by_a_revolution_flies_the_same_revolution_later(model) -> None:
+    """`Snapshot.shifted`: time and azimuth origin move together, so at constant inputs the
+    flight from the shifted state is the same at the same azimuths, one period later (to the
+    round-off of psi_0 + Omega (t - t_0) with both times larger: 1e-9 relative)."""
+    sim = RotorSimulation(model, 2.0)
+    sim.run(20, inputs=Inputs(collective_rad=0.1))
+    snap = sim.snapshot()
+    period = 2.0 * math.pi / sim.inputs.rotor_speed_rad_s
+    first = [dataclasses.replace(sim.step(NO_CHANGE)) for _ in range(30)]
+    sim.restore(snap.shifted(period))
+    for out in first:
+        again = sim.step(NO_CHANGE)
+        assert again.time_s == pytest.approx(out.time_s + period, rel=1e-12)
+        assert math.remainder(again.azimuth_rad - out.azimuth_rad, 2.0 * math.pi) == pytest.approx(
+            0.0, abs=1e-9
+        )
+        assert again.root_lag_moment_hub_nm == pytest.approx(out.root_lag_moment_hub_nm, rel=1e-9)
+        np.testing.assert_allclose(again.deflections, out.deflections, rtol=1e-9, atol=1e-15)
 
 
 @pytest.mark.parametrize("name", list(INPUT_LIMITS))

@@ -1,0 +1,109 @@
+"""A finite, in-range command the rotor cannot fly never breaks the session (issue 16).
+
+`rotor_sim_node.flight_session.FlightSession` (no ROS: what the node and the resimulation
+drive) from the trimmed 1/rev absorber rotor at 4 deg steps. Each of a thrust target far out of
+reach (C_T 0.05), a shaft tilted 40 deg aft, mu 0.45 at C_T 0.012 and an absorber retuned to
+5.2 Hz (below the rotor speed's 5 Hz plus its margin: a static runaway of the chordwise mass)
+ends in a return to the last good flight, counted and said; the baseline flight state then
+trims as before. Reference: the session's own first trim, its 1/rev root lag moment within 2 %
+(two trims of one flight state differ by up to about 1 % while trims stop before the lag
+transient has rung out: issue 16's first item).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+from rotor_sim_msgs.msg import AbsorberCommand, FlightState
+
+from rotor_sim_node.flight_session import FlightSession
+from solver.overrides import apply_changes
+from solver.params import load_preset
+
+STEP_DEG = 4.0
+STEPS = round(360.0 / STEP_DEG)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return apply_changes(load_preset("stiff-inplane-1rev-absorber"), {"aerodynamics.enabled": True})
+
+
+def _flight(model, mu: float = 0.15, ct: float = 0.006, shaft_deg: float = -1.0) -> FlightState:
+    return FlightState(
+        advance_ratio=mu, thrust_coefficient_target=ct, shaft_angle_rad=math.radians(shaft_deg),
+        rotor_speed_rad_s=model.rotor.rotor_speed_rad_s, air_density_kg_m3=1.225,
+        trim_enabled=True,
+    )  # fmt: skip
+
+
+def _one_per_rev(session: FlightSession, revolutions: int) -> tuple[float, list[Any]]:
+    """Fly; the last revolution's 1/rev root lag moment (hub, N m) and the step results that
+    were not plain steps."""
+    unusual, summary = [], None
+    for _ in range(revolutions * STEPS):
+        result = session.step()
+        if result.out is None or result.problem:
+            unusual.append(result)
+        summary = result.summary or summary
+    assert summary is not None
+    return float(
+        summary.harmonics.amplitude[1, summary.channels.index("root_lag_moment_hub_nm")]
+    ), unusual
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("case", "topic", "message"),
+    [
+        ("C_T 0.05", "flight_state", {"ct": 0.05}),
+        ("shaft 40 deg", "flight_state", {"shaft_deg": 40.0}),
+        ("mu 0.45 at C_T 0.012", "flight_state", {"mu": 0.45, "ct": 0.012}),
+        ("absorber 5.2 Hz", "absorber_command", {"natural_frequency_hz": 5.2}),
+    ],
+)
+def test_a_command_the_rotor_cannot_fly_returns_to_the_last_good_flight(
+    model, case: str, topic: str, message: dict[str, float]
+) -> None:
+    session = FlightSession(model, STEP_DEG, "trim")
+    assert session.trim(model.flight).converged
+    before, unusual = _one_per_rev(session, 2)
+    assert unusual == []
+    controls = (session.sim.inputs.collective_rad, session.sim.inputs.longitudinal_cyclic_rad)
+    tuning = session.sim.inputs.absorber_natural_frequency_hz
+    start_time = session.sim.time_s
+    if topic == "flight_state":
+        assert session.take(topic, _flight(model, **message)) == ""
+        result = session.run_requested_trim(lambda _: None)
+        assert result is not None and not result.converged, case
+        unusual = []
+    else:
+        command = AbsorberCommand(tuning_mode=0, damping_ratio=0.01, **message)
+        assert session.take(topic, command) == ""
+        _, unusual = _one_per_rev(session, 6)
+    c = session.counters
+    assert c.recoveries == 1, (case, c.last_recovery)
+    assert (
+        "returned to the flight of t = " in c.last_recovery
+        and "holding its controls" in c.last_recovery
+    )
+    if topic == "absorber_command":
+        [event] = [r for r in unusual if r.recovered]
+        assert "absorber" in event.problem and event.out is None
+    # the flight returned to: its controls and tuning, the clock on, the targets the baseline's
+    inputs = session.sim.inputs
+    assert (inputs.collective_rad, inputs.longitudinal_cyclic_rad) == controls
+    assert inputs.absorber_natural_frequency_hz == tuning
+    assert session.sim.time_s > start_time
+    assert session.flight == model.flight
+    held, unusual = _one_per_rev(session, 2)
+    # the same flight a few revolutions on (a trimmed flight repeats to about 1e-4 a revolution)
+    assert unusual == [] and held == pytest.approx(before, rel=1e-3)
+    # and the baseline flight state trims as before
+    assert session.take("flight_state", _flight(model)) == ""
+    again = session.run_requested_trim(lambda _: None)
+    assert again is not None and again.converged
+    after, unusual = _one_per_rev(session, 2)
+    assert unusual == [] and after == pytest.approx(before, rel=0.02)
