@@ -55,7 +55,8 @@ trim_state         rotor_sim_msgs/TrimState         rad, -                      
 
 Rates: *in* as sent (applied at the next step); *step/n* every ``publish_every``-th azimuth
 step (at 1 deg and 300 rpm, 1800 steps per simulated second); *1/rev* once per completed
-revolution; *trim* one per trim revolution, then the final state (1 Hz: wall clock).
+revolution; *trim* one per trim revolution, then the final state, and one at each return to
+the last good flight (`FlightSession.recover`) (1 Hz: wall clock).
 
 QoS: *command* = reliable, keep last 10, volatile: a command is not lost on a healthy link and a
 late subscriber does not get stale commands. *stream* = reliable, keep last 10, volatile: a
