@@ -41,6 +41,7 @@ from solver.aero.section import SPEED_OF_SOUND_M_S
 from solver.params import BladeModel, Flight
 from solver.revolution import RevolutionRecorder, RevolutionSummary
 from solver.trim import (
+    OUT_OF_REACH_REVOLUTIONS,
     THRUST_TOLERANCE,
     TILT_TOLERANCE_RAD,
     TrimResult,
@@ -49,7 +50,9 @@ from solver.trim import (
     approximate_jacobian,
     control_update,
     is_on_target,
+    limits_pushed,
     measured_step,
+    out_of_reach,
     trim_result,
     unconverged,
 )
@@ -298,9 +301,10 @@ def trim_rotor(
     if not np.any(coupling.inflow_states):
         x = steady_inflow((flight.thrust_coefficient, 0.0, 0.0), flight.advance_ratio, lambda_free)
         coupling.set_inflow_states(x)
+    envelope = model.trim.bounds()
     limits = (
-        np.array([INPUT_LIMITS[name][0] for name in _CONTROLS]),
-        np.array([INPUT_LIMITS[name][1] for name in _CONTROLS]),
+        np.maximum([INPUT_LIMITS[name][0] for name in _CONTROLS], envelope[0]),
+        np.minimum([INPUT_LIMITS[name][1] for name in _CONTROLS], envelope[1]),
     )
     if initial_controls_rad is None:
         total = float(coupling.inflow_states[0]) + lambda_free
@@ -329,6 +333,7 @@ def trim_rotor(
             summary, change = done, _change(periodic_index, recorder)
 
     converged = False
+    pushing = 0  # revolutions in a row that Eq. 16 pushed a control past its limit
     for revolution in range(1, max_revolutions + 1):
         controls = Inputs(
             collective_rad=float(x[0]),
@@ -360,6 +365,11 @@ def trim_rotor(
             converged, message = True, f"trimmed in {revolution} revolutions"
             break
         x_next = x if on_target else control_update(x, y_target - y, J_inv, limits)
+        pushed = limits_pushed(x, y_target - y, J_inv, limits)
+        pushing = pushing + 1 if pushed.any() and not on_target else 0
+        if pushing >= OUT_OF_REACH_REVOLUTIONS:
+            message = out_of_reach(x, y, y_target, pushed)
+            break
         if mixing is not None and start is not None and revolution < max_revolutions:
             if float(np.max(np.abs(x_next - x))) > MIXING_CONTROL_CHANGE_RAD:
                 mixing.reset()  # another periodic state is sought

@@ -36,6 +36,7 @@ def model_to_dict(model: BladeModel) -> dict[str, Any]:
     out["damping"] = {"modes": list(damping["modes"]), "ratio": damping["ratio"]}
     out["mesh"] = {"n_elements": data.pop("n_elements")}
     out["flight"] = data.pop("flight")
+    out["trim"] = data.pop("trim")
     out["aerodynamics"] = {
         "airfoil": data.pop("airfoil"),
         "enabled": data.pop("aerodynamics_enabled"),

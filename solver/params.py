@@ -256,6 +256,41 @@ class Flight:
 
 
 @dataclass(frozen=True)
+class TrimLimits:
+    """The envelope the wind-tunnel trim keeps the controls in (TOML ``[trim]``, angles also as
+    ``_deg``): a target it cannot meet inside is out of reach, and the trim stops there
+    (`solver.flight.trim_rotor`) instead of driving the rotor into a state no blade flies.
+
+    Defaults (the paper states none): collective -5 to 20 deg, each cyclic within +-12 deg:
+    beyond 20 deg the NACA 0012 blade is stalled over most of the disk (the baseline trims at
+    5.8 deg), and 12 deg of cyclic is twice what the paper's trim states (tip-path-plane tilts
+    up to 2 deg at mu 0.25) ask."""
+
+    collective_min_rad: float = math.radians(-5.0)
+    """Lowest theta_0 (rad)."""
+    collective_max_rad: float = math.radians(20.0)
+    """Highest theta_0 (rad)."""
+    cyclic_max_rad: float = math.radians(12.0)
+    """Largest |theta_1c| and |theta_1s| (rad)."""
+
+    def __post_init__(self) -> None:
+        check_real(self.collective_min_rad, "trim.collective_min_rad", minimum=-0.5, maximum=0.5)
+        check_real(self.collective_max_rad, "trim.collective_max_rad", minimum=-0.5, maximum=0.5)
+        if not self.collective_min_rad < self.collective_max_rad:
+            raise ParameterError(
+                "trim: collective_min must be below collective_max, got "
+                f"{math.degrees(self.collective_min_rad):g} and "
+                f"{math.degrees(self.collective_max_rad):g} deg"
+            )
+        check_real(self.cyclic_max_rad, "trim.cyclic_max_rad", minimum=0.0, maximum=0.35)
+
+    def bounds(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """``(low, high)`` of ``(theta_0, theta_1c, theta_1s)`` (rad)."""
+        c = self.cyclic_max_rad
+        return (self.collective_min_rad, -c, -c), (self.collective_max_rad, c, c)
+
+
+@dataclass(frozen=True)
 class BladeModel:
     """Everything the structural model needs, validated as a whole."""
 
@@ -281,6 +316,8 @@ class BladeModel:
     the quarter chord."""
     flight: Flight = field(default_factory=Flight)
     """The flight state and trim targets it is flown at (TOML ``[flight]``, `Flight`)."""
+    trim: TrimLimits = field(default_factory=TrimLimits)
+    """The controls' envelope of the trim (TOML ``[trim]``, `TrimLimits`)."""
     aerodynamic_root_cutout_m: float = 0.0
     """Radius from the hub centre inside which the blade carries no air loads (m; TOML
     ``[aerodynamics] root_cutout_m``); 0: aerodynamic from the root of the beam."""
@@ -461,6 +498,7 @@ def model_from_dict(
         "mesh",
         "aerodynamics",
         "flight",
+        "trim",
     }
     unknown = sorted(set(data) - known)
     if unknown:
@@ -512,6 +550,7 @@ def model_from_dict(
     if unknown_mesh:
         raise ParameterError(f"mesh: unknown field(s) {unknown_mesh}; known: ['n_elements']")
     flight_table = _degrees_to_radians(dict(data.get("flight", {})), "flight")
+    trim_table = _degrees_to_radians(dict(data.get("trim", {})), "trim")
     return BladeModel(
         name=str(data.get("name", default_name)),
         description=str(data.get("description", "")),
@@ -523,6 +562,7 @@ def model_from_dict(
         damping=damping,
         n_elements=mesh.get("n_elements", 10),
         flight=_build(Flight, flight_table, "flight"),
+        trim=_build(TrimLimits, trim_table, "trim"),
         **_aerodynamics_of(data.get("aerodynamics", {}), base_dir),
     )
 

@@ -46,6 +46,10 @@ TILT_TOLERANCE_RAD = math.radians(0.01)
 """... and both tip-path-plane tilts within 0.01 deg of theirs."""
 MAX_CONTROL_STEP_RAD = math.radians(2.0)
 """Largest change of any control in one update (rad): the Jacobian is approximate."""
+OUT_OF_REACH_REVOLUTIONS = 3
+"""A target is out of reach when Eq. 16 pushes a control past its limit this many revolutions
+in a row (the trim then stops, `out_of_reach`)."""
+CONTROL_NAMES = ("collective", "lateral cyclic", "longitudinal cyclic")
 
 
 @dataclass(frozen=True)
@@ -196,6 +200,35 @@ def control_update(
         dx *= MAX_CONTROL_STEP_RAD / largest
     x = x + dx
     return x if limits is None else np.clip(x, limits[0], limits[1])
+
+
+def limits_pushed(
+    x: FloatArray, error: FloatArray, J_inv: FloatArray, limits: tuple[FloatArray, FloatArray]
+) -> NDArray[np.bool_]:
+    """Which controls sit at a limit (rad) that Eq. 16's full update would take them past."""
+    wanted = x + J_inv @ error
+    low, high = limits
+    return ((x >= high) & (wanted > high)) | ((x <= low) & (wanted < low))
+
+
+def out_of_reach(
+    x: FloatArray, y: FloatArray, y_target: FloatArray, pushed: NDArray[np.bool_]
+) -> str:
+    """The message of a trim stopped at its limits: which target, which limit, what the rotor
+    gives there (x, y, targets as in `trim`)."""
+    limited = ", ".join(
+        f"the {CONTROL_NAMES[i]} limit ({math.degrees(float(x[i])):.1f} deg)"
+        for i in range(3)
+        if pushed[i]
+    )
+    thrust_off = abs(y[0] - y_target[0]) > THRUST_TOLERANCE
+    if pushed[0] or (thrust_off and not (pushed[1] or pushed[2])):
+        return f"C_T {y_target[0]:g} is out of reach: at {limited} the rotor gives C_T {y[0]:.4f}"
+    return (
+        f"the tip-path-plane tilts (beta_1c {math.degrees(y_target[1]):g}, beta_1s "
+        f"{math.degrees(y_target[2]):g} deg) are out of reach: at {limited} the rotor gives "
+        f"beta_1c {math.degrees(y[1]):.2f}, beta_1s {math.degrees(y[2]):.2f} deg (C_T {y[0]:.4f})"
+    )
 
 
 def unconverged(

@@ -35,7 +35,7 @@ from solver.simulation import RotorSimulation
 from solver.system import BladeSystem
 from solver.trim import THRUST_TOLERANCE, TILT_TOLERANCE_RAD
 from tests.cli.test_cli import runner
-from tests.stated import README, ROOT, stated
+from tests.stated import DOCS, README, ROOT, stated
 
 
 def test_the_defaults_the_readme_states() -> None:
@@ -200,3 +200,16 @@ def test_reproduce_all_differs_from_the_paper_only_where_the_readme_says(
     assert "Where ours differs: Table 2's 1F, 2F, 2L" in " ".join(README.read_text().split())
     (percent,) = stated(README, "Fig. 20's static offset ((N) % chord against 10-15 %)")
     assert percent.holds(differing["static backward offset of the absorber, 1 % damping"])
+
+
+def test_the_out_of_reach_example_of_the_docs() -> None:
+    """docs/aeroelastic-rotor.md's example of a target beyond the trim's envelope."""
+    revolutions, limit_deg, reached = stated(
+        DOCS / "aeroelastic-rotor.md",
+        '--thrust-coefficient 0.05` ends after (N) revolutions with "C_T 0.05 is out of reach:'
+        ' at the collective limit ((N) deg) the rotor gives C_T (N)"',
+    )
+    data = trim_command("stiff-inplane-1rev-absorber", thrust_coefficient=0.05)
+    assert not data["converged"] and data["revolutions"] == revolutions
+    assert f"at the collective limit ({limit_deg:.1f} deg) the rotor gives C_T" in data["message"]
+    assert reached.holds(float(data["message"].rsplit("C_T ", 1)[1]))

@@ -62,11 +62,33 @@ def test_target_out_of_reach_ends_unconverged_with_its_history() -> None:
     data = json.loads(result.output)
     assert KEYS <= set(data)
     assert data["converged"] is False
-    assert data["revolutions"] == 5 == len(data["history"])
-    assert "not trimmed after 5 revolutions" in data["message"]
+    # the closed-form collective of C_T 0.05 is beyond the 20 deg limit: out of reach at once
+    assert data["revolutions"] == 3 == len(data["history"])
+    assert "C_T 0.05 is out of reach: at the collective limit (20.0 deg)" in data["message"]
     assert set(data["root_lag_moment_harmonics"]) == {"1", "2", "3", "4"}
     assert data["absorber_stroke_peak_to_peak"] is None  # no absorber on the baseline
     assert data["history"][0]["thrust_coefficient"] < 0.05
+
+
+def test_a_target_beyond_the_trim_envelope_stops_there_and_says_so() -> None:
+    """C_T 0.05: Eq. 16 drives the collective to the preset's [trim] limit (20 deg by default)
+    and, pushed past it three revolutions in a row, the trim stops with the best C_T the rotor
+    gives there; a lower limit by --set stops it at that one."""
+    for changes, limit_deg in (((), 20.0), (("--set", "trim.collective_max_deg=8"), 8.0)):
+        result = invoke(
+            "trim", "stiff-inplane-baseline", "--thrust-coefficient", "0.05",
+            "--azimuth-step-deg", "4", *changes, "--json",
+        )  # fmt: skip
+        assert result.exit_code == 1, result.output
+        data = json.loads(result.output)
+        assert data["converged"] is False
+        message = data["message"]
+        assert f"C_T 0.05 is out of reach: at the collective limit ({limit_deg:.1f} deg)" in message
+        reached = float(message.rsplit("C_T ", 1)[1])
+        assert reached == pytest.approx(data["history"][-1]["thrust_coefficient"], abs=1e-4)
+        assert reached < 0.05
+        assert data["revolutions"] < 30  # stopped, not flown on to the revolution limit
+        assert all(h["controls_deg"][0] <= limit_deg + 1e-9 for h in data["history"])
 
 
 def test_a_saved_state_continues_bit_for_bit(tmp_path: Path) -> None:

@@ -90,3 +90,31 @@ def test_section_iv_presets_fly_the_one_flight_state() -> None:
     ):
         assert load_preset(name).flight == Flight()
     assert Flight().advance_ratio == 0.15 and Flight().thrust_coefficient == 0.006
+
+
+def test_the_trim_envelope_table(tmp_path: Path) -> None:
+    """``[trim]``: defaults when absent, degrees converted, a lower limit above the upper one,
+    an unknown field or a limit out of range named."""
+    from solver.params import TrimLimits
+
+    assert load_preset("stiff-inplane-baseline").trim == TrimLimits()
+    low, high = TrimLimits().bounds()
+    assert low == pytest.approx(tuple(math.radians(v) for v in (-5.0, -12.0, -12.0)))
+    assert high == pytest.approx(tuple(math.radians(v) for v in (20.0, 12.0, 12.0)))
+    text = UNIFORM.read_text()
+    cases = [
+        ("collective_max_deg = 10.0\ncyclic_max_deg = 6.0", None),
+        ("collective_min_deg = 5.0\ncollective_max_deg = 4.0", r"collective_min must be below"),
+        ("collective_slack_deg = 1.0", r"trim: unknown field\(s\) \['collective_slack_rad'\]"),
+        ("cyclic_max_deg = 40.0", r"trim.cyclic_max_rad: must be <="),
+    ]
+    for table, message in cases:
+        path = tmp_path / "trim.toml"
+        path.write_text(text + "\n[trim]\n" + table + "\n")
+        if message is None:
+            model = load_preset(path)
+            assert model.trim.collective_max_rad == pytest.approx(math.radians(10.0))
+            assert model.trim.cyclic_max_rad == pytest.approx(math.radians(6.0))
+        else:
+            with pytest.raises(ParameterError, match=message):
+                load_preset(path)
