@@ -52,6 +52,13 @@ Method
    the grid. The refinement is local: the worst case over a few discrete states can have more
    than one minimum (the 7-frequency band of the test has two for a mass ratio of 0.2, 3 %
    apart), and the coarse grid decides which is refined; a finer ``grid`` lowers that risk.
+   Last, a search along the cavity limit: the excursion of the 1/rev absorber changes little
+   with damping until the static offset and the stroke fit, then fast, and the refinement's
+   models of that constraint can leave it stranded well inside or just outside (with the
+   periodic trims of issue 16: 6.41 Hz, 19 % and 4637 N m at 9.3 cm, every tuning with less
+   damping near 6.5 Hz at 10.1-10.3 cm). So the segment from the best feasible design to the
+   infeasible design of lowest worst moment is bisected for the limit, up to
+   `BOUNDARY_EVALUATIONS` more designs (6.41 Hz and 10 % there fits at 3589 N m).
 3. The result is the best feasible design of all evaluated (grid and refinement); the
    trade-off curve is the Pareto front of the evaluated designs: the lowest worst-case moment
    found for each allowed excursion.
@@ -97,6 +104,9 @@ FINAL_RADIUS = 0.01
 RESTART_GAIN = 1e-4
 """A COBYQA run gains when it lowers the best feasible worst moment by more than this (relative
 to the grid's best, -); the refinement stops after a run of each form without gain."""
+BOUNDARY_EVALUATIONS = 8
+"""Designs of the final search along the cavity limit (`_boundary_search`), beyond
+``max_evaluations``."""
 FAILED = 10.0
 """What a failed design counts as in the refinement, in units of J_0 and E_max (-)."""
 STATE_KEYS = {
@@ -560,12 +570,13 @@ def _refine(evaluator, box, max_stroke_m, max_evaluations, grid, minimize, Bound
     d = box.dims
     known: dict[Design, Evaluation] = {e.design: e for e in ran}
     count = [0]
+    budget = [max_evaluations]
 
     def measures(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Amplitudes / J_0 and excursions / E_max of the design at ``u``, in every state."""
         design = box.design(u)
         if design not in known:
-            if count[0] >= max_evaluations:
+            if count[0] >= budget[0]:
                 raise _Budget
             count[0] += 1
             varies = [Vary(k, (v,)) for k, v in design.options().items()]
@@ -624,7 +635,41 @@ def _refine(evaluator, box, max_stroke_m, max_evaluations, grid, minimize, Bound
     except _Budget:
         message = f"stopped after the budget of {max_evaluations} designs (--max-evaluations)"
     restarts = max(runs - 1, 0)
+    budget[0] = max_evaluations + BOUNDARY_EVALUATIONS
+    try:
+        found = _boundary_search(known, max_stroke_m, box, measures)
+    except _Budget:
+        found = 0
+    if found:
+        message += f"; {found} designs of the search along the cavity limit"
     return {"method": "COBYQA", "evaluations": count[0], "restarts": restarts, "message": message}
+
+
+def _boundary_search(known, max_stroke_m, box, measures) -> int:
+    """Bisection on the segment from the best feasible design to the infeasible design of
+    lowest worst moment below it, for the point where the excursion reaches the limit (module
+    docstring); the number of designs it ran."""
+    before = len(known)
+    ran = [e for e in known.values() if not e.error]
+    feasible = [e for e in ran if e.feasible(max_stroke_m)]
+    if not feasible:
+        return 0
+    best = min(feasible, key=lambda e: e.worst_moment_nm)
+    better = [e for e in ran if e.worst_moment_nm < best.worst_moment_nm and e not in feasible]
+    if not better:
+        return 0
+    target = min(better, key=lambda e: e.worst_moment_nm)
+    inside, outside = box.unit(best.design), box.unit(target.design)
+    for _ in range(BOUNDARY_EVALUATIONS):
+        middle = 0.5 * (inside + outside)
+        if float(np.max(np.abs(outside - inside))) < FINAL_RADIUS:
+            break
+        excursion = measures(middle)[1]
+        if float(np.max(excursion)) <= 1.0:
+            inside = middle
+        else:
+            outside = middle
+    return len(known) - before
 
 
 def pareto_front(evaluations: Sequence[Evaluation]) -> list[Evaluation]:

@@ -7,11 +7,16 @@ response over it (`solver.aero.coupling`), update the controls by the approximat
 and extrapolate the state the next revolution starts from by Anderson mixing of the
 revolutions flown (`AndersonMixing`: the lightly damped lag and absorber modes would
 otherwise take a hundred revolutions to settle), until the targets are met (``C_T`` within
-1e-5, both tilts within 0.01 deg) **and** the response is periodic. Periodic: the n/rev
-harmonics (n = 0..4) of the root and tip moments and of the absorber stroke change, from one
-revolution to the next, by at most ``periodic_rtol`` (1e-3 by default) of each channel's
-largest harmonic (`solver.revolution`); a trimmed revolution that is not yet periodic is
-flown again at the same controls. The loads reported are those of the last revolution.
+1e-5, both tilts within 0.01 deg) **and** the response is periodic. Periodic, per quantity
+(`periodic_change`): each n/rev harmonic (n = 0..4, complex) and the peak-to-peak of the
+root and tip moments and of the absorber stroke changes, from one revolution to the next, by
+at most ``periodic_rtol`` (1e-3 by default) of itself, or of `PERIODIC_FLOOR` / rtol when it
+is smaller (a 40 N m 3/rev is judged against 0.5 N m, not against the 1/rev). The two
+revolutions compared fly the same controls, and the second starts where the first ended:
+when the mixing proposed the first one's start, a revolution more is flown from its end, so
+the loads reported, those of the last revolution, are of a flight no extrapolation made
+(flown on 60 revolutions at the trimmed controls they stay within 0.25 of max(0.5 %, 1 N m)
+of themselves: tests/solver/test_trim_periodic.py).
 
 Starting point: the state of the simulation (a fresh one is at rest in its static
 equilibrium; a restored trimmed snapshot warm-starts), the inflow at the steady Pitt-Peters
@@ -72,6 +77,15 @@ TRIM_CHANNELS = (
 absorber)."""
 PERIODIC_CHANNELS = TRIM_CHANNELS[:4]
 """The channels whose harmonics must settle (the chordwise position is the stroke moved)."""
+PERIODIC_FLOOR = {
+    "root_lag_moment_hub_nm": 0.5,
+    "root_flap_moment_hub_nm": 0.5,
+    "tip_lag_moment_nm": 0.5,
+    "stroke_m": 1e-5,
+}
+"""Absolute floor of each channel's periodicity tolerance (N m, m): a quantity smaller than
+``floor / periodic_rtol`` (500 N m, 1 cm at the default 1e-3) is periodic when it changes by
+less than the floor from one revolution to the next."""
 DEFAULT_MAX_REVOLUTIONS = 150
 _CONTROLS = ("collective_rad", "lateral_cyclic_rad", "longitudinal_cyclic_rad")
 PERIODIC_RTOL = 1e-3
@@ -167,7 +181,7 @@ class TrimProgress:
     thrust_error: float
     tilt_error_deg: float
     change: float
-    """Periodicity measure of the revolution (-), inf for the first."""
+    """Periodicity measure of the revolution (`periodic_change`, -), inf for the first."""
 
 
 @dataclass(frozen=True)
@@ -183,7 +197,7 @@ class TrimmedRotor:
     summary : RevolutionSummary or None
         The loads of the last revolution (`TRIM_CHANNELS`); None if none completed.
     change : float
-        Its periodicity measure (-).
+        Its periodicity measure (`periodic_change`, -): at most ``periodic_rtol`` when trimmed.
     flight : Flight
     wall_time_s : float
     """
@@ -317,9 +331,13 @@ def trim_rotor(
     J_inv = np.linalg.inv(jacobian_for(model, flight, omega))
     channels = TRIM_CHANNELS if model.absorber is not None else TRIM_CHANNELS[:3]
     recorder = RevolutionRecorder(steps, channels=channels)
-    periodic_index = [channels.index(c) for c in PERIODIC_CHANNELS if c in channels]
+    periodic = [c for c in PERIODIC_CHANNELS if c in channels]
+    periodic_index = [channels.index(c) for c in periodic]
+    floors = np.array([PERIODIC_FLOOR[c] for c in periodic]) / periodic_rtol
     summary: RevolutionSummary | None = None
+    previous: RevolutionSummary | None = None
     change = math.inf
+    extrapolated = False  # the revolution flown started from a state the mixing proposed
     history: list[TrimStep] = []
     mixing = AndersonMixing() if accelerate else None
     state = _RevolutionState(sim)
@@ -327,13 +345,15 @@ def trim_rotor(
     y = np.full(3, math.nan)
 
     def record(out) -> None:
-        nonlocal summary, change
+        nonlocal summary, previous, change
         done = recorder.push(out)
         if done is not None:
-            summary, change = done, _change(periodic_index, recorder)
+            previous, summary = summary, done
+            change = periodic_change(previous, summary, periodic_index, floors)
 
     converged = False
     pushing = 0  # revolutions in a row that Eq. 16 pushed a control past its limit
+    same_controls = False  # the revolution flown had the controls of the one before
     for revolution in range(1, max_revolutions + 1):
         controls = Inputs(
             collective_rad=float(x[0]),
@@ -361,7 +381,8 @@ def trim_rotor(
             message = "the measured response is not finite"
             break
         on_target = is_on_target(step, thrust_tolerance, tilt_tolerance_rad)
-        if on_target and change <= periodic_rtol:
+        settled = on_target and change <= periodic_rtol and same_controls
+        if settled and not extrapolated:
             converged, message = True, f"trimmed in {revolution} revolutions"
             break
         x_next = x if on_target else control_update(x, y_target - y, J_inv, limits)
@@ -370,13 +391,18 @@ def trim_rotor(
         if pushing >= OUT_OF_REACH_REVOLUTIONS:
             message = out_of_reach(x, y, y_target, pushed)
             break
-        if mixing is not None and start is not None and revolution < max_revolutions:
+        extrapolated = False
+        if settled:
+            pass  # fly on from where the flight ended: the revolution that verifies it
+        elif mixing is not None and start is not None and revolution < max_revolutions:
             if float(np.max(np.abs(x_next - x))) > MIXING_CONTROL_CHANGE_RAD:
                 mixing.reset()  # another periodic state is sought
             else:
                 proposal = mixing.propose(state.scaled(start), state.scaled(state.vector()))
                 if proposal is not None:
                     state.set(state.unscaled(proposal))
+                    extrapolated = True
+        same_controls = bool(np.array_equal(x_next, x))
         x = x_next
     if converged:
         result = trim_result(True, np.asarray(history[-1].controls_rad), y, history, message)
@@ -423,6 +449,11 @@ def _progress(revolution: int, step: TrimStep, change: float) -> TrimProgress:
     )
 
 
+RATE_WEIGHT = 1e2
+"""The mixing's weights of the rates (q_dot, q_ddot, a) over their largest: the torsion and
+axial motion barely resolved at the azimuth step and its harmonics a revolution does not
+repeat are large in the rates and small in q, and would otherwise decide the least squares
+(the fixed-point residual of the rates stalls at 1e-3 of their size while that of q falls)."""
 ANDERSON_MEMORY = 6
 """Revolutions remembered by `AndersonMixing`."""
 MIXING_CONTROL_CHANGE_RAD = math.radians(0.25)
@@ -474,11 +505,13 @@ class AndersonMixing:
 
 class _RevolutionState:
     """The state a revolution starts from as one vector, scaled for `AndersonMixing`: the
-    integrator's ``(q, q_dot, q_ddot, a)`` and the Pitt-Peters states and tip-path plane of the
-    inflow coupling. Each entry is scaled by the largest of its kind at the first revolution's
-    end (`solver.periodic`'s weights for the integrator; the inflow states together; the
-    plane by 1 deg). The blade's loads of the last revolution (the other blades' forcing) and
-    the last forcing are not extrapolated: they are those of the revolution just flown."""
+    integrator's ``(q, q_dot, q_ddot, a)`` and, of the inflow coupling, the Pitt-Peters states,
+    the last step's forcing, the tip-path plane and the blade's thrust and first moment of the
+    last revolution per azimuth bin (the other blades' forcing: without them the map from one
+    start to the next would not be a function of the vector, and the extrapolation would stall
+    at the error it leaves). Each entry is scaled by the largest of its kind at the first
+    revolution's end (`solver.periodic`'s weights for the integrator; the inflow states, the
+    forcing, the thrusts and the moments each together; the plane by 1 deg)."""
 
     ANGLE_SCALE_RAD = math.radians(1.0)
 
@@ -486,7 +519,17 @@ class _RevolutionState:
         from solver.aero import coupling as c
 
         self.sim = sim
-        self._dynamic = np.r_[c.X : c.X + 3, c.TPP : c.TPP + 2]
+        snap = sim.snapshot()
+        assert snap.inflow is not None
+        bins = (snap.inflow.size - c.HEADER) // 2
+        self._groups = [
+            np.arange(c.X, c.X + 3),
+            np.arange(c.F_PREVIOUS, c.F_PREVIOUS + 3),
+            np.arange(c.HEADER, c.HEADER + bins),
+            np.arange(c.HEADER + bins, c.HEADER + 2 * bins),
+        ]
+        self._plane = np.arange(c.TPP, c.TPP + 2)
+        self._dynamic = np.concatenate([*self._groups, self._plane])
         self._n_integrator = 4 * sim.system.n_dof
         self._weights: np.ndarray | None = None
 
@@ -500,8 +543,14 @@ class _RevolutionState:
 
         n, m = self.sim.system.n_dof, self._n_integrator
         w_int = _weights(np.abs(z[:m]).reshape(4, n)[:3], self.sim.system.dofs.kinds)
-        inflow = max(float(np.max(np.abs(z[m : m + 3]))), 1e-6)
-        return np.concatenate([w_int, np.full(3, inflow), np.full(2, self.ANGLE_SCALE_RAD)])
+        w_int[n:] *= RATE_WEIGHT
+        parts, start = [w_int], m
+        for group in self._groups:
+            block = z[start : start + group.size]
+            parts.append(np.full(group.size, max(float(np.max(np.abs(block))), 1e-12)))
+            start += group.size
+        parts.append(np.full(self._plane.size, self.ANGLE_SCALE_RAD))
+        return np.concatenate(parts)
 
     def scaled(self, z: np.ndarray) -> np.ndarray:
         if self._weights is None:
@@ -521,11 +570,28 @@ class _RevolutionState:
         self.sim.restore(dataclasses.replace(new, inflow=inflow))
 
 
-def _change(index: list[int], recorder: RevolutionRecorder) -> float:
-    """The periodicity measure over the periodic channels (`solver.revolution`)."""
-    per_channel = recorder.last_changes
-    if per_channel is None:
+def periodic_change(
+    previous: RevolutionSummary | None,
+    current: RevolutionSummary,
+    index: list[int],
+    floors: np.ndarray,
+) -> float:
+    """The periodicity measure of a trim: over the ``index`` channels, each harmonic
+    ``c_n`` (n = 0..H, complex) and the peak-to-peak, the largest change from the revolution
+    before relative to the quantity itself, ``|c_n - c_n'| / max(|c_n|, floor)`` (``floors``
+    per channel, in the channel's units); inf for the first revolution. Per quantity: a small
+    2/rev is judged against itself, not against the 1/rev."""
+    if previous is None:
         return math.inf
-    values = per_channel[index]
-    finite = values[np.isfinite(values)]
+    a, b = previous.harmonics, current.harmonics
+    dc = np.abs(b.coefficients[:, index] - a.coefficients[:, index])
+    dp = np.abs(b.peak_to_peak[index] - a.peak_to_peak[index])
+    with np.errstate(invalid="ignore"):
+        ratio = np.vstack(
+            [
+                dc / np.maximum(np.abs(b.coefficients[:, index]), floors),
+                dp / np.maximum(np.abs(b.peak_to_peak[index]), floors),
+            ]
+        )
+    finite = ratio[np.isfinite(ratio)]
     return float(np.max(finite)) if finite.size else math.inf

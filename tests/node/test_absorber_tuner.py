@@ -352,9 +352,9 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
     graph: list[Node],
     reference: dict[str, Any],
 ) -> None:
-    """Measured: from 6.0 Hz (3130.1 N m) to 6.725 Hz (1572.5 N m, -50 %) in 16 evaluations,
+    """Measured: from 6.0 Hz (3130.9 N m) to 6.725 Hz (1573.0 N m, -50 %) in 16 evaluations,
     converged at revolution 384 (the README's figures, checked here); the offline held scan's
-    optimum 6.728 Hz, the trimmed rotors' 6.730 Hz. Then 300 -> 280 rpm: the restart at
+    optimum 6.727 Hz, the trimmed rotors' 6.730 Hz. Then 300 -> 280 rpm: the restart at
     6.725 x 280/300 = 6.277 Hz, converged at 6.227 Hz (1272.7 N m; the scan of the node's
     state: about 6.25 Hz) in one run, 6.252 Hz (1331.1 N m; scan 6.264 Hz) in another. The
     two differ because the pilot's FlightState is not synchronised with the tuner's requests:

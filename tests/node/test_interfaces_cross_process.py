@@ -9,13 +9,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 
 from rotor_sim_node.interfaces import message_class
-from tests.node.ros_helpers import spin_until
+from tests.node.ros_helpers import cross_process_graph, spin_until
 from tests.node.samples import assert_same_message, sample_message
 
 pytestmark = pytest.mark.ros
@@ -25,11 +21,9 @@ TYPE_NAME = "rotor_sim_msgs/msg/RotorLoads"
 
 
 def test_message_from_another_process_arrives_intact(monkeypatch: pytest.MonkeyPatch) -> None:
-    # Discovery on this host only, on a domain of this test run's own.
-    domain = str(101 + os.getpid() % 100)  # 101..200, apart from the in-process tests
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
-    monkeypatch.delenv("ROS_STATIC_PEERS", raising=False)
+    # discovery on this host only, on a domain of this run's own, apart from the in-process
+    # tests and the other cross-process ones
+    context, executor, node = cross_process_graph(monkeypatch, 101, "cross_process_listener")
     env = dict(os.environ, PYTHONPATH=str(REPO))
     child = subprocess.Popen(
         [sys.executable, "-m", "tests.node.publisher_child", "11", "30"],
@@ -39,11 +33,6 @@ def test_message_from_another_process_arrives_intact(monkeypatch: pytest.MonkeyP
         stderr=subprocess.PIPE,
         text=True,
     )
-    context = Context()
-    rclpy.init(context=context, domain_id=int(domain))
-    executor = SingleThreadedExecutor(context=context)
-    node = Node("cross_process_listener", context=context)
-    executor.add_node(node)
     received: list[Any] = []
     node.create_subscription(message_class(TYPE_NAME), "/cross_process/loads", received.append, 10)
     try:

@@ -19,14 +19,10 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import rclpy
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rotor_sim_msgs.msg import AbsorberCommand, FlightState, LoadHarmonics, TrimState
 
-from tests.node.ros_helpers import spin_until
+from tests.node.ros_helpers import cross_process_graph, spin_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
@@ -48,10 +44,7 @@ def _flight(mu: float = 0.15, ct: float = 0.006, shaft_deg: float = -1.0) -> Fli
 def test_the_node_returns_to_its_last_good_flight_and_flies_on(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    domain = str(201 + os.getpid() % 30)  # 201..230, apart from the other cross-process test
-    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
-    monkeypatch.delenv("ROS_STATIC_PEERS", raising=False)
+    context, executor, client = cross_process_graph(monkeypatch, 201, "pilot")
     node_args = [
         "-p", "preset:=stiff-inplane-1rev-absorber", "-p", "control_mode:=trim",
         "-p", "azimuth_step_deg:=4.0", "-p", "real_time_factor:=0.0",
@@ -62,11 +55,6 @@ def test_the_node_returns_to_its_last_good_flight_and_flies_on(
         cwd=REPO, env=dict(os.environ), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
         text=True,
     )  # fmt: skip
-    context = Context()
-    rclpy.init(context=context, domain_id=int(domain))
-    executor = SingleThreadedExecutor(context=context)
-    client = Node("pilot", context=context)
-    executor.add_node(client)
     harmonics: list[LoadHarmonics] = []
     states: list[TrimState] = []
     client.create_subscription(LoadHarmonics, "load_harmonics", harmonics.append, RELIABLE)
