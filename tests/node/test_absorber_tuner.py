@@ -42,7 +42,7 @@ from solver.revolution import RevolutionRecorder
 from solver.simulation import NO_CHANGE, Inputs, RotorSimulation, Snapshot
 from tests.node.ros_helpers import spin_until
 from tests.reference.section4_cases import squared_parabola_minimum
-from tests.stated import README, stated
+from tests.stated import DOCS, README, stated
 
 pytestmark = pytest.mark.ros
 
@@ -405,6 +405,21 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
         README, "a direct offline scan of the same plant puts the optimum at (N) Hz"
     )
     assert scanned.holds(reference["optimum_hz"])
+    # and docs/absorber-tuner.md's table of the same run
+    doc = DOCS / "absorber-tuner.md"
+    (trimmed,) = stated(
+        doc, "| the node as trimmed (the preset's 6.6 Hz, 5 %) | 6.6 Hz | (N) N m |"
+    )
+    (detuned,) = stated(doc, "| first evaluation, detuned, 1 % | 6.0 Hz | (N) N m |")
+    (paper,) = stated(doc, "(an evaluation on the way) | 6.6 Hz | (N) N m |")
+    evaluations, revolution, best_hz, best_nm = stated(
+        doc, "| converged ((N) evaluations, at revolution (N)) | (N) Hz | (N) N m |"
+    )
+    assert trimmed.holds(core.initial_moment_nm) and detuned.holds(first.moment_nm)
+    at_paper = next(e for e in core.evaluations if abs(e.frequency_hz - 6.6) < 1e-9)
+    assert paper.holds(at_paper.moment_nm)
+    assert (len(core.evaluations), core.converged_at[0]) == (evaluations, revolution)
+    assert best_hz.holds(best_300) and best_nm.holds(core.best_nm)
 
     # the rotor slows down: the node retrims, the tuner restarts from the scaled frequency
     client = Node("pilot", context=ros_context)
