@@ -35,9 +35,11 @@ from tests.reference.section4_cases import (
     squared_parabola_minimum,
     tip_moment_of_offset,
 )
+from tests.stated import DOCS, stated
 
 pytestmark = pytest.mark.slow
 
+SECTION_IV = DOCS / "section-iv.md"
 ONE_PERCENT = {"absorber_damping": 0.01}  # Sec. IV-B: 6.6 Hz (the preset's), 1 % damping
 
 
@@ -75,17 +77,25 @@ def test_fig19_21_the_1rev_absorber_halves_the_1rev_moment(rotor: TrimCache) -> 
     """Figs. 19, 21: "Working with a 1 % critical damping, the absorber can absorb about 50 %
     of the 1/rev lagwise root bending moment".
 
-    Paper: ratio about 0.50. Ours: 0.490 (1863.8 / 3801.7 N m). Tolerance: 0.40-0.60.
+    Paper: ratio about 0.50. Ours: 0.488 (1861.5 / 3811.2 N m). Tolerance: 0.40-0.60. The
+    figures docs/section-iv.md states, as printed (the moments within the 0.2 % two trims of
+    one rotor differ by).
     """
     ratio = rotor.ratio(ABSORBER_1REV, 1, **ONE_PERCENT)
     assert 0.40 <= ratio <= 0.60, ratio
+    stated_ratio, absorber_nm, baseline_nm = stated(
+        SECTION_IV, "| 1/rev ratio, 6.6 Hz, 1 % (Figs. 19, 21) | about 0.50 | (N) ((N) / (N) N m) |"
+    )
+    assert stated_ratio.holds(ratio, rel=4e-3)
+    assert absorber_nm.holds(rotor.trimmed(ABSORBER_1REV, **ONE_PERCENT).harmonic(1), rel=2e-3)
+    assert baseline_nm.holds(rotor.baseline().harmonic(1), rel=2e-3)
 
 
 def test_fig20_the_absorber_sits_behind_the_pitch_axis(rotor: TrimCache) -> None:
     """Fig. 20: "there is a large static backward movement of the absorber at about 10-15 %
     chord length" (6.6 Hz, 1 % damping; the absorber starts on the pitch axis).
 
-    Paper: 10-15 % chord backward. Ours: 9.1 % (-0.0364 m) backward: this asserts the model's
+    Paper: 10-15 % chord backward. Ours: 9.1 % (-0.0363 m) backward: this asserts the model's
     own value, 9.1 +- 0.5 % chord (repeat trims and the 2 deg step move it by < 0.05 % chord;
     the unstated shaft angle moves it by 0.4 % chord per degree). Why ours is smaller, and
     what sets it (the pitched chord of the coned tip): docs/section-iv.md.
@@ -94,6 +104,11 @@ def test_fig20_the_absorber_sits_behind_the_pitch_axis(rotor: TrimCache) -> None
     assert offset is not None
     backward = -offset / CHORD_M
     assert abs(backward - 0.091) <= 0.005, backward
+    percent, metres = stated(
+        SECTION_IV,
+        "| static absorber offset, 1 % (Fig. 20) | 10-15 % chord backward | (N) % ((N) m) |",
+    )
+    assert percent.holds(100.0 * backward) and metres.holds(offset, rel=5e-3)
 
 
 def test_fig19_20_damping_raises_the_moment_and_lowers_the_stroke(rotor: TrimCache) -> None:
@@ -195,8 +210,9 @@ def test_fig28_the_2rev_absorber_is_tuned_near_10_5_hz(rotor: TrimCache) -> None
     94 % of the 2/rev lagwise root bending moment".
 
     Paper: optimum 10.5 Hz, ratio about 0.06 there. Ours: the optimum at 10.70 Hz (vertex of
-    the squared 2/rev moments at 10.5, 10.75, 11.0 Hz; ratio 0.031 at 10.75 Hz) and 0.083 at
-    10.5 Hz (38.5 / 461.4 N m, 92 % absorbed). Tolerances: the optimum within 0.3 Hz of
+    the squared 2/rev moments at 10.5, 10.75, 11.0 Hz; ratio 0.033 at 10.75 Hz) and 0.087 at
+    10.5 Hz (40.8 / 467.8 N m, 91 % absorbed; the docs' figures, checked as printed within the
+    5 % a 2/rev moment moves between trims). Tolerances: the optimum within 0.3 Hz of
     10.5 Hz (ours +0.20 Hz, 2 %: docs/section-iv.md), the ratio at 10.5 Hz at most 0.10 and the
     best swept ratio at most 0.06.
     """
@@ -209,6 +225,12 @@ def test_fig28_the_2rev_absorber_is_tuned_near_10_5_hz(rotor: TrimCache) -> None
     assert abs(tuned - 10.5) <= 0.3, (tuned, ratios)
     assert ratios[frequencies.index(10.5)] <= 0.10, ratios
     assert min(ratios) <= 0.06, ratios
+    stated_ratio, absorber_nm, baseline_nm = stated(
+        SECTION_IV, "| about 0.06 (94 % absorbed) | (N) ((N) / (N) N m, (N) %) |"
+    )[:3]
+    assert stated_ratio.holds(ratios[frequencies.index(10.5)], rel=0.05)
+    assert absorber_nm.holds(rotor.trimmed(ABSORBER_2REV).harmonic(2), rel=0.05)
+    assert baseline_nm.holds(rotor.baseline().harmonic(2), rel=0.05)
 
 
 def test_fig29_31_forward_speed_and_thrust_change_the_2rev_absorber_little(
@@ -269,8 +291,8 @@ def test_sec4d_the_tip_moment_is_the_absorbers_centrifugal_moment(
     chordwise offset from the pitch axis).
 
     Compared: the mean tip lag moment against m_a Omega^2 R times the mean absorber position.
-    Ours: 1292.8 against 1292.1 N m (1 %; 0.05 %), 1300.5 against 1297.7 (5 %; 0.2 %), 208.7
-    against 210.8 N m (2/rev absorber; 2.1 N m). What the formula leaves out: the bare
+    Ours: 1289.2 against 1288.5 N m (1 %; 0.05 %), 1301.3 against 1298.5 (5 %; 0.2 %), 208.9
+    against 210.9 N m (2/rev absorber; 2.0 N m). What the formula leaves out: the bare
     blade's own tip moment in the finite-element model (1.4-5.5 N m over the flight states
     here, 2.2 N m at the default one: the consistent nodal moment of the last element's
     distributed loads) and terms of second order in the deflections and the stroke (they
