@@ -200,6 +200,33 @@ def test_reproduce_all_differs_from_the_paper_only_where_the_readme_says(
     assert "Where ours differs: Table 2's 1F, 2F, 2L" in " ".join(README.read_text().split())
     (percent,) = stated(README, "Fig. 20's static offset ((N) % chord against 10-15 %)")
     assert percent.holds(differing["static backward offset of the absorber, 1 % damping"])
+    # docs/reproduce.md's table of the figures, as printed (a trim repeats to 0.2 %)
+    ours = {c["quantity"]: c["ours"] for item in summary["items"] for c in item["claims"]}
+    doc = DOCS / "reproduce.md"
+    rows = [
+        ("| Fig. 1: stiff / soft 1/rev, reduction | about 2, about 50 % | (N), (N) % |",
+         ["1/rev load, stiff (1.4/rev) over soft (0.7/rev)",
+          "1/rev load to remove to reach the soft blade's"]),
+        ("| Fig. 2: stiff / soft 2/rev, reduction | about 7, 85 % | (N), (N) % |",
+         ["2/rev load, stiff (1.4/rev) over soft (0.7/rev)",
+          "2/rev load to remove to reach the soft blade's"]),
+        ("| Fig. 10: ratio at 10 kg | below 50 % | (N) % |",
+         ["moment ratio, 10 kg absorber (10 % of the blade), 10 % damping"]),
+        ("| Fig. 15: stroke peak to peak | 33.6 cm | (N) cm",
+         ["absorber stroke peak to peak (steady state)"]),
+        ("| Fig. 19: ratio at 1 % | about 50 % | (N) % |",
+         ["1/rev moment ratio, 6.6 Hz, 1 % damping"]),
+        ("| Fig. 27: ratio, largest load state | about 50 % | (N) %",
+         ["1/rev moment ratio in the largest load state swept"]),
+        ("| 10.75 Hz (0.25 Hz grid); (N) % |", ["2/rev moment absorbed at 10.5 Hz, 5 % damping"]),
+        ("| Fig. 32: absorbed, largest load state | about 90 % | (N) % |",
+         ["2/rev moment absorbed in the largest load state swept"]),
+        ("| the formula | (N) N m, the formula's within 0.5 % |",
+         ["mean tip lag moment against M_tip = m_a Omega^2 R x_a (x_a: our mean position)"]),
+    ]  # fmt: skip
+    for pattern, quantities in rows:
+        for figure, quantity in zip(stated(doc, pattern), quantities, strict=True):
+            assert figure.holds(ours[quantity], rel=2e-3), (quantity, figure, ours[quantity])
 
 
 def test_the_out_of_reach_example_of_the_docs() -> None:
