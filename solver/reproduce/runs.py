@@ -53,15 +53,11 @@ class Runs:
 
     def __enter__(self) -> Runs:
         if self.workers > 0 and self.scheduler is None:
-            from distributed import LocalCluster
+            from solver.sweep import local_cluster
 
-            self._cluster = LocalCluster(
-                n_workers=self.workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=None,
-                env={"OPENBLAS_NUM_THREADS": "1"},
-            )
+            # the sweeps' cluster: its HTTP server on a free port, not 8787 (which another
+            # cluster on the machine may hold: distributed then warns, and a test fails)
+            self._cluster = local_cluster(self.workers)
             self.scheduler = self._cluster.scheduler_address
         return self
 
