@@ -4,8 +4,10 @@ The ROS node (`rotor_sim_node.ros_node`) and ``rotor-sim replay --resimulate``
 (`rotor_sim_node.resimulate`) drive the same `FlightSession`, so the inputs of a recording,
 handed over in their recorded order at their recorded simulation times, reproduce its outputs
 bit for bit. Everything that decides what the solver sees lives here: which command is
-accepted or refused (and why), when a requested trim runs, what a failed step drops. The node
-adds the clocks, the messages and the logs.
+accepted or refused (and why), when a requested trim runs, what a failed step drops, and
+when the session returns to its last good flight (`FlightSession.recover`: a trim that does
+not converge, a state no step can advance, loads beyond the envelope). The node adds the
+clocks, the messages and the logs.
 
 Timing contract: a command taken at simulation time t (after the step that ended at t) is in
 force from the step that starts at t. A trim requested by a FlightState (``trim_enabled``, in
