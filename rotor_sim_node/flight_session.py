@@ -18,6 +18,7 @@ commands pending at that moment (the flight condition of the message first).
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -65,9 +66,13 @@ there is under 20 kN m) is no flight the blade survives."""
 ENVELOPE_STROKE_CHORDS = 1.0
 """... nor an absorber more than this many chords from its initial position."""
 STEADY_CHANGE = 0.05
-"""A completed revolution becomes the flight to return to (`FlightSession.recover`) when its
-harmonics changed by at most this (`RevolutionSummary.change`) from the one before: a flight
-settled or settling, not one running away."""
+"""A flight becomes one to return to (`FlightSession.recover`) after `STEADY_REVOLUTIONS`
+revolutions in a row whose harmonics changed by at most this (`RevolutionSummary.change`)
+from the one before: settled or settling, not running away."""
+STEADY_REVOLUTIONS = 2
+GOOD_FLIGHTS = 8
+"""How many good flights are kept: a return to one that runs away again (a command in force
+there that had not yet shown its divergence) steps back to the one before."""
 
 
 @dataclass
@@ -166,8 +171,11 @@ class FlightSession:
         self.moment_limit_nm = ENVELOPE_MOMENT * model.blade_mass_kg * rotor.radius_m**2
         """Times Omega^2 (the larger of the model's and the one in force): `ENVELOPE_MOMENT`."""
         self.stroke_limit_m = ENVELOPE_STROKE_CHORDS * rotor.chord_m
-        self._good: Snapshot = self.sim.snapshot()
-        self._good_flight: Flight = self.flight
+        self._goods: deque[tuple[Snapshot, Flight]] = deque(maxlen=GOOD_FLIGHTS)
+        self._goods.append((self.sim.snapshot(), self.flight))
+        self._returned_to: Snapshot | None = None
+        """The flight of the last return, until a new good one is kept."""
+        self._steady = 0
 
     @property
     def last_outputs(self) -> Outputs | None:
@@ -294,19 +302,25 @@ class FlightSession:
     def recover(self, why: str) -> str:
         """Return to the last good flight: its state and inputs (controls, flight state,
         absorber tuning), a whole number of revolutions later so that time runs on (at most
-        one revolution ahead of now); the pending commands and trim are dropped and the
-        trim targets are that flight's. Returns the log line (also ``last_recovery``)."""
-        good, now = self._good, self.sim.time_s
+        one revolution ahead of now), the trim targets that flight's; commands taken since
+        stay pending. Returning again to the same flight with no good one kept in between
+        (it runs away too) steps back to the one before it. Returns the log line (also
+        ``last_recovery``)."""
+        goods = self._goods
+        if self._returned_to is goods[-1][0] and len(goods) > 1:
+            goods.pop()
+        good, flight = goods[-1]
+        self._returned_to = good
+        now = self.sim.time_s
         omega = good.inputs.rotor_speed_rad_s
         period = 2.0 * math.pi / omega if omega > 0.0 else 0.0
         elapsed = max(now - good.time_s, 0.0)
         turns = math.ceil(elapsed / period - 1e-9) if period > 0.0 else 0
         shift = turns * period if period > 0.0 else elapsed
         self.sim.restore(good.shifted(shift))
-        self.pending.clear()
-        self.pending_trim = None
-        self.flight = self._good_flight
+        self.flight = flight
         self.recorder.restart()
+        self._steady = 0
         c = self.counters
         c.recoveries += 1
         c.stalled = False
@@ -317,8 +331,8 @@ class FlightSession:
         return c.last_recovery
 
     def _keep_good(self) -> None:
-        self._good = self.sim.snapshot()
-        self._good_flight = self.flight
+        self._goods.append((self.sim.snapshot(), self.flight))
+        self._returned_to = None
 
     def run_requested_trim(
         self,
@@ -390,7 +404,8 @@ class FlightSession:
         summary = self.recorder.push(out)
         if summary is not None:
             self.last_revolution = summary
-            if summary.change <= STEADY_CHANGE:
+            self._steady = self._steady + 1 if summary.change <= STEADY_CHANGE else 0
+            if self._steady >= STEADY_REVOLUTIONS:
                 self._keep_good()
         return StepResult(out, summary, problem)
 

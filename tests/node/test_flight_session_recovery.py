@@ -107,3 +107,29 @@ def test_a_command_the_rotor_cannot_fly_returns_to_the_last_good_flight(
     assert again is not None and again.converged
     after, unusual = _one_per_rev(session, 2)
     assert unusual == [] and after == pytest.approx(before, rel=0.02)
+
+
+@pytest.mark.slow
+def test_a_flight_that_runs_away_again_steps_back_to_the_one_before(model) -> None:
+    """A good flight taken with the 5.2 Hz absorber already in force (its divergence not yet
+    shown; forced here by keeping it by hand): the first return goes there and the absorber
+    runs away again; the second return, with no good flight kept in between, steps back to
+    the trimmed one, the 6.6 Hz tuning in force, and the flight holds."""
+    session = FlightSession(model, STEP_DEG, "trim")
+    assert session.trim(model.flight).converged
+    tuning = session.sim.inputs.absorber_natural_frequency_hz
+    command = AbsorberCommand(tuning_mode=0, natural_frequency_hz=5.2, damping_ratio=0.01)
+    assert session.take("absorber_command", command) == ""
+    session.step()
+    session._keep_good()  # as a slowly diverging revolution could make it
+    returns = []
+    for _ in range(20 * STEPS):
+        result = session.step()
+        if result.recovered:
+            returns.append(session.sim.inputs.absorber_natural_frequency_hz)
+        if len(returns) == 2:
+            break
+    assert returns == [5.2, tuning], returns
+    _, unusual = _one_per_rev(session, 3)
+    assert not any(r.recovered for r in unusual)
+    assert session.sim.inputs.absorber_natural_frequency_hz == tuning
