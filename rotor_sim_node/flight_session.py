@@ -61,8 +61,8 @@ RETRY_SUBSTEPS = (2, 4, 8)
 """A failed step is tried again cut into these many Newmark steps (`RotorSimulation.step`)."""
 ENVELOPE_MOMENT = 0.5
 """The loads envelope: a root moment (hub frame) beyond this times ``m Omega^2 R^2`` (the
-blade's centrifugal force times its radius, over 1 MN m on the Sec. IV rotor; trimmed flight
-there is under 20 kN m) is no flight the blade survives."""
+blade's centrifugal force times its radius, some fifty times a trimmed flight's root moments)
+is no flight the blade survives."""
 ENVELOPE_STROKE_CHORDS = 1.0
 """... nor an absorber more than this many chords from its initial position."""
 STEADY_CHANGE = 0.05

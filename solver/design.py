@@ -54,11 +54,10 @@ Method
    apart), and the coarse grid decides which is refined; a finer ``grid`` lowers that risk.
    Last, a search along the cavity limit: the excursion of the 1/rev absorber changes little
    with damping until the static offset and the stroke fit, then fast, and the refinement's
-   models of that constraint can leave it stranded well inside or just outside (with the
-   periodic trims of issue 16: 6.41 Hz, 19 % and 4637 N m at 9.3 cm, every tuning with less
-   damping near 6.5 Hz at 10.1-10.3 cm). So the segment from the best feasible design to the
+   models of that constraint can leave it stranded well inside or just outside (the case
+   that showed it: docs/design.md). So the segment from the best feasible design to the
    infeasible design of lowest worst moment is bisected for the limit, up to
-   `BOUNDARY_EVALUATIONS` more designs (6.41 Hz and 10 % there fits at 3589 N m).
+   `BOUNDARY_EVALUATIONS` more designs.
 3. The result is the best feasible design of all evaluated (grid and refinement); the
    trade-off curve is the Pareto front of the evaluated designs: the lowest worst-case moment
    found for each allowed excursion.

@@ -15,8 +15,7 @@ is smaller (a 40 N m 3/rev is judged against 0.5 N m, not against the 1/rev). Th
 revolutions compared fly the same controls, and the second starts where the first ended:
 when the mixing proposed the first one's start, a revolution more is flown from its end, so
 the loads reported, those of the last revolution, are of a flight no extrapolation made
-(flown on 60 revolutions at the trimmed controls they stay within 0.25 of max(0.5 %, 1 N m)
-of themselves: tests/solver/test_trim_periodic.py).
+(tests/solver/test_trim_periodic.py flies them on 60 revolutions).
 
 Starting point: the state of the simulation (a fresh one is at rest in its static
 equilibrium; a restored trimmed snapshot warm-starts), the inflow at the steady Pitt-Peters
@@ -453,7 +452,7 @@ RATE_WEIGHT = 1e2
 """The mixing's weights of the rates (q_dot, q_ddot, a) over their largest: the torsion and
 axial motion barely resolved at the azimuth step and its harmonics a revolution does not
 repeat are large in the rates and small in q, and would otherwise decide the least squares
-(the fixed-point residual of the rates stalls at 1e-3 of their size while that of q falls)."""
+(benchmarks/README.md, "Periodic per quantity")."""
 ANDERSON_MEMORY = 6
 """Revolutions remembered by `AndersonMixing`."""
 MIXING_CONTROL_CHANGE_RAD = math.radians(0.25)
