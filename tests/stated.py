@@ -28,10 +28,11 @@ class Figure(float):
         figure.resolution = 0.5 * 10.0 ** (int(exponent or 0) - decimals)
         return figure
 
-    def holds(self, value: float, rel: float = 0.0) -> bool:
-        """``value`` rounds to this figure, within ``rel`` of itself besides (the spread of
-        the computation across machines)."""
-        return abs(value - self) <= self.resolution + rel * abs(value)
+    def holds(self, value: float, rel: float = 0.0, abs_tol: float = 0.0) -> bool:
+        """``value`` rounds to this figure, within ``rel`` of itself and ``abs_tol`` besides
+        (the spread of the computation across machines and repeated runs; ``abs_tol`` for a
+        difference of computed values, whose error is that of its terms)."""
+        return abs(value - self) <= self.resolution + rel * abs(value) + abs_tol
 
 
 def stated(path: Path, pattern: str) -> tuple[Figure, ...]:

@@ -8,10 +8,6 @@ blade without an absorber at the same flight state) and the repeated absorber ca
 
 Also here: `tip_moment_of_offset` (Sec. IV-D, ``M_tip = m_a Omega^2 R x_a``) and
 `squared_parabola_minimum`, the tuning frequency of a sweep.
-
-Negative tilts and chord offsets go through ``changes`` (the ``--set`` path): the options
-``beta1c_deg``, ``beta1s_deg``, ``shaft_angle_deg`` and ``absorber_chord_offset`` of
-`trim_command` refuse negative values (docs/section-iv.md, "Found on the way").
 """
 
 from __future__ import annotations
@@ -29,16 +25,22 @@ ABSORBER_1REV = "stiff-inplane-1rev-absorber"
 ABSORBER_2REV = "stiff-inplane-2rev-absorber"
 
 AZIMUTH_STEP_DEG = 1.0
-"""1 deg everywhere: at 2 deg the 1/rev ratio moves by up to 1.9 % (C_T 0.008) and the 2/rev
-ratio by up to 11 % (mu 0.10, C_T 0.007) against 1 deg, and a 2 deg trim is not much cheaper
-(it often needs more revolutions): docs/section-iv.md."""
+"""1 deg everywhere (docs/section-iv.md: at 2 deg the small 2/rev residuals move by several per
+cent)."""
 
 ABSORBER_MASS_KG = 6.0  # Sec. IV-A, both absorbers
 ROTOR_SPEED_RAD_S = 300.0 * 2.0 * math.pi / 60.0  # Table 3, 300 rpm
 RADIUS_M = 6.0  # Table 3
 CHORD_M = 0.4  # Table 3
 
-FLIGHT_KEYS = ("advance_ratio", "thrust_coefficient", "beta1c_deg", "beta1s_deg")
+FLIGHT_KEYS = (
+    "advance_ratio",
+    "thrust_coefficient",
+    "beta1c_deg",
+    "beta1s_deg",
+    "shaft_angle_deg",
+    "air_density",
+)
 ABSORBER_KEYS = ("absorber_frequency", "absorber_damping", "absorber_chord_offset")
 
 
@@ -62,35 +64,18 @@ class Trimmed:
         return self.harmonics[n]
 
 
-def _arguments(case: Mapping[str, float]) -> dict[str, Any]:
-    """`trim_command` keywords for a case; negative tilts and offsets as ``changes``."""
-    kwargs: dict[str, Any] = {}
-    changes: dict[str, float] = {}
-    for key, value in case.items():
-        if key == "beta1c_deg" and value < 0.0:
-            changes["flight.beta_1c_deg"] = value
-        elif key == "beta1s_deg" and value < 0.0:
-            changes["flight.beta_1s_deg"] = value
-        elif key == "absorber_chord_offset" and value < 0.0:
-            changes["absorber.initial_offset_m"] = value
-        else:
-            kwargs[key] = value
-    if changes:
-        kwargs["changes"] = changes
-    return kwargs
-
-
 def run_case(preset: str, case: Mapping[str, float], max_revolutions: int | None = None) -> Trimmed:
     """Trim ``preset`` at ``case`` (keys of `FLIGHT_KEYS` and `ABSORBER_KEYS`, the rest at the
     preset's values) and return its loads, converged or not."""
     unknown = set(case) - set(FLIGHT_KEYS) - set(ABSORBER_KEYS)
     if unknown:
         raise ValueError(f"unknown case keys {sorted(unknown)}")
+    options: dict[str, Any] = dict(case)  # floats, the keys checked above
     data = trim_command(
         preset,
         azimuth_step_deg=AZIMUTH_STEP_DEG,
         max_revolutions=max_revolutions,
-        **_arguments(case),
+        **options,
     )
     harmonics = {int(n): float(v) for n, v in data["root_lag_moment_harmonics"].items()}
     return Trimmed(
