@@ -779,8 +779,9 @@ def design_cli(
         str | None, typer.Option(metavar="N|NxM[xK]", help="Coarse grid; default 4x4 (3x3x3).")
     ] = None,
     max_evaluations: Annotated[
-        int, typer.Option(help="Designs of the local refinement (0: the grid only).")
-    ] = 30,
+        int | None,
+        typer.Option(help="Designs of the local refinement (0: the grid only; default 30)."),
+    ] = None,
     out: Annotated[Path | None, typer.Option(help="Write the designs (.csv or .parquet).")] = None,
     plot: Annotated[Path | None, typer.Option(help="Plot the trade-off curve (.png).")] = None,
     scheduler: SchedulerOpt = None,

@@ -500,7 +500,7 @@ def design_command(
     offset_range: str | list[float] | tuple[float, ...] | None = None,
     cavity_centre: float | None = None,
     grid: str | int | list[int] | tuple[int, ...] | None = None,
-    max_evaluations: int = 30,
+    max_evaluations: int | None = None,
     scheduler: str | None = None,
     workers: int | None = None,
     changes: Mapping[str, Any] | None = None,
@@ -523,7 +523,8 @@ def design_command(
     1L frequency), ``damping_range`` (default 0.005:0.4), ``offset_range`` (m, trim only; not
     searched by default); ``cavity_centre`` (m, default the preset absorber's initial
     position); ``grid`` points per axis (``4``, ``"5x4"``; default 4x4, 3x3x3 with the
-    position); ``max_evaluations`` designs of the local refinement (0: the grid only).
+    position); ``max_evaluations`` designs of the local refinement (0: the grid only; default
+    `solver.design.MAX_EVALUATIONS`).
     ``workers``/``scheduler`` as `solver.sweep.run_sweep`. ``out`` writes the design table
     (.csv or .parquet), ``plot`` the trade-off curve (.png, .svg or .pdf).
 
@@ -560,6 +561,8 @@ def design_command(
     if cavity_centre is not None:
         check_real(cavity_centre, "--cavity-centre")
     centre = preset_offset if cavity_centre is None else float(cavity_centre)
+    if max_evaluations is None:
+        max_evaluations = ds.MAX_EVALUATIONS
     if isinstance(max_evaluations, bool) or not 0 <= max_evaluations <= 1000:
         raise ParameterError(f"--max-evaluations: 0 to 1000, got {max_evaluations!r}")
     if workers is not None and (isinstance(workers, bool) or workers < 0):
@@ -602,7 +605,7 @@ def design_command(
             if "force_frequency" not in state:
                 raise ParameterError(f"--flight {state}: a shake state needs f= (Hz)")
             check_positive(state["force_frequency"], "--force-frequency")
-        default_f = (0.6 * f_ref, 1.05 * f_ref)
+        default_f = (ds.SHAKE_FREQUENCY_BOX[0] * f_ref, ds.SHAKE_FREQUENCY_BOX[1] * f_ref)
     else:
         if force_frequency is not None:
             raise ParameterError("--force-frequency: only with --analysis shake")
@@ -637,8 +640,8 @@ def design_command(
         f_rotor = model.rotor.rotor_speed_rad_s / (2.0 * math.pi)
         if f_rotor <= 0.0:
             raise ParameterError(f"--analysis trim: the preset {model.name!r} does not rotate")
-        f_tuned = f_rotor * math.sqrt(harmonic**2 + 1.0)
-        default_f = (0.85 * f_tuned, 1.02 * f_tuned)
+        f_tuned = ds.tuned_frequency_hz(model.rotor.rotor_speed_rad_s, harmonic)
+        default_f = (ds.TUNED_FREQUENCY_BOX[0] * f_tuned, ds.TUNED_FREQUENCY_BOX[1] * f_tuned)
     keys = [tuple(sorted(s.items())) for s in states]
     if len(set(keys)) != len(keys):
         raise ParameterError("--flight: a state is given twice")
@@ -653,7 +656,7 @@ def design_command(
     z_range = (
         ds.parse_range(damping_range, "--damping-range", minimum=0.0, maximum=0.99)
         if damping_range is not None
-        else (0.005, 0.4)
+        else ds.DAMPING_BOX
     )
     if z_range[0] <= 0.0:
         raise ParameterError("--damping-range: LO must be > 0 (the damping axis is logarithmic)")
@@ -756,7 +759,9 @@ def _grid_spec(grid: str | int | list[int] | tuple[int, ...] | None, dims: int) 
     """``--grid``: None (4x4, or 3x3x3 with the chordwise position), ``N`` for every axis or
     ``"NxM[xK]"`` (frequency, damping[, position]), each 1 to 20."""
     if grid is None:
-        return (4, 4) if dims == 2 else (3, 3, 3)
+        from solver.design import GRID
+
+        return GRID[dims]
     if isinstance(grid, str):
         try:
             parts = tuple(int(p) for p in grid.lower().split("x"))

@@ -98,6 +98,16 @@ __all__ = [
 ]
 
 DESIGN_ANALYSES = ("trim", "shake")
+TUNED_FREQUENCY_BOX = (0.85, 1.02)
+"""Default frequency range of a trim search, in units of `tuned_frequency_hz` (-)."""
+SHAKE_FREQUENCY_BOX = (0.6, 1.05)
+"""Default frequency range of a shake search, in units of the bare blade's 1L frequency (-)."""
+DAMPING_BOX = (0.005, 0.4)
+"""Default damping-ratio range (-), searched on a logarithmic axis."""
+GRID = {2: (4, 4), 3: (3, 3, 3)}
+"""Default grid points per axis: frequency, damping[, chordwise position]."""
+MAX_EVALUATIONS = 30
+"""Default budget of the local refinement (designs)."""
 FINAL_RADIUS = 0.01
 """COBYQA's final trust radius in the unit box (-): 1 % of each range."""
 RESTART_GAIN = 1e-4
@@ -108,6 +118,15 @@ BOUNDARY_EVALUATIONS = 8
 ``max_evaluations``."""
 FAILED = 10.0
 """What a failed design counts as in the refinement, in units of J_0 and E_max (-)."""
+
+
+def tuned_frequency_hz(rotor_speed_rad_s: float, harmonic: int) -> float:
+    """The nonrotating absorber frequency that the centrifugal softening tunes to n/rev (Hz):
+    ``f_Omega sqrt(n^2 + 1)``, ``f_Omega = Omega / (2 pi)`` (the rotating absorber's
+    frequency is ``sqrt(f_a0^2 - f_Omega^2)``)."""
+    return rotor_speed_rad_s / (2.0 * math.pi) * math.sqrt(harmonic**2 + 1.0)
+
+
 STATE_KEYS = {
     "mu": "advance_ratio",
     "ct": "thrust_coefficient",

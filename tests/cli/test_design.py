@@ -36,14 +36,10 @@ optimum from the closed form, and each is checked on its own:
 
 The slow naive twin (`two_mass_response`, brute force on a fine grid of designs) is the
 two-mass system with exactly 1 and 2: the same seven frequencies, the same primary damping,
-the same mu. Its optimum is the reference for the search (3 only): measured, the search lands
-+0.05 % in frequency and +0.3 % in damping from it (tolerances 0.3 % and 3 %), its worst-case
-moment +0.9 % from the twin's ``L k_1 |X_1|`` (tolerance 2 %; the beam's distributed mass) and
-its excursion -0.1 % from the twin's stroke amplitude. Against Den Hartog (1 and 2 as well)
-the twin is at +0.05 % and -6.8 % (each alone: 2 % damping over a continuous band -0.9 % and
-+1.4 %; the seven frequencies with an undamped primary +1.3 % and -20 %: the worst case is
-flat in the damping); the search, at +0.09 % and -6.6 %, is asserted within 0.5 % and 10 % of
-the closed form.
+the same mu. Its optimum is the reference for the search (3 only): tolerances 0.3 % in
+frequency, 3 % in damping, 2 % in the worst-case moment against the twin's ``L k_1 |X_1|``
+(the beam's distributed mass). Against Den Hartog (1 and 2 as well) the search is asserted
+within 0.5 % and 10 %. The offsets measured are docs/design.md's table, read back here.
 
 Also: a tight stroke limit moves the optimum to more damping and a larger moment, with the
 reported excursion within the limit; a cluster search equals the serial one; the trade-off
@@ -72,8 +68,10 @@ from solver.overrides import write_preset
 from solver.params import BladeModel, ParameterError, PointMass, StructuralDamping, load_preset
 from solver.sweep import Vary
 from tests.cli.test_cli import invoke, plain
+from tests.stated import DOCS, stated
 
 F0 = 10.0  # N: the tip force of the search (linear response)
+DESIGN_MD = DOCS / "design.md"
 MU = 0.1  # absorber mass / modal mass of 1L at the tip
 ZETA_P = 0.02  # modal damping of the blade's 1L (item 1 of the module docstring)
 RATIOS = np.linspace(0.8, 1.2, 7)  # forcing frequencies / f_1
@@ -124,6 +122,15 @@ def test_the_blade_is_nearly_one_mass(case: Case) -> None:
     ei = case.model.segments[0].ei_lag_nm2
     assert compliance == pytest.approx(case.length_m**3 / (3.0 * ei), rel=2e-4)
     assert 20.0 < case.modal_mass_kg < 20.0 + 0.25 * 6.0  # the tip mass and a share of the beam
+    f1, ratio, error, modal_mass = stated(
+        DESIGN_MD,
+        "2 elements: 1L at (N) Hz, 2L (N) times higher; the 1L mode's static tip compliance is"
+        " the beam's to (N)), an absorber at the tip with mu = 0.1 of the 1L modal mass at the"
+        " tip ((N) kg,",
+    )
+    assert f1.holds(case.f1_hz) and modal_mass.holds(case.modal_mass_kg)
+    assert ratio.holds(omega[labels.index("2L")] / omega[labels.index("1L")])
+    assert error.holds(abs(compliance * 3.0 * ei / case.length_m**3 - 1.0), rel=0.1)
 
 
 # ----------------------------------------------------------------------- the naive twin
@@ -185,6 +192,12 @@ def test_the_two_mass_twin_reproduces_den_hartog() -> None:
     f7, z7, _, _ = twin_optimum(RATIOS, ZETA_P, MU)
     assert abs(f7 / f_dh - 1.0) < 0.005
     assert abs(z7 / z_dh - 1.0) < 0.10
+    stated_f, stated_z = stated(DESIGN_MD, "| Den Hartog | (N) | (N) | |")
+    assert stated_f.holds(f_dh) and stated_z.holds(z_dh)
+    df, dz = stated(DESIGN_MD, "| twin (2 %, 7 frequencies) | +(N) % | (N) % | |")
+    assert df.holds(100 * (f7 / f_dh - 1), abs_tol=0.01) and dz.holds(
+        100 * (z7 / z_dh - 1), abs_tol=0.01
+    )
 
 
 # ----------------------------------------------------------------------------- the search
@@ -229,6 +242,23 @@ def test_the_search_finds_the_tuned_mass_damper_optimum(case: Case, free: dict) 
     assert o["worst_excursion_m"] == pytest.approx(_static_deflection(case) * s_tw, rel=0.02)
     assert abs(f / f_dh - 1.0) < 0.005, (f, f_dh)
     assert abs(z / z_dh - 1.0) < 0.10, (z, z_dh)
+    # docs/design.md's table, as measured (within what the BLAS kernels move a search by)
+    df, dz, dj = stated(
+        DESIGN_MD, "| search vs twin | +(N) % | +(N) % | +(N) % (the beam's mass) |"
+    )
+    assert df.holds(100 * (f / f_tw - 1), abs_tol=0.1) and dz.holds(
+        100 * (z / z_tw - 1), abs_tol=0.5
+    )
+    assert dj.holds(100 * (o["worst_moment_nm"] / (case.length_m * F0 * j_tw) - 1), abs_tol=0.3)
+    df, dz = stated(DESIGN_MD, "| search vs Den Hartog | +(N) % | (N) % | |")
+    assert df.holds(100 * (f / f_dh - 1), abs_tol=0.1) and dz.holds(
+        100 * (z / z_dh - 1), abs_tol=0.5
+    )
+    designs, runs, _, _ = stated(
+        DESIGN_MD,
+        "The free search spends (N) designs ((N) shake runs), the constrained one (N) ((N)).",
+    )
+    assert designs.holds(free["evaluations"], abs_tol=3) and runs.holds(free["runs"], abs_tol=21)
     # the optimum is the best of everything evaluated, and it was worth refining
     ran = [d for d in free["designs"] if not d["error"]]
     assert o["worst_moment_nm"] == min(d["worst_moment_nm"] for d in ran)
@@ -269,6 +299,21 @@ def test_a_tight_stroke_limit_moves_the_optimum_to_more_damping(case: Case, free
     assert abs(o["absorber_frequency_hz"] / case.f1_hz / f_tw - 1.0) < 0.005
     assert abs(o["absorber_damping"] / z_tw - 1.0) < 0.03
     assert o["worst_moment_nm"] == pytest.approx(case.length_m * F0 * j_tw, rel=0.02)
+    # docs/design.md's table, as measured (within what the BLAS kernels move a search by)
+    df, dz, times, dj = stated(
+        DESIGN_MD,
+        "| search, stroke limited to 90 % (a budget of 40) | vs the twin's constrained optimum:"
+        " +(N) % | within (N) % ((N) x the free damping) | +(N) % |",
+    )
+    assert df.holds(100 * (o["absorber_frequency_hz"] / case.f1_hz / f_tw - 1), abs_tol=0.1)
+    assert abs(100 * (o["absorber_damping"] / z_tw - 1)) <= dz + dz.resolution
+    assert times.holds(z_tw / o_free["absorber_damping"], rel=0.01)
+    assert dj.holds(100 * (o["worst_moment_nm"] / (case.length_m * F0 * j_tw) - 1), abs_tol=0.3)
+    *_, designs, runs = stated(
+        DESIGN_MD,
+        "The free search spends (N) designs ((N) shake runs), the constrained one (N) ((N)).",
+    )
+    assert designs.holds(tight["evaluations"], abs_tol=3) and runs.holds(tight["runs"], abs_tol=21)
     # the trade-off curve: by increasing excursion, decreasing moment
     front = tight["pareto"]
     assert all(

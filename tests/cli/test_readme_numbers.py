@@ -15,12 +15,14 @@ tests/cli/test_design.py's (against the tuned-mass damper's twin and Den Hartog)
 
 from __future__ import annotations
 
+import functools
 import inspect
 import json
 import math
 import re
 import shlex
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -30,6 +32,17 @@ from rotor_sim_node.recording import FLUSH_INTERVAL_S
 from rotor_sim_node.replay import DEFAULT_CLOCK_HZ, publish_command
 from solver.bench import bench_model
 from solver.commands import design_command, trim_command
+from solver.design import (
+    BOUNDARY_EVALUATIONS,
+    DAMPING_BOX,
+    FINAL_RADIUS,
+    GRID,
+    MAX_EVALUATIONS,
+    RESTART_GAIN,
+    SHAKE_FREQUENCY_BOX,
+    TUNED_FREQUENCY_BOX,
+    tuned_frequency_hz,
+)
 from solver.params import load_preset
 from solver.simulation import RotorSimulation
 from solver.system import BladeSystem
@@ -81,8 +94,20 @@ def test_the_baseline_trim_and_the_static_offset() -> None:
     assert percent.holds(-100.0 * tuned["absorber_offset_mean"] / chord)
 
 
-def _flown(preset: str, harmonic: int, limit: float, flights: list[str], f: float, z: float):
-    """The design (f Hz, z) flown in every state: (worst moment N m, worst excursion m)."""
+def _flown(
+    preset: str, harmonic: int, limit: float, flights: tuple[str, ...], f: float, z: float
+) -> dict[str, Any]:
+    """`_flown_once` of the design rounded to 1e-9 (7.52 / 100 is 0.0752 then): each design
+    of this module is flown once."""
+    return _flown_once(preset, harmonic, limit, flights, round(f, 9), round(z, 9))
+
+
+@functools.cache
+def _flown_once(
+    preset: str, harmonic: int, limit: float, flights: tuple[str, ...], f: float, z: float
+) -> dict[str, Any]:
+    """The design (f Hz, z) flown in every state: its row of ``design --out`` (worst moment
+    ``worst_moment_nm``, N m; ``worst_excursion_m``; per state ``moment_nm[STATE]``, ...)."""
     # a 1 x 1 grid is the centre of its ranges: arithmetic in frequency, geometric in damping
     data = design_command(
         preset, harmonic, limit, flight=tuple(flights) or None,
@@ -93,7 +118,7 @@ def _flown(preset: str, harmonic: int, limit: float, flights: list[str], f: floa
     assert design["absorber_frequency_hz"] == pytest.approx(f, rel=1e-9)
     assert design["absorber_damping"] == pytest.approx(z, rel=1e-9)
     assert design["worst_moment_nm"] is not None, data["notes"]
-    return design["worst_moment_nm"], design["worst_excursion_m"]
+    return design
 
 
 DESIGNS: list[tuple[str, int, float, list[str], str]] = [
@@ -104,6 +129,62 @@ DESIGNS: list[tuple[str, int, float, list[str], str]] = [
      "on the 2/rev preset with 5 cm (N) Hz, (N) %, (N) N m (at mu 0.15; excursion (N) cm at mu"
      " 0.2, the limit inactive)"),
 ]  # fmt: skip
+DESIGN_MD = DOCS / "design.md"
+
+
+@pytest.mark.slow
+def test_the_design_table_of_the_docs() -> None:
+    """docs/design.md's table of the README's two optima, as printed, and the 1/rev absorber
+    without the limit: the designs flown from cold trims (moments within the 1 % a cold trim
+    repeats the search's warm one, positions within 1 %)."""
+    one = _flown("stiff-inplane-1rev-absorber", 1, 0.10, (), 6.514, 0.0752)
+    two = _flown(
+        "stiff-inplane-2rev-absorber", 2, 0.05, ("mu=0.15,ct=0.006", "mu=0.2,ct=0.008"), 10.553,
+        0.0413,
+    )  # fmt: skip
+    f1, f2 = stated(DESIGN_MD, '| f_a0 | **(N) Hz** (paper: "about 6.6 Hz", Fig. 18) | **(N) Hz**')
+    z1, z2 = stated(DESIGN_MD, "| zeta_a | (N) (the stroke limit active) | (N) (paper: 5 %;")
+    assert (f1, f2, z1, z2) == (6.514, 10.553, 0.0752, 0.0413)  # the designs flown here
+    a, b, c, d, e = stated(
+        DESIGN_MD,
+        "| worst-case moment | (N) N m 1/rev, at mu 0.10 ((N) and (N) N m at mu 0.15, 0.20) |"
+        " (N) N m 2/rev, at mu 0.15 ((N) N m at mu 0.2, C_T 0.008) |",
+    )
+    mu = "advance_ratio={}"
+    for figure, value in zip(
+        (a, b, c),
+        [_state(one, "moment_nm", mu.format(m)) for m in (0.1, 0.15, 0.2)],
+        strict=True,
+    ):
+        assert figure.holds(value, rel=0.01), (figure, value)
+    low, high = (
+        "advance_ratio=0.15,thrust_coefficient=0.006",
+        "advance_ratio=0.2,thrust_coefficient=0.008",
+    )
+    assert d.holds(_state(two, "moment_nm", low), rel=0.01)
+    assert e.holds(_state(two, "moment_nm", high), rel=0.01)
+    excursion, stroke, behind, excursion_2 = stated(
+        DESIGN_MD,
+        "| excursion | (N) cm: half the (N) cm stroke plus the mean (N) cm behind the pitch axis |"
+        " (N) cm at mu 0.2, C_T 0.008 |",
+    )
+    state = mu.format(0.1)
+    assert excursion.holds(100 * one["worst_excursion_m"], rel=0.01)
+    assert excursion.holds(100 * _state(one, "excursion_m", state), rel=0.01)
+    assert stroke.holds(100 * _state(one, "stroke_peak_to_peak_m", state), rel=0.01)
+    assert behind.holds(-100 * _state(one, "offset_mean_m", state), rel=0.01)
+    assert excursion_2.holds(100 * _state(two, "excursion_m", high), rel=0.01)
+    f, z_percent, moment, free_excursion = stated(
+        DESIGN_MD, "less damping ((N) Hz, (N) %: (N) N m, excursion (N) cm)"
+    )
+    free = _flown("stiff-inplane-1rev-absorber", 1, 0.10, (), f, z_percent / 100)
+    assert moment.holds(free["worst_moment_nm"], rel=0.01)
+    assert free_excursion.holds(100 * free["worst_excursion_m"], rel=0.01)
+    assert free["worst_moment_nm"] < one["worst_moment_nm"] and free["worst_excursion_m"] > 0.10
+
+
+def _state(design: dict[str, Any], quantity: str, state: str) -> float:
+    return float(design[f"{quantity}[{state}]"])
 
 
 @pytest.mark.slow
@@ -117,12 +198,14 @@ def test_the_stated_design_optima(
     periodicity, measured 0.5 % on the 29 N m 2/rev), and its four neighbours."""
     f_hz, z_percent, moment_nm, excursion_cm = stated(README, sentence)
     z = z_percent / 100.0
-    moment, excursion = _flown(preset, harmonic, limit, flights, f_hz, z)
+    design = _flown(preset, harmonic, limit, tuple(flights), f_hz, z)
+    moment, excursion = design["worst_moment_nm"], design["worst_excursion_m"]
     assert moment_nm.holds(moment, rel=0.01), moment
     assert excursion_cm.holds(100.0 * excursion, rel=0.01), excursion
     assert excursion <= limit
     for df, dz in ((1.005, 1.0), (0.995, 1.0), (1.0, 1.05), (1.0, 0.95)):
-        m, e = _flown(preset, harmonic, limit, flights, f_hz * df, z * dz)
+        neighbour = _flown(preset, harmonic, limit, tuple(flights), f_hz * df, z * dz)
+        m, e = neighbour["worst_moment_nm"], neighbour["worst_excursion_m"]
         assert m > moment or e > limit, (df, dz, m, e)
 
 
@@ -240,3 +323,34 @@ def test_the_out_of_reach_example_of_the_docs() -> None:
     assert not data["converged"] and data["revolutions"] == revolutions
     assert f"at the collective limit ({limit_deg:.1f} deg) the rotor gives C_T" in data["message"]
     assert reached.holds(float(data["message"].rsplit("C_T ", 1)[1]))
+
+
+def test_the_design_defaults_the_docs_state() -> None:
+    """docs/design.md's defaults of the search are `solver.design`'s, and the frequency box
+    it quotes for each Sec. IV preset is the one the search takes."""
+    lo, hi, f1_lo, f1_hi, f2_lo, f2_hi, s_lo, s_hi = stated(
+        DESIGN_MD,
+        "(default (N)-(N) of the frequency `f_Omega sqrt(n^2 + 1)` that tunes the centrifugally"
+        " softened absorber to n/rev: (N)-(N) Hz for the 1/rev and (N)-(N) Hz for the 2/rev"
+        " preset; shake (N)-(N) of 1L)",
+    )
+    assert (lo, hi) == TUNED_FREQUENCY_BOX and (s_lo, s_hi) == SHAKE_FREQUENCY_BOX
+    for n, (low, high) in ((1, (f1_lo, f1_hi)), (2, (f2_lo, f2_hi))):
+        preset = ("stiff-inplane-1rev-absorber", "stiff-inplane-2rev-absorber")[n - 1]
+        f = tuned_frequency_hz(load_preset(preset).rotor.rotor_speed_rad_s, n)
+        assert low.holds(lo * f) and high.holds(hi * f), (n, lo * f, hi * f)
+    assert stated(DESIGN_MD, "`--damping-range` (default (N):(N), logarithmic)") == DAMPING_BOX
+    grid_2 = stated(DESIGN_MD, "points per axis (default (N)x(N), (N)x(N)x(N) with the position)")
+    assert grid_2 == GRID[2] + GRID[3]
+    (radius,) = stated(DESIGN_MD, "Each run stops at a trust radius of (N) % of the box")
+    assert radius / 100 == FINAL_RADIUS
+    (gain,) = stated(DESIGN_MD, "until both forms in a row gain nothing ((N) of J)")
+    assert gain == RESTART_GAIN
+    (budget,) = stated(DESIGN_MD, "`--max-evaluations` designs (default (N)) are spent")
+    assert budget == MAX_EVALUATIONS
+    help_text = " ".join(runner.invoke(app, ["design", "--help"]).output.split())
+    assert f"(0: the grid only; default {MAX_EVALUATIONS})" in help_text.replace("│ ", "")
+    refine, boundary = stated(
+        DESIGN_MD, "default 4x4 grid, (N) refinement designs and up to (N) along"
+    )
+    assert (refine, boundary) == (MAX_EVALUATIONS, BOUNDARY_EVALUATIONS)
