@@ -35,6 +35,8 @@ from solver.aero.c81 import (
     parse_c81,
     read_c81,
 )
+from solver.aero.make_naca0012_table import RE_MIN, reynolds_number
+from tests.stated import DOCS, stated
 
 MACH_11 = [0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.75, 0.8, 0.85, 0.9]
 
@@ -218,3 +220,50 @@ def test_a_preset_names_its_airfoil_table(tmp_path: Path) -> None:
         apply_changes(model, {"aerodynamics.airfoil": str(tmp_path / "tables" / "bad.c81")})
     with pytest.raises(ParameterError, match="unknown airfoil table"):
         apply_changes(model, {"aerodynamics.airfoil": "naca9999"})
+
+
+def test_the_figures_of_the_airfoil_tables_doc(naca0012: Airfoil) -> None:
+    """docs/airfoil-tables.md's figures of the shipped table, as printed."""
+    doc = DOCS / "airfoil-tables.md"
+    n_mach, n_alpha = (
+        stated(doc, "- **Grid**: (N) Mach numbers (0, 0.2-0.9;")[0],
+        stated(doc, "and (N) angles over the whole circle")[0],
+    )
+    assert (n_mach, n_alpha) == (naca0012.table.cl.mach.size, naca0012.table.cl.alpha_deg.size)
+    low, high = stated(doc, "up to M = 0.7 (it is (N)-(N) of it)")
+    ratios = []
+    for mach in (0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7):
+        cl, _, _ = naca0012.coefficients(np.radians([-2.0, 2.0]), mach)
+        ratios.append(
+            (cl[1] - cl[0]) / math.radians(4.0) * math.sqrt(1.0 - mach**2) / (2 * math.pi)
+        )
+    assert low.holds(min(ratios)) and high.holds(max(ratios)), ratios
+    (cd_min,) = stated(doc, "minimum drag is (N) (measured about 0.006")
+    assert cd_min.holds(min(float(naca0012.coefficients(0.0, m)[1]) for m in (0.0, 0.3, 0.5, 0.7)))
+    floor, re_02, re_07 = stated(doc, "at least (N) ((N) at M = 0.2, (N) at M = 0.7)")
+    assert (
+        floor == RE_MIN and re_02.holds(reynolds_number(0.2)) and re_07.holds(reynolds_number(0.7))
+    )
+    (cd90,) = stated(doc, "plate-like section: drag (N) at 90 deg")
+    assert cd90.holds(float(naca0012.coefficients(math.radians(90.0), 0.3)[1]))
+
+    def lift(mach: float, deg: float) -> float:
+        return float(naca0012.coefficients(math.radians(deg), mach)[0])
+
+    def peak(mach: float, upto_deg: int) -> tuple[float, int]:
+        cl = [lift(mach, d) for d in range(upto_deg + 1)]
+        k = int(np.argmax(cl))
+        return cl[k], k
+
+    cl_max, at = stated(doc, "lift at M = 0.3 is (N) at (N) deg")
+    assert (cl_max, at) == pytest.approx(peak(0.3, 25), abs=cl_max.resolution)
+    cl_max, at = stated(doc, "(maximum lift (N) at (N) deg, where measured")
+    assert (cl_max, at) == pytest.approx(peak(0.4, 25), abs=cl_max.resolution)
+    first, at_first, dip, at_dip, second, at_second = stated(
+        doc,
+        "at M = 0.5 the lift falls from (N) at (N) deg to (N) at (N) deg and rises again to"
+        " (N) at (N) deg",
+    )
+    assert (first, at_first) == pytest.approx(peak(0.5, 8), abs=first.resolution)
+    assert dip.holds(lift(0.5, at_dip)) and lift(0.5, at_dip) < lift(0.5, at_dip + 1)
+    assert (second, at_second) == pytest.approx(peak(0.5, 19), abs=second.resolution)
