@@ -354,7 +354,7 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
 ) -> None:
     """Measured: from 6.0 Hz (3130.9 N m) to 6.725 Hz (1573.0 N m, -50 %) in 16 evaluations,
     converged at revolution 384 (the README's figures, checked here); the offline held scan's
-    optimum 6.727 Hz, the trimmed rotors' 6.730 Hz. Then 300 -> 280 rpm: the restart at
+    optimum 6.727 Hz, the trimmed rotors' 6.727 Hz. Then 300 -> 280 rpm: the restart at
     6.725 x 280/300 = 6.277 Hz, converged at 6.227 Hz (1272.7 N m; the scan of the node's
     state: about 6.25 Hz) in one run, 6.252 Hz (1331.1 N m; scan 6.264 Hz) in another. The
     two differ because the pilot's FlightState is not synchronised with the tuner's requests:
@@ -388,7 +388,8 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
     # the tuner's measurement against the offline flight at its frequency
     offline = fly_held(reference["sim"], reference["start"], best_300)
     assert core.hold_reference_nm == pytest.approx(offline, rel=0.01)
-    assert abs(best_300 - trimmed_optimum([6.6, 6.7, 6.8])) <= 0.1
+    trimmed_optimum_hz = trimmed_optimum([6.6, 6.7, 6.8])
+    assert abs(best_300 - trimmed_optimum_hz) <= 0.1
     assert sim_node.sim.inputs.absorber_natural_frequency_hz == pytest.approx(best_300)
     assert sim_node.sim.inputs.absorber_damping_ratio == DAMPING
     # the README's figures of this run, as printed (other BLAS kernels move the moments by
@@ -420,6 +421,20 @@ def test_tuner_drives_a_lockstep_node_to_the_optimum_and_follows_a_rotor_speed_c
     assert paper.holds(at_paper.moment_nm)
     assert (len(core.evaluations), core.converged_at[0]) == (evaluations, revolution)
     assert best_hz.holds(best_300) and best_nm.holds(core.best_nm)
+    from_detuned, from_preset, from_paper = stated(
+        doc, "So (N) % from the detuned start, (N) % from the preset's 5 % absorber and (N) % from"
+    )
+    for figure, before in ((from_detuned, detuned), (from_preset, trimmed), (from_paper, paper)):
+        assert figure.holds(100.0 * (best_nm / before - 1.0)), (figure, best_nm, before)
+    scan_hz, found_hz, found_nm, scan_nm, trimmed_hz = stated(
+        doc,
+        "has its optimum at (N) Hz; the tuner found (N) Hz and measured (N) N m there against the"
+        " scan's best point's (N) N m. Rotors trimmed at each tuning instead (the paper's Fig. 18"
+        " way) have theirs at (N) Hz.",
+    )
+    assert scan_hz.holds(reference["optimum_hz"]) and found_hz.holds(best_300)
+    assert found_nm.holds(core.best_nm) and scan_nm.holds(reference["best_nm"])
+    assert trimmed_hz.holds(trimmed_optimum_hz)
 
     # the rotor slows down: the node retrims, the tuner restarts from the scaled frequency
     client = Node("pilot", context=ros_context)
