@@ -28,8 +28,15 @@ import pytest
 
 from rotor_sim_node.absorber_tuner import SearchSettings
 from rotor_sim_node.cli import app
+from rotor_sim_node.flight_session import (
+    ENVELOPE_MOMENT,
+    ENVELOPE_STROKE_CHORDS,
+    RETRY_SUBSTEPS,
+)
+from rotor_sim_node.qos import COMMAND_QOS, STREAM_QOS
 from rotor_sim_node.recording import FLUSH_INTERVAL_S
 from rotor_sim_node.replay import DEFAULT_CLOCK_HZ, publish_command
+from rotor_sim_node.rerun_stream import RerunStream
 from solver.bench import bench_model
 from solver.commands import design_command, trim_command
 from solver.design import (
@@ -43,8 +50,10 @@ from solver.design import (
     TUNED_FREQUENCY_BOX,
     tuned_frequency_hz,
 )
-from solver.params import load_preset
-from solver.simulation import RotorSimulation
+from solver.flight import PERIODIC_RTOL
+from solver.params import Flight, TrimLimits, load_preset
+from solver.settings import BLADE_RHO_INF
+from solver.simulation import MAX_SUBSTEPS, RotorSimulation
 from solver.system import BladeSystem
 from solver.trim import THRUST_TOLERANCE, TILT_TOLERANCE_RAD
 from tests.cli.test_cli import runner
@@ -174,6 +183,12 @@ def test_the_design_table_of_the_docs() -> None:
     assert stroke.holds(100 * _state(one, "stroke_peak_to_peak_m", state), rel=0.01)
     assert behind.holds(-100 * _state(one, "offset_mean_m", state), rel=0.01)
     assert excursion_2.holds(100 * _state(two, "excursion_m", high), rel=0.01)
+    nearest, farthest = stated(
+        README,
+        "the static centrifugal offset counts: (N)-(N) cm behind the pitch axis at the 1/rev",
+    )
+    behind_cm = [-100 * _state(one, "offset_mean_m", mu.format(m)) for m in (0.1, 0.15, 0.2)]
+    assert nearest.holds(min(behind_cm), rel=0.01) and farthest.holds(max(behind_cm), rel=0.01)
     f, z_percent, moment, free_excursion = stated(
         DESIGN_MD, "less damping ((N) Hz, (N) %: (N) N m, excursion (N) cm)"
     )
@@ -283,6 +298,8 @@ def test_reproduce_all_differs_from_the_paper_only_where_the_readme_says(
     assert "Where ours differs: Table 2's 1F, 2F, 2L" in " ".join(README.read_text().split())
     (percent,) = stated(README, "Fig. 20's static offset ((N) % chord against 10-15 %)")
     assert percent.holds(differing["static backward offset of the absorber, 1 % damping"])
+    (points,) = stated(README, "`--all` runs (N) points")
+    assert points == summary["points_run"]
     # docs/reproduce.md's table of the figures, as printed (a trim repeats to 0.2 %)
     ours = {c["quantity"]: c["ours"] for item in summary["items"] for c in item["claims"]}
     doc = DOCS / "reproduce.md"
@@ -354,3 +371,50 @@ def test_the_design_defaults_the_docs_state() -> None:
         DESIGN_MD, "default 4x4 grid, (N) refinement designs and up to (N) along"
     )
     assert (refine, boundary) == (MAX_EVALUATIONS, BOUNDARY_EVALUATIONS)
+
+
+def test_the_model_constants_the_readme_states() -> None:
+    """The defaults and constants the README quotes in its prose are the code's."""
+    mu, c_t, shaft = stated(
+        README,
+        "baseline: advance ratio (N), C_T (N), zero tip-path-plane tilts; shaft angle (N) deg and"
+        " sea-level air",
+    )
+    flight = Flight()
+    assert (mu, c_t) == (flight.advance_ratio, flight.thrust_coefficient)
+    assert math.radians(shaft) == flight.shaft_angle_rad
+    assert flight.beta_1c_rad == flight.beta_1s_rad == 0.0
+    (rtol,) = stated(README, "the loads periodic (each harmonic within (N) % of itself")
+    assert rtol / 100 == PERIODIC_RTOL
+    low, high, cyclic = stated(
+        README, "envelope (collective (N) to (N) deg, cyclics within (N) deg"
+    )
+    limits = TrimLimits()
+    assert (math.radians(low), math.radians(high)) == (
+        limits.collective_min_rad,
+        limits.collective_max_rad,
+    )
+    assert math.radians(cyclic) == limits.cyclic_max_rad
+    (rho_inf,) = stated(README, "use generalized-alpha (`rho_inf = (N)`, second order)")
+    assert rho_inf == BLADE_RHO_INF
+    substeps = stated(README, "tried again cut into (N), (N) and (N) substeps")
+    assert substeps == RETRY_SUBSTEPS and substeps[-1] == MAX_SUBSTEPS
+    moment, chords = (
+        stated(
+            README, "(a root moment over (N) m Omega^2 R^2, the absorber more than a chord from its"
+        )[0],
+        ENVELOPE_STROKE_CHORDS,
+    )
+    assert moment == ENVELOPE_MOMENT and chords == 1.0
+    (scale,) = stated(README, "(elastic deflections scaled (N)x for visibility)")
+    assert scale == inspect.signature(RerunStream).parameters["deflection_scale"].default
+    (depth,) = stated(README, "*command* reliable, keep last (N), volatile;")
+    assert depth == COMMAND_QOS.depth == STREAM_QOS.depth
+    # the Sec. III absorber (5 Hz) sits at f_Omega of 300 rpm: its rotating stiffness is zero
+    absorber_hz, f_omega = stated(
+        README, "so the Sec. III absorber ((N) Hz) diverges at 300 rpm ((N) Hz)"
+    )
+    assert absorber_hz == 5.0 and f_omega.holds(300.0 / 60.0)
+    (duration_s,) = stated(README, "flies `RUN_DURATION_S` ((N)) simulated seconds")
+    makefile = (ROOT / "Makefile").read_text()
+    assert f"RUN_DURATION_S ?= {duration_s:.1f}" in makefile
