@@ -3,6 +3,16 @@
 A test that computes a figure the text states reads it with `stated` and compares: a change
 that moves the number fails until the text is updated, and a change of the text fails until
 the test follows (the sentence must be found exactly once).
+
+Each number of the README and docs is one of three kinds (issue 20). (a) A property of the
+model or the code (a default, a constant, a tolerance, a computed result): a test reads it
+with `stated`, best the test that already computes it, and compares it, exactly with the
+code's constant, a result within a tolerance the test states and justifies (`Figure.holds`,
+the spread across machines). (b) A measurement of one machine's speed or memory: stated as a
+ratio, or with the machine and the benchmark that prints it named (benchmarks/README.md,
+``rotor-sim bench``), and not checked. (c) History, what a former version did: short, marked
+as such with the commit it refers to, or dropped. A number that no longer holds is fixed
+from a run and then checked as (a).
 """
 
 from __future__ import annotations

@@ -31,14 +31,23 @@ import pytest
 from solver.aero.airfoil import Airfoil, load_airfoil
 from solver.aero.c81 import C81Table, CoefficientTable
 from solver.aero.section import (
+    SPEED_OF_SOUND_M_S,
     _coefficients,
     _locate,
     pack_airfoil,
     section_loads,
     section_loads_values,
 )
+from tests.stated import DOCS, stated
 
-RHO, CHORD, A = 1.225, 0.4, 340.3
+RHO, CHORD, A = 1.225, 0.4, SPEED_OF_SOUND_M_S
+
+
+def test_the_speed_of_sound_the_docs_state() -> None:
+    (speed,) = stated(
+        DOCS / "solver-conventions.md", "`solver.aero.section.SPEED_OF_SOUND_M_S`, (N) m/s"
+    )
+    assert speed == SPEED_OF_SOUND_M_S
 
 
 @pytest.fixture(scope="module")

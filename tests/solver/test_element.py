@@ -17,6 +17,7 @@ import pytest
 from solver.structure import element as el
 from solver.structure.quadrature import DEFAULT_N_GAUSS, gauss_legendre
 from tests.reference import naive_element as ref
+from tests.stated import DOCS, stated
 
 # Table 1 of the paper: EA (N), EI_flap, EI_lag, GJ (N m^2); EA k_A^2 = EI_lag + EI_flap
 # (polar value of a real section) to exercise the trapeze term.
@@ -74,7 +75,16 @@ def test_shape_matrix_matches_interpolation_polynomials(length):
 
 def test_shape_functions_nodal_values_and_kernel():
     """Lagrange nodal interpolation and Hermite end values/slopes (definitions, exact to 1e-14);
-    the numba kernel writes the same matrix as the wrapper (bitwise)."""
+    the numba kernel writes the same matrix as the wrapper (bitwise); the element as
+    docs/solver-conventions.md states it (DOFs per field, Lagrange nodes)."""
+    doc = DOCS / "solver-conventions.md"
+    n, n_u, n_v, n_w, n_p = stated(doc, "(N)-DOF beam element (u: (N), v: (N), w: (N), phi: (N))")
+    fields = (U_DOFS, V_DOFS, W_DOFS, P_DOFS)
+    assert (n, n_u, n_v, n_w, n_p) == (el.N_DOF, *(f.stop - f.start for f in fields))
+    u0, a1, b1, a2, b2, u1 = stated(doc, "at xi = (N), (N)/(N), (N)/(N), (N) (cubic Lagrange)")
+    assert [u0, a1 / b1, a2 / b2, u1] == list(XI_NODES_U)
+    p0, c1, d1, p1 = stated(doc, "at xi = (N), (N)/(N), (N) (quadratic Lagrange)")
+    assert [p0, c1 / d1, p1] == list(XI_NODES_P)
     L = 1.3
     for k, xi in enumerate(XI_NODES_U):
         assert np.allclose(el.shape_matrix(xi, L)[0, U_DOFS], np.eye(4)[k], atol=1e-14)

@@ -39,6 +39,7 @@ from solver.modes import compute_modes
 from solver.params import BladeModel, StructuralDamping, load_preset
 from tests.reference.beam_closed_form import cantilever_bending_frequencies, torsion_frequencies
 from tests.reference.rayleigh_beam import rayleigh_cantilever_frequencies
+from tests.stated import DOCS, stated
 
 pytestmark = pytest.mark.numerics  # eigen solves: again under forced kernels (make test-portable)
 
@@ -156,6 +157,19 @@ def test_paper_table2_digits_follow_swapped_rotary_inertia(table1: dict[str, flo
     assert round(phys_lag[0], 3) == 6.674
     assert round(phys_lag[1], 1) == 41.5
     assert round(phys_flap[0], 2) != 2.22 and round(swap_flap[0], 2) != 2.22
+    # as docs/solver-conventions.md states them (exact closed forms: to the digit)
+    ours_2f, ours_2l, paper_2f, paper_2l, paper_1f, euler_1f = stated(
+        DOCS / "solver-conventions.md",
+        "uniform blade's 2F and 2L are (N) and (N) Hz, the exact Rayleigh-beam values; the"
+        " paper's (N) and (N) Hz come out if the two mass moments are swapped"
+        " (tests/solver/test_modes_nonrotating.py). Its 1F of (N) Hz matches neither"
+        " (Euler-Bernoulli: (N) Hz)",
+    )
+    assert ours_2f.holds(phys_flap[1]) and ours_2l.holds(phys_lag[1])
+    assert paper_2f.holds(swap_flap[1]) and paper_2l.holds(swap_lag[1])
+    assert not paper_1f.holds(phys_flap[0]) and not paper_1f.holds(swap_flap[0])
+    euler = cantilever_bending_frequencies(table1["EI_flap"], m, L, 1)[0] / TWO_PI
+    assert euler_1f.holds(euler)
     f = _frequencies_hz(_with_inertia(_preset(), 0.2, 0.05))
     for label, ref in {"2F": swap_flap[1], "1L": swap_lag[0], "2L": swap_lag[1]}.items():
         assert abs(_relative(f[label], ref)) < TOL, (label, f[label], ref)

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
 import pytest
 
-from solver.params import ParameterError, available_presets, load_preset
+from solver.params import BladeModel, BladeSegment, ParameterError, available_presets, load_preset
+from tests.stated import DOCS, stated
 
 UNIFORM = Path(__file__).resolve().parents[2] / "solver" / "presets" / "uniform-blade.toml"
 
@@ -89,7 +91,19 @@ def test_section_iv_presets_fly_the_one_flight_state() -> None:
         "stiff-inplane-2rev-absorber",
     ):
         assert load_preset(name).flight == Flight()
-    assert Flight().advance_ratio == 0.15 and Flight().thrust_coefficient == 0.006
+    doc, flight = DOCS / "aeroelastic-rotor.md", Flight()
+    shaft_deg, f_over_a, mu, ct = stated(
+        doc,
+        "| shaft angle | (N) deg (forward) | the propulsive force of a fuselage with f/A = (N) at"
+        " mu (N), C_T (N) |",
+    )
+    (rho,) = stated(doc, "| air density | (N) kg/m^3 | sea-level ISA |")
+    assert math.radians(shaft_deg) == flight.shaft_angle_rad and rho == flight.air_density_kg_m3
+    # the fuselage's drag balanced by the thrust's tilt: alpha = -mu^2 (f / A) / (2 C_T), rounded
+    assert shaft_deg == round(math.degrees(-0.5 * mu * mu * f_over_a / ct))
+    mu, ct = stated(doc, "(the paper's baseline: mu (N), C_T (N), zero tilts")
+    assert (mu, ct) == (flight.advance_ratio, flight.thrust_coefficient)
+    assert flight.beta_1c_rad == flight.beta_1s_rad == 0.0
 
 
 def test_the_trim_envelope_table(tmp_path: Path) -> None:
@@ -98,6 +112,17 @@ def test_the_trim_envelope_table(tmp_path: Path) -> None:
     from solver.params import TrimLimits
 
     assert load_preset("stiff-inplane-baseline").trim == TrimLimits()
+    low_deg, high_deg, cyclic_deg = stated(
+        DOCS / "aeroelastic-rotor.md",
+        "`collective_max_deg` ((N) .. (N) deg by default) and `|theta_1c|, |theta_1s| <="
+        " cyclic_max_deg` ((N) deg)",
+    )
+    limits = TrimLimits()
+    assert tuple(math.radians(v) for v in (low_deg, high_deg, cyclic_deg)) == (
+        limits.collective_min_rad,
+        limits.collective_max_rad,
+        limits.cyclic_max_rad,
+    )
     low, high = TrimLimits().bounds()
     assert low == pytest.approx(tuple(math.radians(v) for v in (-5.0, -12.0, -12.0)))
     assert high == pytest.approx(tuple(math.radians(v) for v in (20.0, 12.0, 12.0)))
@@ -118,3 +143,18 @@ def test_the_trim_envelope_table(tmp_path: Path) -> None:
         else:
             with pytest.raises(ParameterError, match=message):
                 load_preset(path)
+
+
+def test_the_section_defaults_the_docs_state() -> None:
+    """docs/solver-conventions.md's defaults of the trapeze term, the aerodynamic centre and
+    the root cut-out are the code's."""
+    doc = DOCS / "solver-conventions.md"
+    (trapeze,) = stated(doc, "`EA k_A^2` (trapeze term, N m^2, default (N))")
+    (offset,) = stated(doc, "ahead of the pitch axis (default (N): the pitch axis *at*")
+    (cutout,) = stated(doc, "(a radius from the hub centre; default (N))")
+    fields = {f.name: f.default for f in dataclasses.fields(BladeModel)}
+    assert trapeze == {f.name: f.default for f in dataclasses.fields(BladeSegment)}["ea_ka2_nm2"]
+    assert (offset, cutout) == (
+        fields["aerodynamic_center_offset_m"],
+        fields["aerodynamic_root_cutout_m"],
+    )
