@@ -26,6 +26,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from solver.aero.inflow import APPARENT_MASS, gain_matrix, inflow_rates, steady_inflow
+from solver.params import Flight
+from tests.stated import DOCS, stated
 
 
 @pytest.mark.parametrize("ct", [0.002, 0.006, 0.012])
@@ -104,6 +106,19 @@ def test_hover_time_constant() -> None:
     )
     rate = 4.0 * lam0 / APPARENT_MASS[0, 0]
     assert sol.sol(10.0)[0] - lam0 == pytest.approx(eps * math.exp(-rate * 10.0), rel=1e-2)
+
+
+def test_the_time_constant_the_docs_state() -> None:
+    """docs/aeroelastic-rotor.md's time constant of the mean inflow, ``M_00 L_00`` (rad of
+    azimuth), at the flight state it names (the shaft angle of `Flight`), and in 1 deg steps."""
+    tau, mu, ct, steps = stated(
+        DOCS / "aeroelastic-rotor.md",
+        "(`M_00 L_00 = (N) rad` at mu (N), C_T (N): (N) azimuth steps of 1 deg)",
+    )
+    lambda_free = -mu * math.tan(Flight().shaft_angle_rad)
+    lambda_0 = steady_inflow([ct, 0.0, 0.0], mu, lambda_free)[0]
+    ours = APPARENT_MASS[0, 0] * gain_matrix(lambda_0, mu, lambda_free)[0, 0]
+    assert tau.holds(ours) and steps.holds(math.degrees(ours))
 
 
 def test_no_flow_and_bad_input_are_refused() -> None:
