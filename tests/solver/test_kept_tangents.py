@@ -9,9 +9,10 @@
    95 % of the residual) is the step without it, bit for bit (``==``), and the bad one is gone.
 3. The trimmed rotor flies a revolution with 72 sectors to the Newton tolerance: against
    full Newton to 1e-9 the hub root lag moment and the tip deflections within 1e-3 of their
-   peak-to-peak and at most twice the error of one kept tangent (measured: 1.2e-5 against
-   4.0e-5 for the moment, at most 2.4e-4 against 8.4e-4 for the tip), with fewer
-   factorizations. Full, modified and kept-tangent Newton fly the same rotor.
+   peak-to-peak and at most twice the error of one kept tangent, with no factorization, where
+   one kept tangent is refreshed as often as docs/aeroelastic-rotor.md states (within 20 %:
+   round-off moves the steps where a refresh falls). Full, modified and kept-tangent Newton
+   fly the same rotor.
 4. What forgets the kept inverses (a time-step change, `invalidate_tangent`), the settings'
    and the integrator's checks of the sector count and the slot.
 """
@@ -27,6 +28,7 @@ import pytest
 from solver.flight import initial_controls
 from solver.settings import StepSettings
 from solver.simulation import Inputs, RotorSimulation
+from tests.stated import DOCS, stated
 
 PRESET = "stiff-inplane-1rev-absorber"
 AIR = {"aerodynamics.enabled": True}
@@ -139,7 +141,20 @@ def test_kept_tangents_fly_the_trimmed_rotor_to_the_newton_tolerance() -> None:
     error_one = np.max(np.abs(with_one - reference), axis=0) / span
     assert np.all(error_sectors <= 1e-3)
     assert np.all(error_sectors <= 2.0 * error_one)
-    assert f_sectors < f_one
+    assert f_sectors == 0
+    doc = DOCS / "aeroelastic-rotor.md"
+    (refreshes,) = stated(doc, "is refreshed (N) times a revolution on the trimmed rotor at 2 deg")
+    assert STEP_DEG == 2.0 and abs(f_one - refreshes) <= 0.2 * refreshes, f_one
+    sector_deg, slots = stated(
+        doc, "one inverse per (N) deg sector (`StepSettings.tangents_per_revolution`, (N))"
+    )
+    n_dof, megabytes = stated(doc, "The kept inverses ((N) DOF: up to (N) MB)")
+    assert (slots, sector_deg) == (StepSettings().tangents_per_revolution, 360.0 / slots)
+    assert slots == sectors.integrator.tangent_slots and n_dof == sectors.system.n_dof
+    kept = [a for a in sectors.snapshot().integrator.slot_tangents if a is not None]
+    assert 0 < len(kept) <= slots
+    assert all(a.shape == (n_dof, n_dof) and a.dtype == np.float64 for a in kept)
+    assert megabytes.holds(slots * kept[0].nbytes / 1e6)
 
 
 def test_every_newton_mode_flies_the_same_rotor() -> None:
