@@ -144,17 +144,20 @@ def jacobian_for(model: BladeModel, flight: Flight, rotor_speed_rad_s: float) ->
     says, 0.129 against 0.102 per rad measured, because the inflow catches up only over a
     quarter revolution; dividing by the steady momentum feedback, 0.061, made Eq. 16
     overshoot and swing at low speed)."""
-    a = lift_slope(model, rotor_speed_rad_s)
-    gamma = (
-        flight.air_density_kg_m3 * a * model.rotor.chord_m * model.rotor.radius_m**4
-    ) / flap_inertia(model)
     return approximate_jacobian(
         flight.advance_ratio,
         solidity(model),
-        a,
+        lift_slope(model, rotor_speed_rad_s),
         flap_frequency_per_rev(model, rotor_speed_rad_s),
-        gamma,
+        lock_number(model, flight, rotor_speed_rad_s),
     )
+
+
+def lock_number(model: BladeModel, flight: Flight, rotor_speed_rad_s: float) -> float:
+    """gamma = rho a c R^4 / I_beta (-), with the lift slope of `lift_slope`."""
+    a = lift_slope(model, rotor_speed_rad_s)
+    r = model.rotor
+    return flight.air_density_kg_m3 * a * r.chord_m * r.radius_m**4 / flap_inertia(model)
 
 
 def initial_controls(

@@ -18,11 +18,26 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 
 import numpy as np
 import pytest
 
+from solver.flight import (
+    ANDERSON_MEMORY,
+    MIXING_CONTROL_CHANGE_RAD,
+    PERIODIC_CHANNELS,
+    PERIODIC_FLOOR,
+    PERIODIC_RTOL,
+    RATE_WEIGHT,
+    AndersonMixing,
+    flap_frequency_per_rev,
+    lock_number,
+)
+from solver.modes import compute_modes
+from solver.params import load_preset
+from solver.revolution import RevolutionRecorder
 from solver.trim import (
     THRUST_TOLERANCE,
     TILT_TOLERANCE_RAD,
@@ -31,6 +46,7 @@ from solver.trim import (
     approximate_jacobian,
     trim,
 )
+from tests.stated import DOCS, stated
 
 SIGMA, A, MU = 0.0849, 5.73, 0.15
 TARGETS = TrimTargets(0.006, math.radians(0.5), math.radians(-0.3))
@@ -117,8 +133,6 @@ def test_anderson_mixing_finds_the_fixed_point_of_a_slow_linear_map() -> None:
     """`solver.flight.AndersonMixing` on ``u <- A u + b`` with two lightly damped rotations
     (|eigenvalue| 0.95: the plain iteration needs 360 steps for 1e-8) and a fast rest: it
     reaches the fixed point ``(I - A)^-1 b`` to 1e-8 in at most 30 steps."""
-    from solver.flight import AndersonMixing
-
     rng = np.random.default_rng(5)
     n = 40
     Q, _ = np.linalg.qr(rng.normal(size=(n, n)))
@@ -137,3 +151,54 @@ def test_anderson_mixing_finds_the_fixed_point_of_a_slow_linear_map() -> None:
         if np.max(np.abs(u - exact)) <= 1e-8 * np.max(np.abs(exact)):
             break
     assert np.max(np.abs(u - exact)) <= 1e-8 * np.max(np.abs(exact))
+
+
+DOC = DOCS / "aeroelastic-rotor.md"
+
+
+def test_the_trim_constants_the_docs_state() -> None:
+    """docs/aeroelastic-rotor.md's tolerances, periodicity test and mixing are the code's."""
+    ct_tol, tilt_deg = stated(DOC, "Converged: C_T within (N), both tilts within (N) deg")
+    n_low, n_high = stated(DOC, "each n/rev harmonic (n = (N)..(N))")
+    rtol, floor_nm, floor_cm = stated(
+        DOC, "by at most (N) of themselves (of (N) N m or (N) cm for smaller ones"
+    )
+    assert (ct_tol, math.radians(tilt_deg)) == (THRUST_TOLERANCE, TILT_TOLERANCE_RAD)
+    recorder = inspect.signature(RevolutionRecorder).parameters["n_harmonics"].default
+    assert (n_low, n_high, rtol) == (0, recorder, PERIODIC_RTOL)
+    floors = [PERIODIC_FLOOR[c] / PERIODIC_RTOL for c in PERIODIC_CHANNELS]
+    assert floors == [floor_nm] * 3 + [floor_cm / 100.0]
+    (memory,) = stated(DOC, "(`flight.AndersonMixing`, memory (N))")
+    (weight,) = stated(DOC, "the rates weighted down (N) times")
+    assert (memory, weight) == (ANDERSON_MEMORY, RATE_WEIGHT)
+    assert AndersonMixing().memory == ANDERSON_MEMORY
+    (restart_deg,) = stated(DOC, "whenever the controls move by more than (N) deg")
+    assert math.radians(restart_deg) == MIXING_CONTROL_CHANGE_RAD
+
+
+def test_the_rotor_numbers_the_docs_state() -> None:
+    """docs/aeroelastic-rotor.md's flap response of the Jacobian (the 1/rev absorber rotor:
+    first flap frequency in vacuum, Lock number, the phase ``delta``) and the baseline blade's
+    slow lag mode (its damping, frequency and decay per revolution, ``exp(2 pi zeta nu)``), from
+    the model, to the digit stated."""
+    (nu_stated,) = stated(DOC, "its first flap frequency (from the modes in vacuum, (N)/rev)")
+    gamma_stated, delta_stated = stated(
+        DOC, "Lock number ((N) with the absorber), which lags the pitch by 90 deg less `delta`,"
+        " `tan(delta) = 8 (nu^2 - 1) / gamma` (delta (N) deg",
+    )  # fmt: skip
+    model = load_preset("stiff-inplane-1rev-absorber")
+    omega = model.rotor.rotor_speed_rad_s
+    nu = flap_frequency_per_rev(model, omega)
+    gamma = lock_number(model, model.flight, omega)
+    assert nu_stated.holds(nu) and gamma_stated.holds(gamma)
+    assert delta_stated.holds(math.degrees(math.atan(8.0 * (nu * nu - 1.0) / gamma)))
+    ratio, lag_per_rev, decay = stated(
+        DOC, "((N) % structural damping, the baseline blade's 1L at (N)/rev: a revolution divides"
+        " a transient by only (N))",
+    )  # fmt: skip
+    baseline = load_preset("stiff-inplane-baseline")
+    assert "1L" in baseline.damping.modes and ratio == 100.0 * baseline.damping.ratio
+    modes = compute_modes(baseline, baseline.rotor.rotor_speed_rad_s, n_modes=4)
+    [lag] = [m for m in modes if m.label == "1L"]
+    assert lag.per_rev is not None and lag_per_rev.holds(lag.per_rev)
+    assert decay.holds(math.exp(2.0 * math.pi * lag.damping_ratio * lag.per_rev))
