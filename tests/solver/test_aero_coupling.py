@@ -44,6 +44,7 @@ from solver.params import StructuralDamping, load_preset
 from solver.simulation import Inputs, RotorSimulation
 from solver.terms import aerodynamics as aero
 from solver.terms._packing import STEP_AZIMUTH, STEP_OMEGA
+from tests.stated import DOCS, stated
 
 
 @pytest.mark.parametrize(
@@ -95,7 +96,17 @@ def _bare_coupling(n_blades: int = 4, n_bins: int = 360):
 
 
 def test_the_n_blade_forcing_of_a_periodic_blade_is_the_rotor_sum() -> None:
+    """On the presets' blade count (docs/aeroelastic-rotor.md): the mean of the blades'
+    thrust and the 1/rev of their moment are the rotor's forcing."""
+    (n_blades,) = stated(DOCS / "aeroelastic-rotor.md", "on the presets' rotor (N = (N); a ring")
+    for preset in (
+        "stiff-inplane-baseline",
+        "stiff-inplane-1rev-absorber",
+        "stiff-inplane-2rev-absorber",
+    ):
+        assert load_preset(preset).rotor.n_blades == n_blades
     state, params, inputs, step, q, deflections = _bare_coupling()
+    assert params[coupling.P_N_BLADES] == n_blades
     norm = 1.225 * math.pi * 36.0 * (31.4 * 6.0) ** 2
     T0, T1s, T1c, M0, M1s, M1c = 5000.0, 800.0, -300.0, 3500.0, 600.0, 250.0
     disk = np.zeros(2)

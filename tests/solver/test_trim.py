@@ -39,6 +39,7 @@ from solver.modes import compute_modes
 from solver.params import load_preset
 from solver.revolution import RevolutionRecorder
 from solver.trim import (
+    OUT_OF_REACH_REVOLUTIONS,
     THRUST_TOLERANCE,
     TILT_TOLERANCE_RAD,
     TrimStep,
@@ -174,6 +175,8 @@ def test_the_trim_constants_the_docs_state() -> None:
     assert AndersonMixing().memory == ANDERSON_MEMORY
     (restart_deg,) = stated(DOC, "whenever the controls move by more than (N) deg")
     assert math.radians(restart_deg) == MIXING_CONTROL_CHANGE_RAD
+    (pushed,) = stated(DOC, "--thrust-coefficient 0.05` ends after (N) revolutions")
+    assert pushed == OUT_OF_REACH_REVOLUTIONS  # "three revolutions in a row"
 
 
 def test_the_rotor_numbers_the_docs_state() -> None:
