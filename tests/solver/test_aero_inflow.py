@@ -25,7 +25,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from solver.aero.inflow import APPARENT_MASS, gain_matrix, inflow_rates, steady_inflow
+from solver.aero.inflow import (
+    APPARENT_MASS,
+    STATE_NAMES,
+    gain_matrix,
+    inflow_rates,
+    steady_inflow,
+)
 from solver.params import Flight
 from tests.stated import DOCS, stated
 
@@ -110,7 +116,8 @@ def test_hover_time_constant() -> None:
 
 def test_the_time_constant_the_docs_state() -> None:
     """docs/aeroelastic-rotor.md's time constant of the mean inflow, ``M_00 L_00`` (rad of
-    azimuth), at the flight state it names (the shaft angle of `Flight`), and in 1 deg steps."""
+    azimuth), at the flight state it names (the shaft angle of `Flight`), and in 1 deg steps;
+    its count of states."""
     tau, mu, ct, steps = stated(
         DOCS / "aeroelastic-rotor.md",
         "(`M_00 L_00 = (N) rad` at mu (N), C_T (N): (N) azimuth steps of 1 deg)",
@@ -119,6 +126,8 @@ def test_the_time_constant_the_docs_state() -> None:
     lambda_0 = steady_inflow([ct, 0.0, 0.0], mu, lambda_free)[0]
     ours = APPARENT_MASS[0, 0] * gain_matrix(lambda_0, mu, lambda_free)[0, 0]
     assert tau.holds(ours) and steps.holds(math.degrees(ours))
+    (n_states,) = stated(DOCS / "aeroelastic-rotor.md", "| induced inflow | Pitt-Peters (N) states")
+    assert n_states == len(STATE_NAMES) == APPARENT_MASS.shape[0]
 
 
 def test_no_flow_and_bad_input_are_refused() -> None:

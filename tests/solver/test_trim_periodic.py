@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from solver.params import load_preset
 from solver.revolution import RevolutionRecorder
 from solver.simulation import NO_CHANGE, RotorSimulation
 from tests.stated import DOCS, stated
@@ -57,6 +58,8 @@ def test_the_trimmed_loads_are_those_the_rotor_keeps_flying(preset: str, changes
     assert result.summary is not None
     doc = DOCS / "aeroelastic-rotor.md"
     counts = stated(doc, STATED)
+    absorber = load_preset("stiff-inplane-1rev-absorber").absorber
+    assert absorber is not None and absorber.damping_ratio == 0.05  # "at 5 %"
     revolutions, n_low, n_high, percent, floor_nm, percent_absorber = stated(doc, FLOWN_ON)
     assert (n_low, n_high) == (1, 4) and percent == percent_absorber
     stated_count = counts[[2, 1, 0, 3].index(CASES.index((preset, changes)))]
