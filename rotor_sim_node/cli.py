@@ -715,6 +715,11 @@ def _replay_resimulate(file: Path, tolerance: float, as_json: bool) -> None:
         Console(width=max(Console().width, 112)).print(table)
         if d["stalled_at_s"] is not None:
             typer.echo(f"the resimulation stalled at {d['stalled_at_s']:.6f} s (a failing step)")
+        if d["truncated_at_s"] is not None:
+            typer.echo(
+                f"the recording is truncated (its writer did not finish): compared up to its "
+                f"last complete message, at {d['truncated_at_s']:.6f} s"
+            )
         verdict = "matches" if d["matches"] else "DIFFERS from"
         typer.echo(f"the solver {verdict} the recording (tolerance {d['tolerance']:g} relative)")
 

@@ -22,7 +22,8 @@ recording (a field that is zero throughout counts absolutely); a differing text,
 boolean field, a recorded message not reproduced or a reproduced one not recorded makes the
 topic differ outright. Same preset, same version, same machine: identical (deviation 0);
 ``tolerance`` (default 1e-9) is the pass mark. /diagnostics (wall-clock figures) is not
-compared.
+compared. A file cut short (no closing magic bytes) is compared up to its last complete
+message (`ResimulationReport.truncated_at_s`).
 """
 
 from __future__ import annotations
@@ -130,6 +131,8 @@ class ResimulationReport:
     wall_time_s: float
     metadata: dict[str, str]
     stalled_at_s: float | None = None
+    truncated_at_s: float | None = None
+    """The log time of the last message a truncated recording holds (s); None when whole."""
 
     @property
     def matches(self) -> bool:
@@ -148,6 +151,7 @@ class ResimulationReport:
             "wall_time_s": self.wall_time_s,
             "rotor_sim_version_recorded": self.metadata.get("rotor_sim_version", ""),
             "stalled_at_s": self.stalled_at_s,
+            "truncated_at_s": self.truncated_at_s,
             "topics": {name: t.to_json(self.tolerance) for name, t in self.topics.items()},
         }
 
@@ -165,51 +169,110 @@ def _decode(data: bytes, cls: Any, path: Path, topic: str, log_time_ns: int | No
 
 
 class _Recorded:
-    """The recording's messages: inputs and parameter changes in order, outputs by topic."""
+    """The recording's messages: inputs and parameter changes in order, outputs by topic.
+
+    A truncated file (no closing magic bytes: the writer was killed, or the disk filled) is
+    read up to its last complete record (`truncated_at_ns`, the last log time read): the
+    chunk the writer had not finished is lost, everything before it is compared."""
 
     def __init__(self, path: Path) -> None:
         self.path = path
         from mcap.exceptions import McapError
-        from mcap.reader import make_reader
 
+        self.truncated_at_ns: int | None = None
+        self.metadata: dict[str, str] = {}
+        self.commands: list[tuple[int, str, Any]] = []
+        self.per_step: dict[str, dict[int, bytes]] = defaultdict(dict)
+        self.sequences: dict[str, deque[tuple[int, bytes]]] = defaultdict(deque)
+        self.last_output_ns = 0
         try:
-            with path.open("rb") as stream:
-                reader = make_reader(stream)
-                found = [m for m in reader.iter_metadata() if m.name == METADATA_NAME]
-                if not found:
-                    raise ResimulationError(
-                        f"{path}: no {METADATA_NAME!r} metadata: not a recording of the "
-                        "rotor_sim node (or one made before the node described its run)"
-                    )
-                self.metadata = dict(found[0].metadata)
-                if self.metadata.get("format") != METADATA_FORMAT:
-                    raise ResimulationError(
-                        f"{path}: run metadata format {self.metadata.get('format')!r}, "
-                        f"this version reads {METADATA_FORMAT!r}"
-                    )
-                namespace = self.metadata.get("namespace", "/").rstrip("/")
-                self.commands: list[tuple[int, str, Any]] = []
-                self.per_step: dict[str, dict[int, bytes]] = defaultdict(dict)
-                self.sequences: dict[str, deque[tuple[int, bytes]]] = defaultdict(deque)
-                self.last_output_ns = 0
-                for schema, channel, message in reader.iter_messages(log_time_order=True):
-                    if schema is None:
-                        continue
-                    topic = _relative(channel.topic, namespace)
-                    if topic in INPUT_TOPICS or channel.topic == PARAMETER_EVENTS:
-                        cls = message_class(schema.name)
-                        msg = _decode(message.data, cls, path, channel.topic, message.log_time)
-                        self.commands.append((message.log_time, topic, msg))
-                    elif channel.topic in NOT_COMPARED:
-                        continue
-                    elif topic in PER_STEP_TOPICS:
-                        self.per_step[topic][message.log_time] = bytes(message.data)
-                        self.last_output_ns = max(self.last_output_ns, message.log_time)
-                    elif topic in SEQUENCE_TOPICS:
-                        self.sequences[topic].append((message.log_time, bytes(message.data)))
-                        self.last_output_ns = max(self.last_output_ns, message.log_time)
+            messages = self._read_truncated() if _truncated(path) else self._read()
         except (McapError, OSError, EOFError, ValueError, struct.error) as error:
             raise ResimulationError(damage_description(path, error)) from error
+        if not self.metadata:
+            raise ResimulationError(
+                f"{path}: no {METADATA_NAME!r} metadata: not a recording of the "
+                "rotor_sim node (or one made before the node described its run)"
+            )
+        if self.metadata.get("format") != METADATA_FORMAT:
+            raise ResimulationError(
+                f"{path}: run metadata format {self.metadata.get('format')!r}, "
+                f"this version reads {METADATA_FORMAT!r}"
+            )
+        namespace = self.metadata.get("namespace", "/").rstrip("/")
+        for schema_name, channel_topic, log_time, data in messages:
+            topic = _relative(channel_topic, namespace)
+            if topic in INPUT_TOPICS or channel_topic == PARAMETER_EVENTS:
+                cls = message_class(schema_name)
+                msg = _decode(data, cls, path, channel_topic, log_time)
+                self.commands.append((log_time, topic, msg))
+            elif channel_topic in NOT_COMPARED:
+                continue
+            elif topic in PER_STEP_TOPICS:
+                self.per_step[topic][log_time] = data
+                self.last_output_ns = max(self.last_output_ns, log_time)
+            elif topic in SEQUENCE_TOPICS:
+                self.sequences[topic].append((log_time, data))
+                self.last_output_ns = max(self.last_output_ns, log_time)
+
+    def _read(self) -> list[tuple[str, str, int, bytes]]:
+        """A finished file, through its summary: ``(schema, topic, log time, data)`` in log
+        time order."""
+        from mcap.reader import make_reader
+
+        with self.path.open("rb") as stream:
+            reader = make_reader(stream)
+            found = [m for m in reader.iter_metadata() if m.name == METADATA_NAME]
+            if found:
+                self.metadata = dict(found[0].metadata)
+            return [
+                (schema.name, channel.topic, message.log_time, bytes(message.data))
+                for schema, channel, message in reader.iter_messages(log_time_order=True)
+                if schema is not None
+            ]
+
+    def _read_truncated(self) -> list[tuple[str, str, int, bytes]]:
+        """A file the writer did not finish, record by record up to the first incomplete one
+        (`truncated_at_ns`), sorted by log time (stable: the recorded order within a time)."""
+        from mcap.exceptions import McapError
+        from mcap.records import Channel, Message, Metadata, Schema
+        from mcap.stream_reader import StreamReader
+
+        schemas: dict[int, str] = {}
+        channels: dict[int, tuple[int, str]] = {}
+        messages: list[tuple[str, str, int, bytes]] = []
+        with self.path.open("rb") as stream:
+            try:
+                for record in StreamReader(stream).records:
+                    if isinstance(record, Schema):
+                        schemas[record.id] = record.name
+                    elif isinstance(record, Channel):
+                        channels[record.id] = (record.schema_id, record.topic)
+                    elif isinstance(record, Metadata) and record.name == METADATA_NAME:
+                        self.metadata = dict(record.metadata)
+                    elif isinstance(record, Message) and record.channel_id in channels:
+                        schema_id, topic = channels[record.channel_id]
+                        if schema_id in schemas:
+                            messages.append(
+                                (schemas[schema_id], topic, record.log_time, bytes(record.data))
+                            )
+            except (McapError, EOFError, struct.error):
+                pass  # the unfinished record: everything before it was read
+        messages.sort(key=lambda m: m[2])
+        self.truncated_at_ns = messages[-1][2] if messages else 0
+        return messages
+
+
+def _truncated(path: Path) -> bool:
+    """An MCAP file that starts with the magic bytes and does not end with them."""
+    from rotor_sim_node.replay import MCAP_MAGIC
+
+    size = path.stat().st_size
+    with path.open("rb") as stream:
+        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+            return False
+        stream.seek(max(0, size - len(MCAP_MAGIC)))
+        return stream.read() != MCAP_MAGIC
 
 
 def _relative(topic: str, namespace: str) -> str:
@@ -435,6 +498,9 @@ def resimulate(
         wall_time_s=time.perf_counter() - started,
         metadata=meta,
         stalled_at_s=stalled_at,
+        truncated_at_s=(
+            None if recorded.truncated_at_ns is None else recorded.truncated_at_ns * 1e-9
+        ),
     )
 
 

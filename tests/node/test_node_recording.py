@@ -4,9 +4,11 @@ In process (private Context, explicit executor): every published topic with its 
 from publish_every and the simulated time, log times equal to the headers' simulation time,
 the loads in the file equal (==) to what a subscriber received, the accepted inputs recorded
 and the refused ones not; a bad path refused at start, the parameter read-only. As its own
-process: a node killed with SIGKILL leaves a file rosbags reads (the writer process completes
-it), and so does killing the node and its writer process together (the file then ends at the
-writer's last flush).
+process, in air (the 1/rev absorber preset trimmed at its flight state, then flown at 1x): a
+node killed with SIGKILL leaves a file rosbags reads (the writer process completes it), and so
+does killing the node and its writer process together (the file then ends at the writer's last
+flush); in both, every message the file holds, the last second's included, is identical field
+by field to a resimulation of the recorded inputs.
 """
 
 from __future__ import annotations
@@ -212,10 +214,10 @@ def _start_node(path: Path) -> subprocess.Popen[str]:
     env.setdefault("ROS_LOG_DIR", str(REPO / "build" / "ros_log"))
     args = [
         "--ros-args",
-        "-p", "preset:=stiff-inplane-baseline",
+        "-p", "preset:=stiff-inplane-1rev-absorber",
         "-p", "azimuth_step_deg:=4.0",
-        "-p", "air_loads:=false",
-        "-p", "control_mode:=external",
+        "-p", "air_loads:=true",  # in air: trimmed at the preset's flight state, then flown
+        "-p", "control_mode:=trim",
         "-p", "real_time_factor:=1.0",
         "-p", f"recording:={path}",
     ]  # fmt: skip
@@ -241,7 +243,7 @@ def _run_then_kill(path: Path, *, whole_group: bool) -> float:
         while time.monotonic() < end:
             line = process.stdout.readline()
             seen.append(line)
-            if "stepping stiff-inplane-baseline" in line or not line:
+            if "stepping stiff-inplane-1rev-absorber" in line or not line:
                 break
         assert "recording to" in seen[-1], "".join(seen)
         started = time.monotonic()
@@ -281,6 +283,31 @@ def _summary_written(path: Path) -> bool:
         return False
 
 
+def _check_resimulated(path: Path) -> None:
+    """Every message the file holds, the last second's included, compared field by field with
+    a resimulation of its recorded inputs (`rotor_sim_node.resimulate`): identical, none
+    missing or extra; what rosbags reads of each output topic is what was compared. The file
+    is never truncated: between flushes the recorder leaves it ending in a footer."""
+    from rotor_sim_node.resimulate import resimulate
+
+    report = resimulate(path)
+    assert report.matches, report.to_json()
+    assert report.truncated_at_s is None
+    _, records = _read(path)
+    counts = Counter(topic.lstrip("/") for topic, _, _ in records)
+    end_s = max(1e-9 * log_ns for _, log_ns, _ in records)
+    last_second = Counter(
+        topic.lstrip("/") for topic, log_ns, _ in records if 1e-9 * log_ns >= end_s - 1.0
+    )
+    for topic in ("rotor_loads", "absorber_state", "blade_deflection", "root_wrench", "clock"):
+        deviation = report.topics[topic]
+        assert deviation.compared == deviation.identical == counts[topic], topic
+        assert deviation.missing == deviation.extra == 0, topic
+        assert last_second[topic] > 0, topic
+    trims = [msg for topic, _, msg in records if topic == "/trim_state"]
+    assert trims and trims[-1].converged  # it flew trimmed, in air
+
+
 def test_node_killed_with_sigkill_leaves_a_complete_recording(tmp_path: Path) -> None:
     path = tmp_path / "killed.mcap"
     flown = _run_then_kill(path, whole_group=False)
@@ -290,8 +317,10 @@ def test_node_killed_with_sigkill_leaves_a_complete_recording(tmp_path: Path) ->
         time.sleep(0.1)
     assert _summary_written(path)
     clock = _clock_times_s(path)
-    assert clock[-1] >= flown - 0.3, (clock[-1], flown)  # all but the last tick's batch
-    assert clock[-1] <= flown + 0.3
+    flown_s = clock[-1] - clock[0]  # after the start-up trim
+    assert flown_s >= flown - 0.3, (flown_s, flown)  # all but the last tick's batch
+    assert flown_s <= flown + 0.3
+    _check_resimulated(path)
 
 
 def test_node_and_writer_killed_together_leave_a_recording_up_to_the_last_flush(
@@ -301,5 +330,7 @@ def test_node_and_writer_killed_together_leave_a_recording_up_to_the_last_flush(
     flown = _run_then_kill(path, whole_group=True)
     assert not _summary_written(path)  # no summary: rosbags scans the chunks
     clock = _clock_times_s(path)
-    assert clock[-1] >= flown - 1.0, (clock[-1], flown)  # flushed every 0.5 s
-    assert clock[-1] <= flown + 0.3
+    flown_s = clock[-1] - clock[0]  # after the start-up trim
+    assert flown_s >= flown - 1.0, (flown_s, flown)  # flushed every 0.5 s
+    assert flown_s <= flown + 0.3
+    _check_resimulated(path)

@@ -198,10 +198,6 @@ def test_a_file_without_run_metadata_is_refused(tmp_path: Path) -> None:
     with pytest.raises(ResimulationError, match="is not an MCAP file"):
         resimulate(not_mcap)
     whole = SAMPLE.read_bytes()
-    cut = tmp_path / "cut.mcap"
-    cut.write_bytes(whole[: len(whole) - 500])  # as a killed writer leaves it
-    with pytest.raises(ResimulationError, match=r"is truncated: its \d+ bytes end without"):
-        resimulate(cut)
     with SAMPLE.open("rb") as stream:  # a chunk's compression name made unreadable
         chunks = SeekingReader(stream).get_summary().chunk_indexes  # type: ignore[union-attr]
     # a Chunk record: opcode 1, length 8, start and end time 8 + 8, size 8, CRC 4, then the
@@ -215,6 +211,36 @@ def test_a_file_without_run_metadata_is_refused(tmp_path: Path) -> None:
         resimulate(broken)
     with pytest.raises(ResimulationError, match="no such file"):
         resimulate(tmp_path / "missing.mcap")
+
+
+def test_a_truncated_recording_is_compared_up_to_its_last_complete_message(
+    tmp_path: Path,
+) -> None:
+    """As a killed writer leaves it: without its summary (the last 500 bytes), and cut inside
+    its data (at 70 %: the chunk being written lost). Each resimulates up to the last complete
+    message and matches the recording there; the full file's comparison covers the cut one's."""
+    whole = SAMPLE.read_bytes()
+    full = resimulate(SAMPLE)
+    assert full.truncated_at_s is None
+    compared = []
+    for keep in (len(whole) - 500, len(whole) * 7 // 10):
+        cut = tmp_path / f"cut-{keep}.mcap"
+        cut.write_bytes(whole[:keep])
+        report = resimulate(cut)
+        assert report.matches, report.to_json()
+        assert report.truncated_at_s is not None
+        assert report.truncated_at_s <= full.simulated_s + 1e-9
+        assert report.topics.keys() <= full.topics.keys()
+        for topic, deviation in report.topics.items():
+            assert 0 < deviation.compared <= full.topics[topic].compared, topic
+        compared.append(report.topics["rotor_loads"].compared)
+    assert compared[0] == full.topics["rotor_loads"].compared  # only the summary was cut
+    assert compared[1] < compared[0]
+    # a file cut before the run's description: nothing to resimulate
+    head = tmp_path / "head.mcap"
+    head.write_bytes(whole[:64])
+    with pytest.raises(ResimulationError, match="no 'rotor_sim' metadata"):
+        resimulate(head)
 
 
 def test_the_cli_exits_1_when_the_outputs_differ(recording: Path, tmp_path: Path) -> None:
