@@ -42,6 +42,7 @@ def model_to_dict(model: BladeModel) -> dict[str, Any]:
         "enabled": data.pop("aerodynamics_enabled"),
         "ac_offset_m": data.pop("aerodynamic_center_offset_m"),
         "root_cutout_m": data.pop("aerodynamic_root_cutout_m"),
+        "inflow": data.pop("inflow_model"),
     }
     for key, value in data.items():  # e.g. lists of point masses
         if value:

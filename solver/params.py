@@ -30,6 +30,9 @@ from solver.validation import (
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 
 HingeMode = Literal["locked", "free", "sprung"]
+InflowModel = Literal["pitt-peters", "uniform"]
+INFLOW_MODELS: tuple[str, ...] = ("pitt-peters", "uniform")
+"""The induced-inflow models of ``[aerodynamics] inflow`` (`solver.aero.coupling`)."""
 
 
 @dataclass(frozen=True)
@@ -321,6 +324,10 @@ class BladeModel:
     aerodynamic_root_cutout_m: float = 0.0
     """Radius from the hub centre inside which the blade carries no air loads (m; TOML
     ``[aerodynamics] root_cutout_m``); 0: aerodynamic from the root of the beam."""
+    inflow_model: InflowModel = "pitt-peters"
+    """The induced inflow (TOML ``[aerodynamics] inflow``, `solver.aero.coupling`):
+    ``"pitt-peters"``, the three dynamic states (the default), or ``"uniform"``, the momentum
+    (Glauert) value of the rotor's C_T over the last revolution, no harmonics."""
 
     def __post_init__(self) -> None:
         require(len(self.segments) > 0, "segments", "at least one blade segment is needed")
@@ -363,6 +370,12 @@ class BladeModel:
             isinstance(self.aerodynamics_enabled, bool),
             "aerodynamics.enabled",
             f"must be true or false, got {self.aerodynamics_enabled!r}",
+        )
+        require(
+            self.inflow_model in INFLOW_MODELS,
+            "aerodynamics.inflow",
+            f"must be one of {', '.join(repr(m) for m in INFLOW_MODELS)}, "
+            f"got {self.inflow_model!r}",
         )
         check_real(self.aerodynamic_center_offset_m, "aerodynamics.ac_offset_m")
         check_non_negative(self.aerodynamic_root_cutout_m, "aerodynamics.root_cutout_m")
@@ -572,6 +585,7 @@ _AERO_FIELDS = {
     "enabled": "aerodynamics_enabled",
     "ac_offset_m": "aerodynamic_center_offset_m",
     "root_cutout_m": "aerodynamic_root_cutout_m",
+    "inflow": "inflow_model",
 }
 """The ``[aerodynamics]`` keys and the `BladeModel` fields they set."""
 

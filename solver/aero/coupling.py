@@ -27,6 +27,16 @@ of `solver.aero.inflow` is finite without flow through the disk (it is then zero
 inflow starts from rest. The free stream enters in tip-path-plane axes (``mu`` the in-plane
 part, ``lambda_free`` the part along the normal).
 
+**Uniform inflow** (``[aerodynamics] inflow = "uniform"``, `solver.params.BladeModel`): no
+harmonics, and the mean the momentum value of the disk (Glauert; hover momentum theory at
+``mu = 0``) for the rotor's thrust over the last revolution flown, ``C_T = N sum T / (n rho pi
+R^2 (Omega R)^2)`` over the ring buffer's ``n`` samples (constant once periodic)::
+
+    lambda_0 = C_T / (2 sqrt(mu^2 + (lambda_0 + lambda_free)^2)),
+
+solved after every step by Newton from the last value, safeguarded by a bracket
+(`momentum_inflow`); the step after flies on it, as on the Pitt-Peters states.
+
 **Tip-path plane of the hingeless blade.** The tip's flap angle is its height over the hub
 plane in radii, ``beta(psi) = z_tip / R``, ``z_tip`` the up component, in the rotating hub
 frame, of the pitch-axis point of the tip section (Eq. 5 with the tip node's u, v, w and the
@@ -70,7 +80,11 @@ HEADER = 20
 P_N_BLADES, P_N_BINS, P_DPSI, P_RADIUS, P_X_TIP = 0, 1, 2, 3, 4
 P_D_FL, P_D_LP, P_PRECONE = 5, 6, 7
 P_HINGE = 8  # 8-10: global index of beta, zeta, theta_h (-1 locked), as floats
-N_PARAMS = 11
+P_INFLOW = 11  # the inflow model: `PITT_PETERS` or `UNIFORM`
+N_PARAMS = 12
+PITT_PETERS, UNIFORM = 0.0, 1.0
+INFLOW_MODEL_CODES = {"pitt-peters": PITT_PETERS, "uniform": UNIFORM}
+"""`solver.params.BladeModel.inflow_model` as the parameter `P_INFLOW`."""
 
 
 @numba.njit(**JIT)
@@ -111,6 +125,46 @@ def inverse_gain(x, mu, lambda_free, Linv):  # pragma: no cover - numba
     Linv[0, 0], Linv[0, 2] = v_total * d / det, v_total * t / det
     Linv[1, 1] = v_mass / b
     Linv[2, 0], Linv[2, 2] = -v_mass * t / det, v_mass * 0.5 / det
+
+
+@numba.njit(**JIT)
+def momentum_inflow(c_t, mu, lambda_free, start):  # pragma: no cover - numba
+    """The mean induced inflow ``lambda_0`` (-) of momentum theory, the root of
+    ``g = lambda_0 - C_T / (2 sqrt(mu^2 + (lambda_0 + lambda_free)^2))`` (module docstring),
+    by Newton from ``start`` inside the bracket ``[0, sqrt(|C_T| / 2) + |lambda_free|]``
+    (g < 0 at 0, >= 0 at its end; a bisection where Newton leaves it), to round-off. A
+    negative ``C_T`` gives the mirror image, ``-lambda_0(-C_T, -lambda_free)``."""
+    if c_t == 0.0:
+        return 0.0
+    sign = 1.0 if c_t > 0.0 else -1.0
+    ct, lf = abs(c_t), sign * lambda_free
+    lo, hi = 0.0, math.sqrt(0.5 * ct) + abs(lf)
+    x = min(max(sign * start, lo), hi)
+    if x <= lo:
+        x = 0.5 * (lo + hi)
+    for _ in range(200):
+        lam = x + lf
+        v = math.sqrt(mu * mu + lam * lam)
+        if v <= 0.0:
+            g, slope = -math.inf, math.inf
+        else:
+            g = x - 0.5 * ct / v
+            slope = 1.0 + 0.5 * ct * lam / (v * v * v)
+        if g == 0.0:
+            break
+        if g < 0.0:
+            lo = x
+        else:
+            hi = x
+        step = g / slope if slope > 0.0 and math.isfinite(g) else math.inf
+        nxt = x - step
+        if not lo < nxt < hi:  # outside the bracket: bisect
+            nxt = 0.5 * (lo + hi)
+        if abs(nxt - x) <= 4e-16 * abs(nxt) or hi - lo <= 4e-16 * hi:
+            x = nxt
+            break
+        x = nxt
+    return sign * x
 
 
 @numba.njit(**JIT)
@@ -208,21 +262,28 @@ def advance(state, params, inputs, disk, step, q, deflections, work):  # pragma:
     if state[F_VALID] == 0.0:
         state[F_PREVIOUS], state[F_PREVIOUS + 1], state[F_PREVIOUS + 2] = f0, f1, f2
         state[F_VALID] = 1.0
-    # Pitt-Peters, trapezoidal with L^-1 at x_n
     mu_tpp, lambda_free = free_stream_in_plane(
         inputs[aero.INPUT_ADVANCE_RATIO], inputs[aero.INPUT_SHAFT_ANGLE], state[TPP], state[TPP + 1]
     )
     x = state[X : X + 3]
-    mass, Linv, A, rhs = work[0:3], work[3:6], work[6:9], work[9]
-    inverse_gain(x, mu_tpp, lambda_free, Linv)
-    forcing = (f0, f1, f2)
-    for i in range(3):
-        s = 0.5 * (state[F_PREVIOUS + i] + forcing[i])
-        for j in range(3):
-            A[i, j] = mass[i, j] / dpsi + 0.5 * Linv[i, j]
-            s += (mass[i, j] / dpsi - 0.5 * Linv[i, j]) * x[j]
-        rhs[i] = s
-    _solve3(A, rhs, x)
+    if params[P_INFLOW] == UNIFORM:  # momentum theory on the last revolution's C_T
+        total = 0.0
+        for i in range(samples):
+            total += thrusts[(k_now - i) % n_bins]
+        c_t = n_blades * total / (samples * norm)
+        x[0] = momentum_inflow(c_t, mu_tpp, lambda_free, x[0])
+        x[1], x[2] = 0.0, 0.0
+    else:  # Pitt-Peters, trapezoidal with L^-1 at x_n
+        mass, Linv, A, rhs = work[0:3], work[3:6], work[6:9], work[9]
+        inverse_gain(x, mu_tpp, lambda_free, Linv)
+        forcing = (f0, f1, f2)
+        for i in range(3):
+            s = 0.5 * (state[F_PREVIOUS + i] + forcing[i])
+            for j in range(3):
+                A[i, j] = mass[i, j] / dpsi + 0.5 * Linv[i, j]
+                s += (mass[i, j] / dpsi - 0.5 * Linv[i, j]) * x[j]
+            rhs[i] = s
+        _solve3(A, rhs, x)
     state[F_PREVIOUS], state[F_PREVIOUS + 1], state[F_PREVIOUS + 2] = f0, f1, f2
     inputs[aero.INPUT_LAMBDA_0] = x[0]
     inputs[aero.INPUT_LAMBDA_1S] = x[1]
@@ -265,7 +326,8 @@ def advance(state, params, inputs, disk, step, q, deflections, work):  # pragma:
 
 
 class InflowCoupling:
-    """The inflow states and the tip-path plane of a rotor stepped in azimuth (module
+    """The inflow states (Pitt-Peters, or uniform: the model's ``inflow_model``) and the
+    tip-path plane of a rotor stepped in azimuth (module
     docstring); `solver.simulation.RotorSimulation` owns one when the model has air loads.
 
     Parameters
@@ -292,6 +354,7 @@ class InflowCoupling:
         p[P_RADIUS], p[P_X_TIP] = model.rotor.radius_m, model.length_m
         p[P_D_FL], p[P_D_LP], p[P_PRECONE] = hinges.d_fl_m, hinges.d_lp_m, hinges.precone_rad
         p[P_HINGE : P_HINGE + 3] = system.dofs.hinge_index
+        p[P_INFLOW] = INFLOW_MODEL_CODES[model.inflow_model]
         self.state = np.zeros(HEADER + 2 * n)
         self._work = work_array()
 
