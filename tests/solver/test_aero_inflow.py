@@ -15,6 +15,21 @@
    mu = 0.15 with moment loading; they are stable at every skew angle (the eigenvalues of
    M^-1 L^-1 at the steady state have positive real parts for mu up to 0.5); linearized
    about hover the mean inflow's error decays as exp(-4 lambda_0 tau / M_11) (1 %).
+6. The gain matrix at a skew angle is Peters & HaQuang's (1988, J. AHS 33(4), Eq. 9-12,
+   written out here from the paper's definitions, not from the module): in their variables,
+   forcing ``(C_T, C_L, C_M)`` (roll moment right side down, pitch moment nose up),
+
+       L = [[1 / (2 V_T),                   0,                  15 pi tan(chi/2) / (64 V)],
+            [0,                             -4 / (V (1 + cos chi)), 0                    ],
+            [15 pi tan(chi/2) / (64 V_T),   0,           -4 cos chi / (V (1 + cos chi))  ]],
+
+   ``V_T = sqrt(mu^2 + lambda^2)``, ``V = (mu^2 + lambda (lambda + lambda_m)) / V_T``,
+   ``cos chi = lambda / V_T``, ``tan(chi / 2) = mu / (V_T + lambda)`` (the half-angle form;
+   the module takes atan2), with the disk moments of this code ``C_L = -C_1s`` (thrust on the
+   advancing, starboard side rolls the disk to port) and ``C_M = -C_1c`` (thrust over the nose
+   pitches it up): ``L_code = L diag(1, -1, -1)``, at skew angles 0-89 deg with and without a
+   free-stream through-flow, 4 ulp of the largest entry (round-off); and the coupling's
+   ``inverse_gain`` is its inverse to 1e-13.
 """
 
 from __future__ import annotations
@@ -25,6 +40,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from solver.aero import coupling
 from solver.aero.inflow import (
     APPARENT_MASS,
     STATE_NAMES,
@@ -137,3 +153,36 @@ def test_no_flow_and_bad_input_are_refused() -> None:
         steady_inflow([-0.001, 0.0, 0.0], mu=0.1)
     with pytest.raises(ValueError, match="mu"):
         steady_inflow([0.006, 0.0, 0.0], mu=math.nan)
+
+
+@pytest.mark.parametrize(
+    ("lambda_0", "mu", "lambda_free"),
+    [
+        (0.05, 0.0, 0.0),  # hover: chi = 0
+        (0.04, 0.04 * math.tan(math.radians(30.0)), 0.0),  # chi = 30 deg
+        (0.02, 0.15, 0.0026),  # the baseline's shaft tilt: chi = 81 deg
+        (0.03, 0.12, -0.01),  # through-flow up
+        (0.01, 0.35, -0.0098),  # chi = 89.97 deg: edgewise
+    ],
+)
+def test_gain_matrix_is_peters_haquang(lambda_0: float, mu: float, lambda_free: float) -> None:
+    lam = lambda_0 + lambda_free
+    v_t = math.sqrt(mu * mu + lam * lam)
+    v = (mu * mu + lam * (lam + lambda_0)) / v_t
+    cos_chi, tan_half = lam / v_t, mu / (v_t + lam)
+    k = 15.0 * math.pi / 64.0 * tan_half
+    peters = np.array(
+        [
+            [1.0 / (2.0 * v_t), 0.0, k / v],
+            [0.0, -4.0 / (v * (1.0 + cos_chi)), 0.0],
+            [k / v_t, 0.0, -4.0 * cos_chi / (v * (1.0 + cos_chi))],
+        ]
+    )
+    expected = peters @ np.diag([1.0, -1.0, -1.0])
+    ours = gain_matrix(lambda_0, mu, lambda_free)
+    scale = np.max(np.abs(expected))
+    assert np.max(np.abs(ours - expected)) <= 4.0 * np.finfo(float).eps * scale
+    inverse = np.empty((3, 3))
+    coupling.inverse_gain(np.array([lambda_0, 0.0, 0.0]), mu, lambda_free, inverse)
+    reference = np.linalg.inv(expected)
+    assert np.max(np.abs(inverse - reference)) <= 1e-13 * np.max(np.abs(reference))
