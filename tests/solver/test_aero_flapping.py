@@ -6,13 +6,14 @@ scipy).
 The model (`flapper`): R = 6 m, 300 rpm, chord 0.4 m, 7 kg/m, stiffnesses 1e9-1e10 (the
 first bending mode, 1L, at 37/rev: a rigid blade), flap hinge at the hub centre, free,
 no spring (nu_beta = 1), lag and pitch locked, section inertias 1e-4 kg m (they shift
-nu_beta^2 by 1e-6), 4 elements; a C81 table of linear lift ``c_l = 0.1 alpha`` (deg, a =
+nu_beta^2 by 2e-6), 4 elements; a C81 table of linear lift ``c_l = 0.1 alpha`` (deg, a =
 5.73/rad) within +-30 deg (exact in the table's linear interpolation; a ramp to 0 at +-180
 deg beyond), no drag, no moment; uniform inflow (``[aerodynamics] inflow = "uniform"``).
 Lock number ``gamma = rho a c R^4 / I_beta``, ``I_beta = m R^3 / 3``: 7.22. Flown at 2 deg
 steps at theta_0 8 deg, theta_1c 1 deg, theta_1s -3 deg, the shaft 2 deg forward, for 10
-revolutions (the flap mode's damping gamma / 16 per rad leaves 1e-8 of the start); the
-flapping harmonics are those of the flap hinge angle over the last. The closed form takes
+revolutions (the harmonics change by 1e-6 deg from the eighth to the ninth: the flap
+mode's damping, gamma / 16 per rad, and the inflow's one-revolution mean); the flapping
+harmonics are those of the flap hinge angle over the last. The closed form takes
 the model's own inflow: ``lambda = lambda_free + lambda_0 n_z`` through the hub plane and the
 in-plane wind ``mu + lambda_0 sin beta_1c`` aft, ``lambda_0 n_y`` to starboard (the induced
 inflow acts along the normal of the tip-path plane, ``n_tpp``).
@@ -50,7 +51,16 @@ from solver.modes import compute_modes
 from solver.params import BladeModel, model_from_dict
 from solver.simulation import Inputs, RotorSimulation
 from tests.reference.rigid_flapping import closed_form_flapping, flapping_ode
+from tests.stated import DOCS, stated
 
+DOC = DOCS / "aeroelastic-rotor.md"
+TOLERANCE_MU_2, MU_2, TOLERANCE_MU_1, MU_1 = stated(
+    DOC,
+    "within (N) deg of the closed form of Johnson and Bramwell at mu (N) and within (N) deg at"
+    " mu (N)",
+)
+"""The docs' tolerances of item 3 (deg) at the two advance ratios."""
+(ODE_TOLERANCE_RAD,) = stated(DOC, "within (N) rad of the flap equation integrated in time")
 RADIUS_M, MASS_KG_M, CHORD_M, RHO = 6.0, 7.0, 0.4, 1.225
 LIFT_SLOPE = 0.1 * 180.0 / math.pi  # 1/rad: c_l = 0.1 per deg
 GAMMA = RHO * LIFT_SLOPE * CHORD_M * RADIUS_M**4 / (MASS_KG_M * RADIUS_M**3 / 3.0)
@@ -149,8 +159,12 @@ def hub_plane_wind(sim: RotorSimulation) -> tuple[float, float, float]:
 
 
 def test_the_model_has_the_lock_number_and_nu_beta() -> None:
-    """gamma of the docstring (7.22) and the flap frequency of a central hinge, 1/rev."""
-    assert GAMMA == pytest.approx(7.22, abs=0.005)
+    """gamma (7.22, as the docs state) and the flap frequency of a central hinge, 1/rev; the
+    controls the docs state."""
+    (gamma,) = stated(DOC, "(flap frequency one per revolution, Lock number (N))")
+    assert gamma.holds(GAMMA)
+    controls = stated(DOC, "fixed controls ((N), (N) and (N) deg of collective")
+    assert np.allclose(np.radians(controls), CONTROLS, rtol=0.0, atol=1e-15)
     modes = compute_modes(flapper(), n_modes=2, include_damping=False)
     assert modes[0].per_rev == pytest.approx(1.0, abs=1e-5)
     assert (modes[1].per_rev or 0.0) > 30.0  # 1L, 37/rev: the bending modes far above
@@ -167,7 +181,7 @@ def test_closed_form_is_the_harmonic_balance(mu: float, lam: float, theta_tw: fl
     assert np.max(np.abs(np.subtract(ode, closed))) <= 0.06 * mu**3
 
 
-@pytest.mark.parametrize(("mu", "tolerance_deg"), [(0.1, 0.005), (0.2, 0.04)])
+@pytest.mark.parametrize(("mu", "tolerance_deg"), [(MU_1, TOLERANCE_MU_1), (MU_2, TOLERANCE_MU_2)])
 def test_flapping_against_theory(mu: float, tolerance_deg: float) -> None:
     sim, model = flown_flapper(mu)
     mu_x, mu_y, lam = hub_plane_wind(sim)
@@ -176,5 +190,5 @@ def test_flapping_against_theory(mu: float, tolerance_deg: float) -> None:
         GAMMA, mu_x, lam, CONTROLS, mu_y=mu_y, exact=True, lift_slope=LIFT_SLOPE,
         coefficients=linear_coefficients, start=closed,
     )  # fmt: skip
-    assert np.max(np.abs(np.subtract(model, exact))) <= 1e-5
+    assert np.max(np.abs(np.subtract(model, exact))) <= ODE_TOLERANCE_RAD
     assert np.max(np.abs(np.degrees(np.subtract(model, closed)))) <= tolerance_deg

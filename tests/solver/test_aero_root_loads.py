@@ -47,6 +47,7 @@ from solver.aero.c81 import C81Table, CoefficientTable, write_c81
 from solver.params import BladeModel, model_from_dict
 from solver.simulation import Inputs, RotorSimulation
 from tests.solver.test_aero_flapping import ALPHA_DEG, CL
+from tests.stated import DOCS, stated
 
 CD, CM, AC_OFFSET_M = 0.01, -0.02, 0.03
 I_LAG, I_FLAP = 0.18, 0.045
@@ -82,6 +83,13 @@ def test_the_root_forces_carry_the_disk_thrust() -> None:
     root, disk = _trimmed_root_thrust(N_ELEMENTS)
     assert disk == pytest.approx(0.006, abs=1e-5)  # the trim's target and tolerance
     assert abs(root / disk - 1.0) <= 0.004
+    elements, percent = stated(
+        DOCS / "aeroelastic-rotor.md",
+        "On the trimmed baseline rotor ((N) elements) the thrust of the root forces, N times the"
+        " mean root vertical force, is (N) % above the disk's C_T",
+    )
+    assert elements == N_ELEMENTS
+    assert percent.holds(100.0 * (root / disk - 1.0), rel=0.01)  # the trim's spread
     coarse, coarse_disk = _trimmed_root_thrust(5)
     assert abs(coarse / coarse_disk - 1.0) > 1.5 * abs(root / disk - 1.0)  # the share, O(L)
 
@@ -167,3 +175,5 @@ def test_hover_root_torsion_is_the_section_moments() -> None:
     assert ours == pytest.approx(total - share, abs=0.03)
     propeller = -(omega**2) * (I_LAG - I_FLAP) * math.sin(COLLECTIVE) * math.cos(COLLECTIVE)
     assert share == pytest.approx(propeller * length / 6.0, rel=0.02)  # what the loads omit
+    (percent,) = stated(DOCS / "aeroelastic-rotor.md", "which is (N) % of the propeller moment")
+    assert percent.holds(100.0 * share / (propeller * RADIUS_M))
