@@ -340,13 +340,17 @@ class FlightSession:
         progress: Callable[[Any], None] | None = None,
     ) -> TrimmedRotor | None:
         """Run the trim requested since the last step, if any: first one step with the
-        pending commands (given to ``on_step``), then the trim. Returns the trim or None."""
+        pending commands (given to ``on_step``), then the trim, unless that step refused the
+        flight state that requested it (e.g. its rotor speed). Returns the trim or None."""
         flight = self.pending_trim
         if flight is None:
             return None
         self.pending_trim = None
         if self.pending:
+            refused = self.counters.rejected["flight_state"]
             on_step(self.step())
+            if self.counters.rejected["flight_state"] > refused:
+                return None  # the step refused the flight state: its trim request goes too
         return self.trim(flight, progress)
 
     def step(self) -> StepResult:

@@ -450,7 +450,8 @@ def resimulate(
             if requested
             else session.trim(flight, trim_progress)
         )
-        assert result is not None
+        if result is None:
+            return  # the step refused the flight state that requested it
         controls, status = session.trim_outcome(result)
         final = messages.trim_result(sim.time_s, result, flight, controls, status)
         comparison.produced("trim_state", final, now_ns())

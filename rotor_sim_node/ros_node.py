@@ -733,7 +733,12 @@ class RotorSimNode(Node):
             if requested
             else session.trim(flight, progress)
         )
-        assert result is not None
+        if result is None:
+            self.get_logger().warning(
+                "trim request dropped: the step refused its flight state "
+                f"({self.counters.last_rejection})"
+            )
+            return
         time_s = self.sim.time_s
         controls, status = session.trim_outcome(result)
         final = messages.trim_result(time_s, result, flight, controls, status)

@@ -117,7 +117,7 @@ def inverse_gain(x, mu, lambda_free, Linv):  # pragma: no cover - numba
     if v_total <= 1e-12:
         return
     v_mass = (mu * mu + inflow * (inflow + lambda_0)) / v_total
-    chi = math.atan2(mu, inflow)
+    chi = math.atan2(mu, abs(inflow))  # `solver.aero.inflow.wake_skew_angle`: finite upward
     t = 15.0 * math.pi / 64.0 * math.tan(0.5 * chi)
     c = math.cos(chi)
     b, d = 4.0 / (1.0 + c), 4.0 * c / (1.0 + c)

@@ -29,7 +29,7 @@ lambda_1c)`` and the forcing ``F = (C_T, C_1s, C_1c)``::
               [0,                   4/(1 + cos chi), 0                     ],
               [15 pi/64 tan(chi/2), 0,               4 cos chi/(1 + cos chi)]]
 
-with the wake skew angle ``chi = atan2(mu, lambda)`` (0 in hover, 90 deg edgewise), the
+with the wake skew angle ``chi = atan2(mu, |lambda|)`` (0 in hover, 90 deg edgewise), the
 total flow through the disk ``V_T = sqrt(mu^2 + lambda^2)`` (momentum theory: it carries the
 mean inflow) and the mass-flow parameter of the first harmonics ``V = (mu^2 + lambda (lambda
 + lambda_0)) / V_T``. The steady state is ``x = L F``: in hover ``lambda_0 = sqrt(C_T / 2)``
@@ -69,8 +69,13 @@ def _check(name: str, value: float) -> float:
 
 
 def wake_skew_angle(mu: float, inflow: float) -> float:
-    """chi = atan2(mu, lambda) (rad): 0 in hover, pi / 2 for edgewise flow."""
-    return math.atan2(mu, inflow)
+    """chi = atan2(mu, |lambda|) (rad): 0 in hover, pi / 2 for edgewise flow.
+
+    Flow up through the disk (lambda < 0: the windmill state, outside what momentum theory
+    and Pitt-Peters describe) takes the skew of the reversed wake, measured from the normal
+    on the side it leaves: L stays finite (``1 + cos chi >= 1``) where ``atan2(mu, lambda)``
+    reaches pi at mu = 0 and ``4 / (1 + cos chi)`` divides by zero."""
+    return math.atan2(mu, abs(inflow))
 
 
 def gain_matrix(lambda_0: float, mu: float, lambda_free: float) -> FloatArray:

@@ -133,3 +133,35 @@ def test_a_flight_that_runs_away_again_steps_back_to_the_one_before(model) -> No
     _, unusual = _one_per_rev(session, 3)
     assert not any(r.recovered for r in unusual)
     assert session.sim.inputs.absorber_natural_frequency_hz == tuning
+
+
+def test_a_flight_state_the_step_refuses_takes_its_trim_request_with_it(model) -> None:
+    """Found by the node's fuzzing in air: a FlightState with ``trim_enabled`` and a rotor
+    speed of 0 (taken at reception, refused at the step: no finite time step) still had its
+    trim run, at its own flight condition (hover, C_T 0, rho 0.001) from the trimmed state,
+    and that trim divided by zero in the inflow (upward flow through the disk: fixed in
+    `solver.aero.inflow.wake_skew_angle`). Now the refusal drops the request: no trim runs,
+    the flight condition in force is the trimmed one, the refusal is counted."""
+    session = FlightSession(model, STEP_DEG, "trim")
+    assert session.trim(session.flight).converged
+    before = session.sim.inputs
+    message = FlightState(
+        advance_ratio=0.0, shaft_angle_rad=0.0, rotor_speed_rad_s=0.0, air_density_kg_m3=0.001,
+        trim_enabled=True, thrust_coefficient_target=0.0,
+    )  # fmt: skip
+    assert session.take("flight_state", message) == ""  # in range at reception
+    steps = []
+    assert session.run_requested_trim(steps.append) is None
+    assert [r.out for r in steps] == [None] and "rotor_speed_rad_s" in steps[0].problem
+    assert session.counters.rejected["flight_state"] == 1
+    now = session.sim.inputs
+    assert (now.advance_ratio, now.air_density_kg_m3, now.rotor_speed_rad_s) == (
+        before.advance_ratio,
+        before.air_density_kg_m3,
+        before.rotor_speed_rad_s,
+    )
+    # the same flight condition at the rotor speed in force: the trim runs, and returns
+    message.rotor_speed_rad_s = model.rotor.rotor_speed_rad_s
+    assert session.take("flight_state", message) == ""
+    result = session.run_requested_trim(steps.append)
+    assert result is not None and result.summary is not None

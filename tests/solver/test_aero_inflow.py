@@ -47,6 +47,7 @@ from solver.aero.inflow import (
     gain_matrix,
     inflow_rates,
     steady_inflow,
+    wake_skew_angle,
 )
 from solver.params import Flight
 from tests.stated import DOCS, stated
@@ -186,3 +187,21 @@ def test_gain_matrix_is_peters_haquang(lambda_0: float, mu: float, lambda_free: 
     coupling.inverse_gain(np.array([lambda_0, 0.0, 0.0]), mu, lambda_free, inverse)
     reference = np.linalg.inv(expected)
     assert np.max(np.abs(inverse - reference)) <= 1e-13 * np.max(np.abs(reference))
+
+
+@pytest.mark.parametrize("mu", [0.0, 1e-9, 0.05])
+def test_upward_flow_through_the_disk_keeps_the_gains_finite(mu: float) -> None:
+    """The windmill state (total inflow up through the disk; found by the node's fuzzing in
+    air: a zero-thrust trim target after a trimmed flight in hover): L and the coupling's
+    L^-1 are finite and inverse to each other (1e-12), and equal those of the same flow
+    downward with the first-harmonic mass flow of the upward one: the skew of the reversed
+    wake. Before, ``atan2(0, lambda < 0) = pi`` divided by ``1 + cos pi = 0``."""
+    lambda_0, lambda_free = -0.01, 0.0
+    L = gain_matrix(lambda_0, mu, lambda_free)
+    assert np.all(np.isfinite(L))
+    Linv = np.empty((3, 3))
+    coupling.inverse_gain(np.array([lambda_0, 0.0, 0.0]), mu, lambda_free, Linv)
+    np.testing.assert_allclose(Linv @ L, np.eye(3), atol=1e-12)
+    down = gain_matrix(-lambda_0, mu, lambda_free)
+    np.testing.assert_allclose(L[:, 0], down[:, 0], rtol=1e-12)  # 1 / V_T: |lambda| alike
+    assert wake_skew_angle(mu, -0.01) == wake_skew_angle(mu, 0.01)
