@@ -182,6 +182,16 @@ def modes_cli(
     _emit(data, as_json, render)
 
 
+StepsPerPeriodOpt = Annotated[
+    int | None,
+    typer.Option(
+        min=8,
+        help="Time steps per forcing period, an integer >= 8 (default: solver.shake."
+        "STEPS_PER_PERIOD, the README's).",
+    ),
+]
+
+
 @app.command("shake")
 def shake_cli(
     preset: PresetArg,
@@ -191,6 +201,15 @@ def shake_cli(
     absorber_frequency: AbsorberFrequencyOpt = None,
     absorber_damping: AbsorberDampingOpt = None,
     absorber_station: AbsorberStationOpt = None,
+    steps_per_period: StepsPerPeriodOpt = None,
+    error_estimate: Annotated[
+        bool,
+        typer.Option(
+            "--error-estimate/--no-error-estimate",
+            help="Repeat the runs at half the steps and report the time-step error (Richardson;"
+            " JSON: discretization_error).",
+        ),
+    ] = True,
     set_: SetOpt = None,
     as_json: JsonOpt = False,
 ) -> None:
@@ -213,6 +232,8 @@ def shake_cli(
             changes=_changes(set_),
             progress=lambda fraction: bar.update(task, completed=fraction),
             status=lambda text: bar.update(task, description=text),
+            steps_per_period=steps_per_period,
+            error_estimate=error_estimate,
         )
 
     def render(d: dict[str, Any]) -> None:
@@ -223,6 +244,15 @@ def shake_cli(
         if d["absorber_stroke_peak_to_peak"] is not None:
             stroke_cm = 100 * d["absorber_stroke_peak_to_peak"]
             typer.echo(f"absorber stroke (p-p)       {stroke_cm:.2f} cm")
+        error = d.get("discretization_error")
+        if error is not None:
+            with_absorber = d["absorber_stroke_peak_to_peak"] is not None
+            key = "moment_ratio" if with_absorber else "baseline_root_lag_moment_amplitude"
+            typer.echo(
+                f"time-step error (est.)      {100 * error[key]:+.3f} % of the "
+                f"{'moment ratio' if with_absorber else 'moment'}"
+                f" ({d['steps_per_period']} steps a period)"
+            )
         for note in d.get("notes", []):
             typer.echo(f"note: {note}")
 
@@ -360,6 +390,22 @@ def sweep_cli(
     workers: WorkersOpt = None,
     force_amplitude: Annotated[float | None, typer.Option(help="shake: force (N).")] = None,
     force_frequency: Annotated[float | None, typer.Option(help="shake: frequency (Hz).")] = None,
+    steps_per_period: Annotated[
+        int | None,
+        typer.Option(
+            min=8,
+            help="shake: time steps per forcing period, an integer >= 8 (default: "
+            "solver.shake.STEPS_PER_PERIOD).",
+        ),
+    ] = None,
+    error_estimate: Annotated[
+        bool,
+        typer.Option(
+            "--error-estimate",
+            help="shake: also the time-step error of each point (its runs repeated at half"
+            " the steps, at that cost; columns discretization_error.*).",
+        ),
+    ] = False,
     absorber_mass: AbsorberMassOpt = None,
     absorber_frequency: AbsorberFrequencyOpt = None,
     absorber_damping: AbsorberDampingOpt = None,
@@ -399,6 +445,7 @@ def sweep_cli(
         "absorber_chord_offset": absorber_chord_offset, "advance_ratio": advance_ratio,
         "thrust_coefficient": thrust_coefficient, "beta1c_deg": beta1c_deg,
         "beta1s_deg": beta1s_deg, "shaft_angle_deg": shaft_angle_deg, "rpm": rpm,
+        "steps_per_period": steps_per_period, "error_estimate": error_estimate or None,
     }  # fmt: skip
     options = {k: v for k, v in given.items() if v is not None}
 

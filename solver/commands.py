@@ -22,7 +22,7 @@ from solver.params import (
     available_presets,
     load_preset,
 )
-from solver.validation import check_non_negative, check_positive, check_real
+from solver.validation import check_integer, check_non_negative, check_positive, check_real
 
 RPM = 2.0 * math.pi / 60.0
 """rad/s per rpm."""
@@ -179,6 +179,8 @@ def shake_command(
     progress: Callable[[float], None] | None = None,
     changes: Mapping[str, Any] | None = None,
     status: Callable[[str], None] | None = None,
+    steps_per_period: int | None = None,
+    error_estimate: bool = False,
 ) -> dict[str, Any]:
     """Sec. III experiment on a preset, with an absorber given by the options or the preset.
 
@@ -198,6 +200,16 @@ def shake_command(
     and shooting iteration (nondecreasing, 1.0 at the end), ``status(text)`` with the same
     calls says which run and what it is doing.
 
+    ``steps_per_period`` (``--steps-per-period``, an integer >= 8) is the time steps per
+    forcing period, default `solver.shake.STEPS_PER_PERIOD`; it is returned. With
+    ``error_estimate`` (``--error-estimate``; the ``shake`` command's default, off here so
+    that sweeps and the design search do not pay for it) both runs are repeated at half the
+    steps and ``discretization_error`` is ``{quantity: estimated relative error}`` (-, signed:
+    ``A_N / A - 1``, Richardson's ``(A_{N/2} - A_N) / (3 A_N)``) for ``moment_ratio``,
+    ``root_lag_moment_amplitude``, ``baseline_root_lag_moment_amplitude`` and, with an
+    absorber, ``absorber_stroke_amplitude`` and ``absorber_stroke_peak_to_peak``
+    (`solver.shake.ShakeResult.discretization_error`); None without the estimate.
+
     Raises
     ------
     solver.shake.NotSteadyError
@@ -208,10 +220,19 @@ def shake_command(
     solver.params.ParameterError
         On a bad option (a usage error; the message names it).
     """
-    from solver.shake import run_shake
+    from solver.shake import STEPS_PER_PERIOD, run_shake
 
     _check_number(force_amplitude, "--force-amplitude", positive=True)
     _check_number(force_frequency, "--force-frequency", positive=True)
+    N = STEPS_PER_PERIOD if steps_per_period is None else steps_per_period
+    check_integer(N, "--steps-per-period", minimum=8)
+    if not isinstance(error_estimate, bool):
+        raise ParameterError(f"--error-estimate: must be true or false, got {error_estimate!r}")
+    if error_estimate and N < 16:
+        raise ParameterError(
+            f"--steps-per-period: the error estimate reruns at half the steps, so it needs "
+            f"at least 16, got {N} (or no estimate: --no-error-estimate)"
+        )
     model = resolve_model(preset, changes)
     absorber = _absorber_from_options(
         model, absorber_mass, absorber_frequency, absorber_damping, absorber_station
@@ -221,6 +242,8 @@ def shake_command(
         force_amplitude_n=force_amplitude,
         force_frequency_hz=force_frequency,
         absorber=absorber,
+        steps_per_period=N,
+        error_estimate=error_estimate,
         progress=progress,
         status=status,
     )
@@ -236,7 +259,7 @@ def shake_command(
             )
         }
         | {k: v for k, v in data.items() if isinstance(v, str | int | float | bool | type(None))}
-        | {"notes": data["notes"]}
+        | {"discretization_error": data["discretization_error"], "notes": data["notes"]}
     )
 
 

@@ -26,6 +26,20 @@ lets the march go on (once per run). Every result says how it was obtained (``me
 ``"march"`` or ``"shooting"``) and whether it is steady; `run_shake` raises
 :class:`NotSteadyError` when neither gives a steady state (unless ``require_steady=False``).
 
+Time step and its error
+-----------------------
+The step is ``dt = 1 / (f N)``, ``N`` steps a forcing period, `STEPS_PER_PERIOD` by default.
+The scheme is second order, so a steady amplitude ``A_N`` is the converged (step-independent)
+``A`` plus ``c / N^2``. ``run_shake(error_estimate=True)`` repeats both runs at ``M = N // 2``
+steps and reports, per quantity, the Richardson estimate of the relative error of ``A_N``,
+
+    e_N = (A_M - A_N) / ((N / M)^2 - 1) / A_N        (-, signed: A_N / A - 1),
+
+(``(A_M - A_N) / (3 A_N)`` for even ``N``). It costs the runs at ``M`` steps on top (fewer
+steps, but more Newton iterations a step: benchmarks/README.md). Where ``c`` changes
+sign with a parameter (the error crosses zero) the estimate is only good to the order of the
+next term; it is meant as the size of the time-step error, not a correction.
+
 Root lag moment (paper Sec. II-G)
 ---------------------------------
 The structural lagwise root bending moment is the generalized elastic force of the root
@@ -76,10 +90,12 @@ from solver.validation import check_integer, check_positive, check_real
 FloatArray = NDArray[np.float64]
 
 __all__ = [
+    "ERROR_ESTIMATE_KEYS",
     "MODEL_ABSORBER",
     "SHAKE_RHO_INF",
     "SHAKE_TOL_RESIDUAL",
     "SHOOTING_TOL",
+    "STEPS_PER_PERIOD",
     "NotSteadyError",
     "ShakeResult",
     "SteadyResponse",
@@ -93,6 +109,21 @@ __all__ = [
 
 N_HARMONICS = 3
 """Harmonics 0..3 of the forcing frequency enter the steady-state test."""
+STEPS_PER_PERIOD = 128
+"""Time steps per forcing period of a shake by default (-), the one default of `run_shake`,
+`steady_response`, `solver.commands.shake_command` (hence the sweeps, the design search and
+`rotor-sim reproduce`) and the CLI: the smallest of those measured that keeps the moment
+ratio, the root lag moment amplitudes and the absorber stroke within 0.5 % of the converged
+values over Fig. 9's range (absorber 3-7 Hz at 5 Hz forcing), with a margin (the table:
+benchmarks/README.md, "Shake: steps per forcing period")."""
+ERROR_ESTIMATE_KEYS = (
+    "moment_ratio",
+    "root_lag_moment_amplitude",
+    "baseline_root_lag_moment_amplitude",
+    "absorber_stroke_amplitude",
+    "absorber_stroke_peak_to_peak",
+)
+"""The quantities of `ShakeResult.discretization_error` (those of the result by these names)."""
 SHOOTING_TOL = 1e-8
 """Criterion of the shooting solve on the scaled period defect (-, `solver.periodic`)."""
 ENVELOPE_PERIODS = 5
@@ -202,11 +233,18 @@ class ShakeResult:
         Shooting only: the scaled period defect of the periodic state (-); None for a march.
     steps_per_period : int
         Time steps per forcing period (``dt = 1 / (f N)``).
+    discretization_error : dict of str to float, or None
+        ``run_shake(error_estimate=True)`` only (None otherwise): for each quantity of
+        `ERROR_ESTIMATE_KEYS` the result has (the strokes only with an absorber), the
+        Richardson estimate of its relative time-step error, ``A_N / A - 1`` (-, signed;
+        module docstring), from the same runs at ``steps_per_period // 2``. The moment ratio
+        of the bare blade alone is exactly 1 (its estimate 0).
     steps, newton_iterations : int
-        Time steps and Newton corrections of both runs together, shooting included (a bare
-        run kept from an earlier call, `BASELINE_MEMORY`, counts those it took then).
+        Time steps and Newton corrections of both runs together, shooting and the error
+        estimate's runs included (a bare run kept from an earlier call, `BASELINE_MEMORY`,
+        counts those it took then).
     wall_time_s : float
-        Wall-clock time of both runs in this call (s; a kept bare run counts 0).
+        Wall-clock time of the runs in this call (s; a kept bare run counts 0).
     notes : tuple of str
         Plain sentences on how each run ended when it was not simply a settled march.
     time_s : ndarray (N,)
@@ -240,6 +278,7 @@ class ShakeResult:
     period_defect: float | None
     baseline_period_defect: float | None
     steps_per_period: int
+    discretization_error: dict[str, float] | None
     steps: int
     newton_iterations: int
     wall_time_s: float
@@ -264,6 +303,8 @@ class ShakeResult:
                 value = value.tolist()
             elif isinstance(value, tuple):
                 value = list(value)
+            elif isinstance(value, dict):
+                value = dict(value)
             elif isinstance(value, Absorber):
                 value = {
                     "mass_kg": value.mass_kg,
@@ -503,7 +544,7 @@ def steady_response(
     force_amplitude_n: float,
     force_frequency_hz: float,
     *,
-    steps_per_period: int = 64,
+    steps_per_period: int = STEPS_PER_PERIOD,
     max_periods: int = 400,
     rtol: float = 1e-4,
     shooting: bool = True,
@@ -637,11 +678,12 @@ def run_shake(
     force_amplitude_n: float,
     force_frequency_hz: float,
     absorber: Absorber | _Default | None = MODEL_ABSORBER,
-    steps_per_period: int = 64,
+    steps_per_period: int = STEPS_PER_PERIOD,
     max_periods: int = 400,
     rtol: float = 1e-4,
     shooting: bool = True,
     require_steady: bool = True,
+    error_estimate: bool = False,
     progress: Callable[[float], None] | None = None,
     status: Callable[[str], None] | None = None,
 ) -> ShakeResult:
@@ -659,8 +701,7 @@ def run_shake(
         The absorber to fit (replacing ``model.absorber``); None runs the bare blade only (the
         result then equals the baseline, ratio 1). Default: the model's own absorber.
     steps_per_period : int
-        Time steps per forcing period (>= 8); 64 resolves 5 Hz to a discrete-frequency error
-        ``(w dt)^2 / 12 = 0.08 %``.
+        Time steps per forcing period (>= 8), default `STEPS_PER_PERIOD`.
     max_periods : int
         Upper bound on the forcing periods marched in each run (>= 2).
     rtol : float
@@ -671,10 +712,15 @@ def run_shake(
     require_steady : bool
         Raise :class:`NotSteadyError` when a run reaches no steady state (default); False
         returns it with ``steady`` False (the last period marched).
+    error_estimate : bool
+        Repeat the runs at ``steps_per_period // 2`` steps (then >= 16) and report the
+        Richardson estimate of the time-step error (`ShakeResult.discretization_error`,
+        module docstring); the runs at half the steps on top.
     progress : callable, optional
         ``progress(fraction)`` after every period and every shooting iteration, fraction in
         [0, 1] of the worst-case work (each run's share: its ``max_periods``, or the
-        shooting); nondecreasing, called with 1.0 at the end.
+        shooting; an error estimate's run half a run's); nondecreasing, called with 1.0 at
+        the end.
     status : callable, optional
         ``status(text)`` with the same calls: which run, and what it is doing (march period
         and harmonic change; shooting iteration and period defect), in words.
@@ -702,6 +748,8 @@ def run_shake(
     rt = check_real(rtol, "rtol", minimum=0.0, maximum=1.0, exclusive_minimum=True)
     if rt >= 1.0:
         raise ParameterError(f"rtol: must be < 1, got {rtol!r}")
+    if not isinstance(error_estimate, bool):
+        raise ParameterError(f"error_estimate: must be True or False, got {error_estimate!r}")
     if absorber is MODEL_ABSORBER:
         chosen = model.absorber
     elif absorber is None or isinstance(absorber, Absorber):
@@ -716,28 +764,39 @@ def run_shake(
     with_absorber = model.with_changes(absorber=chosen)
     bare = model.with_changes(absorber=None)
     n_runs = 2 if chosen is not None else 1
+    M = N // 2
+    if error_estimate and M < 8:
+        raise ParameterError(
+            f"error_estimate: the estimate reruns at steps_per_period // 2, which must be >= 8; "
+            f"steps_per_period is {N}"
+        )
+    # (steps a period, share of the work): the run asked for, then the estimate's
+    plan = [(N, 1.0)] + ([(M, M / N)] if error_estimate else [])
+    total = n_runs * sum(share for _, share in plan)
     done = [0.0]
 
-    def reporter(index: int, run: str) -> Callable[[float, str], None]:
+    def reporter(start: float, share: float, label: str) -> Callable[[float, str], None]:
         def report(fraction: float, text: str) -> None:
-            done[0] = max(done[0], min((index + fraction) / n_runs, 1.0))
+            done[0] = max(done[0], min((start + share * fraction) / total, 1.0))
             if progress is not None:
                 progress(done[0])
             if status is not None:
-                status(f"{_RUN_LABEL[run]}: {text}")
+                status(f"{label}: {text}")
 
         return report
 
-    def one(index: int, run: str, blade: BladeModel) -> SteadyResponse:
+    def one(
+        n: int, run: str, blade: BladeModel, report: Callable[[float, str], None]
+    ) -> SteadyResponse:
         response = steady_response(
             blade,
             F0,
             f,
-            steps_per_period=N,
+            steps_per_period=n,
             max_periods=max_p,
             rtol=rt,
             shooting=shooting,
-            progress=reporter(index, run),
+            progress=report,
         )
         if require_steady and not response.steady:
             raise NotSteadyError(
@@ -745,26 +804,42 @@ def run_shake(
             )
         return response
 
-    key = (bare, F0, f, N, max_p, rt, shooting, require_steady)
-    kept = _baselines.get(key)
-    if kept is None:
-        base = one(0, "baseline", bare)
-        for a in (base.t, base.moment, base.stroke):  # shared by the results that reuse it
-            if a is not None:
-                a.flags.writeable = False
-        while len(_baselines) >= BASELINE_MEMORY:  # the oldest first (dicts keep order)
-            del _baselines[next(iter(_baselines))]
-        _baselines[key] = base
-        base_wall = base.wall_time_s
-    else:
-        base, base_wall = kept, 0.0
-        reporter(0, "baseline")(1.0, "the same bare blade and forcing as an earlier run: kept")
-    run = one(1, "absorber", with_absorber) if chosen is not None else base
-    wall = base_wall + (run.wall_time_s if chosen is not None else 0.0)
+    def pair(n: int, start: float, share: float) -> tuple[SteadyResponse, SteadyResponse, float]:
+        """The bare and the absorber runs at ``n`` steps a period, and their wall time (s)."""
+        extra = "" if n == N else f", {n} steps a period (the error estimate)"
+        key = (bare, F0, f, n, max_p, rt, shooting, require_steady)
+        kept = _baselines.get(key)
+        report = reporter(start, share, _RUN_LABEL["baseline"] + extra)
+        if kept is None:
+            base = one(n, "baseline", bare, report)
+            for a in (base.t, base.moment, base.stroke):  # shared by the results that reuse it
+                if a is not None:
+                    a.flags.writeable = False
+            while len(_baselines) >= BASELINE_MEMORY:  # the oldest first (dicts keep order)
+                del _baselines[next(iter(_baselines))]
+            _baselines[key] = base
+            wall = base.wall_time_s
+        else:
+            base, wall = kept, 0.0
+            report(1.0, "the same bare blade and forcing as an earlier run: kept")
+        if chosen is None:
+            return base, base, wall
+        label = _RUN_LABEL["absorber"] + extra
+        run = one(n, "absorber", with_absorber, reporter(start + share, share, label))
+        return base, run, wall + run.wall_time_s
+
+    base, run, wall = pair(N, 0.0, 1.0)
+    runs = [base] + ([run] if chosen is not None else [])
+    error: dict[str, float] | None = None
+    if error_estimate:
+        coarse_base, coarse_run, coarse_wall = pair(M, n_runs * 1.0, M / N)
+        wall += coarse_wall
+        runs += [coarse_base] + ([coarse_run] if chosen is not None else [])
+        fine = _estimated(base, run, chosen is not None)
+        coarse = _estimated(coarse_base, coarse_run, chosen is not None)
+        error = {k: _richardson(v, coarse[k], N / M) for k, v in fine.items()}
     if progress is not None:
         progress(1.0)
-    steps = base.steps + (run.steps if chosen is not None else 0)
-    iters = base.iterations + (run.iterations if chosen is not None else 0)
     notes = tuple(
         f"{_RUN_LABEL[name]}: {r.note}"
         for name, r in (("baseline", base), ("absorber", run))
@@ -792,8 +867,9 @@ def run_shake(
         period_defect=run.period_defect,
         baseline_period_defect=base.period_defect,
         steps_per_period=N,
-        steps=steps,
-        newton_iterations=iters,
+        discretization_error=error,
+        steps=sum(r.steps for r in runs),
+        newton_iterations=sum(r.iterations for r in runs),
         wall_time_s=wall,
         notes=notes,
         time_s=run.t,
@@ -802,3 +878,26 @@ def run_shake(
         baseline_time_s=base.t,
         baseline_root_lag_moment_nm=base.moment,
     )
+
+
+def _estimated(base: SteadyResponse, run: SteadyResponse, with_absorber: bool) -> dict[str, float]:
+    """The quantities of `ERROR_ESTIMATE_KEYS` of one pair of runs (the strokes only with an
+    absorber), as `run_shake` reports them."""
+    values = {
+        "moment_ratio": run.amplitude / base.amplitude,
+        "root_lag_moment_amplitude": run.amplitude,
+        "baseline_root_lag_moment_amplitude": base.amplitude,
+    }
+    if with_absorber and run.stroke_amplitude is not None and run.stroke_p2p is not None:
+        values["absorber_stroke_amplitude"] = run.stroke_amplitude
+        values["absorber_stroke_peak_to_peak"] = run.stroke_p2p
+    return values
+
+
+def _richardson(fine: float, coarse: float, ratio: float) -> float:
+    """Relative error of ``fine`` (at N steps) estimated from ``coarse`` (at N / ``ratio``)
+    for a second-order scheme: ``(coarse - fine) / (ratio^2 - 1) / fine`` (-; 0 if ``fine``
+    is 0)."""
+    if fine == 0.0:
+        return 0.0
+    return (coarse - fine) / (ratio * ratio - 1.0) / fine

@@ -123,14 +123,18 @@ def shake_history(
     force_amplitude_n: float,
     force_frequency_hz: float,
     duration_s: float,
-    steps_per_period: int = 64,
+    steps_per_period: int | None = None,
 ) -> dict[str, list[float] | None]:
     """The Sec. III run from rest (`solver.shake`'s set-up: `shake_settings`, `tip_force`, a
-    step of ``1 / (f N)``): time (s), root lag moment (N m, blade frame) and absorber stroke
-    (m, None without absorber) at every step end up to ``duration_s``, from 0 at rest."""
+    step of ``1 / (f N)``, N `solver.shake.STEPS_PER_PERIOD` by default): time (s), root lag
+    moment (N m, blade frame) and absorber stroke (m, None without absorber) at every step end
+    up to ``duration_s``, from 0 at rest."""
     from solver.commands import resolve_model
-    from solver.shake import shake_settings, tip_force
+    from solver.shake import STEPS_PER_PERIOD, shake_settings, tip_force
     from solver.simulation import RotorSimulation
+
+    if steps_per_period is None:
+        steps_per_period = STEPS_PER_PERIOD
 
     model = resolve_model(preset).with_changes(absorber=absorber)
     sim = RotorSimulation(

@@ -313,7 +313,7 @@ FIGURES = {
                 lambda d: d["steady_stroke_peak_to_peak_m"],
                 "tests/solver/test_shake.py: the exact linear solution of the Table 1 beam gives "
                 "32.78 cm, 2.4 % below the paper's number; the finite-element model matches "
-                "the exact value (-0.3 %), not the paper's",
+                "the exact value (-0.1 %), not the paper's",
                 scale=100.0,
             ),
         ),

@@ -215,6 +215,72 @@ def test_shake_bad_options_are_usage_errors(args: list[str], message: str) -> No
     assert message in plain(result.output)
 
 
+@pytest.mark.parametrize(
+    ("command", "value", "message"),
+    [
+        ("shake", "4", "--steps-per-period"),
+        ("shake", "12.5", "--steps-per-period"),
+        ("shake", "many", "--steps-per-period"),
+        ("shake", "12", "--steps-per-period: the error estimate reruns at half the steps"),
+        ("sweep", "4", "--steps-per-period"),
+        ("sweep", "64.5", "--steps-per-period"),
+    ],
+)
+def test_bad_steps_per_period_is_a_usage_error_naming_it(
+    command: str, value: str, message: str
+) -> None:
+    """An integer >= 8 (and >= 16 with the shake's error estimate, its default): anything
+    else exits 2 with a message naming the option, before any run."""
+    args = [command, "uniform-blade", "--force-amplitude", "1000", "--force-frequency", "5"]
+    if command == "sweep":
+        args += ["--analysis", "shake", "--vary", "absorber_mass=6", "--workers", "0"]
+    result = runner.invoke(app, [*args, "--steps-per-period", value])
+    assert result.exit_code == 2, result.output
+    assert message in plain(result.output)
+
+
+@pytest.mark.slow
+def test_steps_per_period_and_the_error_estimate_reach_shake_and_sweep() -> None:
+    """``--steps-per-period`` is the run's (reported back); ``shake`` reports the error
+    estimate by default and not with ``--no-error-estimate``; a sweep reports it only with
+    ``--error-estimate``, the same numbers in its columns as ``shake`` gives; a sweep point
+    varying ``steps_per_period`` below 8 fails in its row, naming the option."""
+    shake = [
+        "shake", "uniform-blade", "--force-amplitude", "1000", "--force-frequency", "5",
+        "--absorber-mass", "6", "--absorber-frequency", "5", "--steps-per-period", "16",
+    ]  # fmt: skip
+    data = json.loads(invoke(*shake, "--json").output)
+    assert data["steps_per_period"] == 16
+    error = data["discretization_error"]
+    assert set(error) == {
+        "moment_ratio", "root_lag_moment_amplitude", "baseline_root_lag_moment_amplitude",
+        "absorber_stroke_amplitude", "absorber_stroke_peak_to_peak",
+    }  # fmt: skip
+    human = invoke(*shake).output
+    assert f"time-step error (est.)      {100 * error['moment_ratio']:+.3f} %" in human
+    assert (
+        json.loads(invoke(*shake, "--no-error-estimate", "--json").output)["discretization_error"]
+        is None
+    )
+    sweep = [
+        "sweep", "uniform-blade", "--analysis", "shake", "--force-amplitude", "1000",
+        "--force-frequency", "5", "--absorber-mass", "6", "--workers", "0", "--json",
+        "--vary", "absorber_frequency=5",
+    ]  # fmt: skip
+    row = json.loads(invoke(*sweep, "--steps-per-period", "16", "--error-estimate").output)["rows"][
+        0
+    ]
+    assert row["error"] == "" and row["steps_per_period"] == 16
+    assert row["discretization_error.moment_ratio"] == error["moment_ratio"]
+    plain_row = json.loads(invoke(*sweep, "--steps-per-period", "16").output)["rows"][0]
+    assert plain_row["discretization_error"] is None
+    assert plain_row["moment_ratio"] == data["moment_ratio"]
+    out = invoke(*sweep[:-1], "steps_per_period=4,16", "--absorber-frequency", "5").output
+    bad = json.loads(out)["rows"]
+    assert "--steps-per-period: must be an integer >= 8" in bad[0]["error"]
+    assert bad[1]["error"] == ""
+
+
 def test_calibrate_writes_a_preset_that_puts_the_mode_on_target(tmp_path: Path) -> None:
     """Reference: for the nonrotating, unpitched cantilever the lag stiffness matrix is
     proportional to EI_lag and the mass matrix does not depend on it, so f_1L ~ sqrt(EI_lag)

@@ -31,6 +31,7 @@ from rotor_sim_node.replay import DEFAULT_CLOCK_HZ, publish_command
 from solver.bench import bench_model
 from solver.commands import design_command, trim_command
 from solver.params import load_preset
+from solver.shake import STEPS_PER_PERIOD
 from solver.simulation import RotorSimulation
 from solver.system import BladeSystem
 from solver.trim import THRUST_TOLERANCE, TILT_TOLERANCE_RAD
@@ -55,6 +56,8 @@ def test_the_defaults_the_readme_states() -> None:
     assert threshold == 100.0 * search.restart_threshold
     (n_dof,) = stated(README, "(outputs included; (N) DOF, one BLAS thread")
     assert n_dof == BladeSystem(bench_model(300.0)).n_dof
+    (steps,) = stated(README, "`shake` steps the blade (N) steps a forcing period by default")
+    assert steps == STEPS_PER_PERIOD
 
 
 def test_the_azimuth_step_in_time() -> None:

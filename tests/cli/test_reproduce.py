@@ -21,6 +21,7 @@ from typer.testing import CliRunner
 from rotor_sim_node.cli import app
 from solver.commands import modes_command, shake_command
 from solver.reproduce import FIGURES, TABLES, reproduce, selection
+from solver.shake import STEPS_PER_PERIOD
 
 runner = CliRunner()
 
@@ -145,9 +146,10 @@ def test_fig15_stroke_is_shake_commands(cheap: tuple[Path, dict]) -> None:
     assert claim["paper_value"] == pytest.approx(33.6)
     assert claim["ours"] == pytest.approx(100.0 * data["absorber_stroke_peak_to_peak"], rel=1e-9)
     history = json.loads((out / "fig15.json").read_text())
-    assert len(history["time_s"]) == len(history["stroke_m"]) == 10 * 5 * 64 + 1
+    n = STEPS_PER_PERIOD  # the shake's default, the history's too
+    assert len(history["time_s"]) == len(history["stroke_m"]) == 10 * 5 * n + 1
     assert history["time_s"][-1] == pytest.approx(10.0)
-    late = history["stroke_m"][-64:]  # the last period of the march from rest: near steady
+    late = history["stroke_m"][-n:]  # the last period of the march from rest: near steady
     assert max(late) - min(late) == pytest.approx(data["absorber_stroke_peak_to_peak"], rel=0.02)
 
 

@@ -30,13 +30,15 @@ no steady state within rtol raises `solver.shake.NotSteadyError`.
 The finite-element model differs from the reference by (a) rotary inertia, I_lag = 0.2 kg m in
 Table 1: the test model sets it to 0 (with it the FE baseline rises by 0.3 %, 14 741 against
 14 694 N m, measured); (b) the geometric and inertial nonlinear terms (second order in the
-tip amplitude of a few cm; not measured separately); (c) the 10-element mesh; (d) the Newmark
-time step, 64 per period: the discrete steady state is the exact response at the warped
-frequency ``(2 / dt) tan(w dt / 2)``, 0.08 % high, amplified about 2.5x near the 1L resonance
-(estimate, < 0.3 %). Tolerance 3 % on amplitudes, ratios and strokes (the brief's), which
-covers all four with a wide margin. Measured (rtol 1e-3): baseline +0.19 %; 6 kg tip: moment
--0.4 %, ratio -0.6 %, stroke -0.3 %; 10 kg: ratio -0.4 %; f_a = 4 Hz: ratio +0.01 %;
-f_a = 6.5 Hz: ratio -1.0 %, stroke -0.6 %; x_a = 5 m: ratio -0.7 %, stroke -0.4 %.
+tip amplitude of a few cm; not measured separately); (c) the 10-element mesh; (d) the
+generalized-alpha time step, `solver.shake.STEPS_PER_PERIOD` (128) per period: a second-order
+error, within 0.5 % of the converged answer over Fig. 9's range (benchmarks/README.md, and
+`test_the_default_step_is_within_half_a_percent_of_the_converged_answer` below). Tolerance
+3 % on amplitudes, ratios and strokes (the brief's), which covers all four with a wide
+margin. Measured (rtol 1e-3, 128 steps a period): baseline +0.10 %; 6 kg tip: moment -0.16 %,
+ratio -0.27 %, stroke -0.07 %; 10 kg: ratio -0.11 %; f_a = 4 Hz: ratio -0.06 %; f_a = 6.5 Hz:
+ratio -0.42 %, stroke -0.23 %; x_a = 5 m: ratio -0.33 %, stroke -0.15 % (at 64 steps a period
+they were +0.19 %; -0.4, -0.6, -0.3 %; -0.4 %; +0.01 %; -1.0, -0.6 %; -0.7, -0.4 %).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -51,6 +54,8 @@ import pytest
 from solver.commands import shake_command
 from solver.params import Absorber, BladeModel, ParameterError, load_preset
 from solver.shake import (
+    ERROR_ESTIMATE_KEYS,
+    STEPS_PER_PERIOD,
     NotSteadyError,
     ShakeResult,
     forget_baselines,
@@ -192,6 +197,78 @@ def test_absorber_cases(
     assert _rel(run.stroke_p2p, ref.stroke_p2p) < RTOL_MATCH
 
 
+# ------------------------------------------------------------------- the time step's error
+FIG9_ABSORBER_KG, FIG9_DAMPING = 10.0, 0.1  # Fig. 9: 10 kg, zeta_a 0.1, at the tip
+
+
+def _fig9(frequency_hz: float, **kwargs) -> ShakeResult:
+    """Fig. 9's shake on the uniform-blade preset as shipped (rotary inertia, 1 % damping)."""
+    return run_shake(
+        load_preset("uniform-blade"),
+        force_amplitude_n=F0,
+        force_frequency_hz=F_HZ,
+        absorber=Absorber(FIG9_ABSORBER_KG, frequency_hz, FIG9_DAMPING, 6.0),
+        **kwargs,
+    )
+
+
+def test_the_error_estimate_is_richardson_of_the_run_at_half_the_steps() -> None:
+    """``discretization_error`` at N = 16 is ``(A_8 - A_16) / (3 A_16)`` of the runs made
+    separately at 8 and 16 steps a period, for every quantity of ERROR_ESTIMATE_KEYS; the
+    quantities themselves are the N = 16 run's; the estimate's steps are counted and its
+    progress joins on; without an absorber the ratio's estimate is 0 and the strokes have
+    none."""
+    coarse_settings: dict[str, Any] = dict(max_periods=200, rtol=1e-3)
+    seen: list[float] = []
+    est = _fig9(
+        5.5, steps_per_period=16, error_estimate=True, progress=seen.append, **coarse_settings
+    )
+    assert seen[-1] == 1.0 and all(0.0 <= a <= b <= 1.0 for a, b in itertools.pairwise(seen))
+    fine = _fig9(5.5, steps_per_period=16, **coarse_settings)
+    coarse = _fig9(5.5, steps_per_period=8, **coarse_settings)
+    assert fine.discretization_error is None
+    error = est.discretization_error
+    assert error is not None and sorted(error) == sorted(ERROR_ESTIMATE_KEYS)
+    for key in ERROR_ESTIMATE_KEYS:
+        a16, a8 = getattr(fine, key), getattr(coarse, key)
+        assert getattr(est, key) == a16
+        assert error[key] == pytest.approx((a8 - a16) / (3.0 * a16), rel=1e-12, abs=1e-15)
+    assert est.steps == fine.steps + coarse.steps
+    assert est.to_dict()["discretization_error"] == error
+    bare = run_shake(
+        load_preset("uniform-blade"), force_amplitude_n=F0, force_frequency_hz=F_HZ,
+        absorber=None, steps_per_period=16, error_estimate=True, **coarse_settings,
+    )  # fmt: skip
+    assert bare.discretization_error is not None
+    assert bare.discretization_error["moment_ratio"] == 0.0
+    assert sorted(bare.discretization_error) == sorted(ERROR_ESTIMATE_KEYS[:3])
+    assert bare.discretization_error["baseline_root_lag_moment_amplitude"] == pytest.approx(
+        error["baseline_root_lag_moment_amplitude"], rel=1e-12
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("f_a", [5.5, 6.75])
+def test_the_default_step_is_within_half_a_percent_of_the_converged_answer(f_a: float) -> None:
+    """Over Fig. 9's range the default run (`STEPS_PER_PERIOD`) is within 0.5 % of the
+    converged value, the Richardson extrapolation of runs at 192 and 384 steps a period,
+    ``A_384 + (A_384 - A_192) / 3``, for every quantity of ERROR_ESTIMATE_KEYS; and its error
+    estimate has the sign of the true error and 0.3 to 3 times its size wherever that error
+    is above 0.05 % (below, both are small and the steady-state test's 1e-4 blurs them)."""
+    default = _fig9(f_a, error_estimate=True)
+    assert default.steps_per_period == STEPS_PER_PERIOD
+    medium, fine = _fig9(f_a, steps_per_period=192), _fig9(f_a, steps_per_period=384)
+    error = default.discretization_error
+    assert error is not None
+    for key in ERROR_ESTIMATE_KEYS:
+        converged = getattr(fine, key) + (getattr(fine, key) - getattr(medium, key)) / 3.0
+        true = getattr(default, key) / converged - 1.0
+        assert abs(true) < 0.005, (key, true)
+        assert abs(error[key]) < 0.005, (key, error[key])
+        if abs(true) > 5e-4:
+            assert 0.3 < error[key] / true < 3.0, (key, error[key], true)
+
+
 # ----------------------------------------------------------------------------- bookkeeping
 def test_not_steady_is_reported() -> None:
     """Two periods cannot reach rtol 1e-6 from rest: with shooting off and a steady state not
@@ -287,6 +364,8 @@ def test_progress_and_shapes() -> None:
         (dict(force_frequency_hz=math.inf), "force_frequency_hz"),
         (dict(steps_per_period=4), "steps_per_period"),
         (dict(steps_per_period=64.0), "steps_per_period"),
+        (dict(error_estimate=1), "error_estimate"),
+        (dict(steps_per_period=15, error_estimate=True), "error_estimate"),
         (dict(max_periods=1), "max_periods"),
         (dict(rtol=0.0), "rtol"),
         (dict(rtol=1.5), "rtol"),
