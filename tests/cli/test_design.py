@@ -36,13 +36,14 @@ optimum from the closed form, and each is checked on its own:
 
 The slow naive twin (`two_mass_response`, brute force on a fine grid of designs) is the
 two-mass system with exactly 1 and 2: the same seven frequencies, the same primary damping,
-the same mu. Its optimum is the reference for the search (3 only): measured, the search lands
-+0.05 % in frequency and +0.3 % in damping from it (tolerances 0.3 % and 3 %), its worst-case
-moment +0.9 % from the twin's ``L k_1 |X_1|`` (tolerance 2 %; the beam's distributed mass) and
-its excursion -0.1 % from the twin's stroke amplitude. Against Den Hartog (1 and 2 as well)
+the same mu. Its optimum is the reference for the search (3 only): measured (128 steps a
+forcing period), the search lands +0.06 % in frequency and -0.3 % in damping from it
+(tolerances 0.3 % and 3 %), its worst-case moment +0.9 % from the twin's ``L k_1 |X_1|``
+(tolerance 2 %; the beam's distributed mass) and its excursion +0.3 % from the twin's stroke
+amplitude. Against Den Hartog (1 and 2 as well)
 the twin is at +0.05 % and -6.8 % (each alone: 2 % damping over a continuous band -0.9 % and
 +1.4 %; the seven frequencies with an undamped primary +1.3 % and -20 %: the worst case is
-flat in the damping); the search, at +0.09 % and -6.6 %, is asserted within 0.5 % and 10 % of
+flat in the damping); the search, at +0.10 % and -7.1 %, is asserted within 0.5 % and 10 % of
 the closed form.
 
 Also: a tight stroke limit moves the optimum to more damping and a larger moment, with the
@@ -215,8 +216,8 @@ def test_the_search_finds_the_tuned_mass_damper_optimum(case: Case, free: dict) 
     """The search's optimum against the twin (same objective; tolerances 0.3 % in frequency,
     3 % in damping, 2 % in the worst moment and its excursion) and Den Hartog's closed form
     (0.5 % and 10 %: the twin's own offset, -6.8 % in damping, plus the search's tolerance).
-    Measured: +0.05 %, +0.3 %, +0.9 %, -0.1 % against the twin; +0.09 % and -6.6 % against Den
-    Hartog; 19 designs (9 grid, 10 COBYQA), 133 shake runs."""
+    Measured (128 steps a forcing period): +0.06 %, -0.3 %, +0.9 %, +0.3 % against the twin;
+    +0.10 % and -7.1 % against Den Hartog; 29 designs (9 grid, 20 COBYQA), 203 shake runs."""
     f_dh, z_dh = den_hartog(MU)
     f_tw, z_tw, j_tw, s_tw = twin_optimum(np.array(case.forcing_hz) / case.f1_hz, ZETA_P, MU)
     o = free["optimum"]
@@ -247,8 +248,8 @@ def test_a_tight_stroke_limit_moves_the_optimum_to_more_damping(case: Case, free
     """A limit of 90 % of the free optimum's excursion: the search's optimum keeps within it
     (every state), takes more damping (x1.1 at least) and a larger worst moment, and is the
     twin's optimum under the same limit: frequency within 0.5 %, damping within 3 %, moment
-    within 2 % (measured +0.1 %, +-0.1 %, +0.9 % on the kernels tried; the twin's damping
-    there is 1.29 times the free optimum's). The trade-off curve rises monotonically as the
+    within 2 % (measured +0.1 %, +0.1 %, +1.0 % at 128 steps a period; the twin's damping
+    there is 1.27 times the free optimum's). The trade-off curve rises monotonically as the
     allowed stroke shrinks."""
     limit = 0.9 * free["optimum"]["worst_excursion_m"]
     # 40 designs: with 20 the constrained search stops on the way, where round-off (the BLAS
