@@ -187,7 +187,7 @@ StepsPerPeriodOpt = Annotated[
     typer.Option(
         min=8,
         help="Time steps per forcing period, an integer >= 8 (default: solver.shake."
-        "STEPS_PER_PERIOD, the README's).",
+        "STEPS_PER_PERIOD, see the README).",
     ),
 ]
 
