@@ -94,6 +94,7 @@ __all__ = [
     "MODEL_ABSORBER",
     "SHAKE_RHO_INF",
     "SHAKE_TOL_RESIDUAL",
+    "SHOOTING_MAX_ITERATIONS",
     "SHOOTING_TOL",
     "STEPS_PER_PERIOD",
     "NotSteadyError",
@@ -126,6 +127,12 @@ ERROR_ESTIMATE_KEYS = (
 """The quantities of `ShakeResult.discretization_error` (those of the result by these names)."""
 SHOOTING_TOL = 1e-8
 """Criterion of the shooting solve on the scaled period defect (-, `solver.periodic`)."""
+SHOOTING_MAX_ITERATIONS = 20
+"""Newton iterations of the shooting solve before it gives up (-): twice `solver.periodic`'s
+default, for the undamped absorber tuned to the forcing (Fig. 12's zeta_a = 0 point), whose
+period map is nearly singular and whose Newton iterations contract slowly before the
+quadratic end, the more so the finer the step (benchmarks/README.md, "Shake: steps per
+forcing period")."""
 ENVELOPE_PERIODS = 5
 """Periods of the envelope (largest change) in `periods_to_settle`: longer than the beats of
 a free mode against the forcing (3 periods for the uniform blade's 1L at 5 Hz)."""
@@ -524,7 +531,14 @@ def _shoot(
             f"(criterion {it.tol:.0e}), {it.period_maps} period maps",
         )
 
-    solve = find_periodic_state(twin, N, march.snapshot(), tol=SHOOTING_TOL, progress=on_iteration)
+    solve = find_periodic_state(
+        twin,
+        N,
+        march.snapshot(),
+        tol=SHOOTING_TOL,
+        max_iterations=SHOOTING_MAX_ITERATIONS,
+        progress=on_iteration,
+    )
     recorder = _Recorder(N, model.absorber is not None)
     failure = solve.message
     if solve.converged:

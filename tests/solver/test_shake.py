@@ -413,6 +413,19 @@ def test_periods_to_settle() -> None:
     assert periods_to_settle([1e-5] * 20, 1e-4) == 0.0
 
 
+@pytest.mark.slow
+def test_an_undamped_absorber_tuned_to_the_forcing_is_shot_at_the_default_step() -> None:
+    """Fig. 12's zeta_a = 0 point (6 kg, 5 Hz at the tip of the shipped blade): the march
+    never settles and the shooting's Newton iterations contract slowly at the default step
+    (`solver.shake.SHOOTING_MAX_ITERATIONS`); the periodic state is found, not an error."""
+    result = run_shake(
+        load_preset("uniform-blade"), force_amplitude_n=F0, force_frequency_hz=F_HZ,
+        absorber=Absorber(6.0, 5.0, 0.0, 6.0),
+    )  # fmt: skip
+    assert result.method == "shooting" and result.steady
+    assert result.moment_ratio < 0.01  # the undamped absorber's antiresonance
+
+
 def test_undamped_blade_steady_state_by_shooting() -> None:
     """Issue 7, item 6: without structural damping the bare blade's free vibration never
     decays (the march alone gave a ratio of 0.49 after 400 periods and called it a result).
