@@ -228,8 +228,8 @@ def test_the_search_finds_the_tuned_mass_damper_optimum(case: Case, free: dict) 
     """The search's optimum against the twin (same objective; tolerances 0.3 % in frequency,
     3 % in damping, 2 % in the worst moment and its excursion) and Den Hartog's closed form
     (0.5 % and 10 %: the twin's own offset, -6.8 % in damping, plus the search's tolerance).
-    Measured: +0.05 %, +0.3 %, +0.9 %, -0.1 % against the twin; +0.09 % and -6.6 % against Den
-    Hartog; 19 designs (9 grid, 10 COBYQA), 133 shake runs."""
+    Measured (128 steps a forcing period): +0.06 %, -0.3 %, +0.9 %, +0.3 % against the twin;
+    +0.10 % and -7.1 % against Den Hartog; 29 designs (9 grid, 20 COBYQA), 203 shake runs."""
     f_dh, z_dh = den_hartog(MU)
     f_tw, z_tw, j_tw, s_tw = twin_optimum(np.array(case.forcing_hz) / case.f1_hz, ZETA_P, MU)
     o = free["optimum"]
@@ -243,9 +243,7 @@ def test_the_search_finds_the_tuned_mass_damper_optimum(case: Case, free: dict) 
     assert abs(f / f_dh - 1.0) < 0.005, (f, f_dh)
     assert abs(z / z_dh - 1.0) < 0.10, (z, z_dh)
     # docs/design.md's table, as measured (within what the BLAS kernels move a search by)
-    df, dz, dj = stated(
-        DESIGN_MD, "| search vs twin | +(N) % | +(N) % | +(N) % (the beam's mass) |"
-    )
+    df, dz, dj = stated(DESIGN_MD, "| search vs twin | +(N) % | (N) % | +(N) % (the beam's mass) |")
     assert df.holds(100 * (f / f_tw - 1), abs_tol=0.1) and dz.holds(
         100 * (z / z_tw - 1), abs_tol=0.5
     )
@@ -277,8 +275,8 @@ def test_a_tight_stroke_limit_moves_the_optimum_to_more_damping(case: Case, free
     """A limit of 90 % of the free optimum's excursion: the search's optimum keeps within it
     (every state), takes more damping (x1.1 at least) and a larger worst moment, and is the
     twin's optimum under the same limit: frequency within 0.5 %, damping within 3 %, moment
-    within 2 % (measured +0.1 %, +-0.1 %, +0.9 % on the kernels tried; the twin's damping
-    there is 1.29 times the free optimum's). The trade-off curve rises monotonically as the
+    within 2 % (measured +0.1 %, +0.1 %, +1.0 % at 128 steps a period; the twin's damping
+    there is 1.27 times the free optimum's). The trade-off curve rises monotonically as the
     allowed stroke shrinks."""
     limit = 0.9 * free["optimum"]["worst_excursion_m"]
     # 40 designs: with 20 the constrained search stops on the way, where round-off (the BLAS

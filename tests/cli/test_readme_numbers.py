@@ -53,6 +53,7 @@ from solver.design import (
 from solver.flight import PERIODIC_RTOL
 from solver.params import Flight, TrimLimits, load_preset
 from solver.settings import BLADE_RHO_INF
+from solver.shake import STEPS_PER_PERIOD
 from solver.simulation import MAX_SUBSTEPS, RotorSimulation
 from solver.system import BladeSystem
 from solver.trim import THRUST_TOLERANCE, TILT_TOLERANCE_RAD
@@ -77,6 +78,8 @@ def test_the_defaults_the_readme_states() -> None:
     assert threshold == 100.0 * search.restart_threshold
     (n_dof,) = stated(README, "(outputs included; (N) DOF, one BLAS thread")
     assert n_dof == BladeSystem(bench_model(300.0)).n_dof
+    (steps,) = stated(README, "`shake` steps the blade (N) steps a forcing period by default")
+    assert steps == STEPS_PER_PERIOD
 
 
 def test_the_azimuth_step_in_time() -> None:
