@@ -150,7 +150,7 @@ def test_a_flight_state_the_step_refuses_takes_its_trim_request_with_it(model) -
         trim_enabled=True, thrust_coefficient_target=0.0,
     )  # fmt: skip
     assert session.take("flight_state", message) == ""  # in range at reception
-    steps = []
+    steps: list[Any] = []
     assert session.run_requested_trim(steps.append) is None
     assert [r.out for r in steps] == [None] and "rotor_speed_rad_s" in steps[0].problem
     assert session.counters.rejected["flight_state"] == 1
