@@ -255,16 +255,20 @@ class FlightSession:
     # --- trims and steps -------------------------------------------------------------------
     def trim(self, flight: Flight, progress: Callable[[Any], None] | None = None) -> TrimmedRotor:
         """Trim to ``flight`` (`RotorSimulation.trim`), then restart the revolution recorder.
-        Trimmed, the flight is the one to return to; not trimmed (a target out of reach), the
-        session returns to the last good flight and holds its controls (`recover`)."""
+        Trimmed, the flight is the one to return to; on target but not yet periodic (a
+        transient still settling when the revolutions ran out), it flies on at the trimmed
+        controls and becomes a good flight once steady (`STEADY_REVOLUTIONS`); not trimmed
+        otherwise (a target out of reach, a failed step), the session returns to the last
+        good flight and holds its controls (`recover`)."""
         result = self.sim.trim(flight, progress=progress)
         self.counters.trim_converged = result.converged
         self.counters.trim_message = result.message
         self.recorder.restart()
         self.last_trim = result
+        self._steady = 0
         if result.converged:
             self._keep_good()
-        else:
+        elif not result.on_target:
             self.recover(f"not trimmed to {_flight_text(flight)}: {result.message}")
         return result
 
@@ -279,6 +283,8 @@ class FlightSession:
         session returned to) and its status for TrimState."""
         if result.converged:
             return self.controls_rad, result.message
+        if result.on_target:
+            return self.controls_rad, f"on target, not yet periodic: {result.message}; flying on"
         return self.controls_rad, f"not trimmed: {result.message}; {self.counters.last_recovery}"
 
     def envelope_problem(self, out: Outputs) -> str:

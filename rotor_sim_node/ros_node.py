@@ -748,6 +748,8 @@ class RotorSimNode(Node):
         theta = ", ".join(f"{math.degrees(v):.3f}" for v in controls)
         if result.converged:
             self.get_logger().info(f"{result.message}: controls ({theta}) deg, holding them")
+        elif result.on_target:
+            self.get_logger().warning(f"{status}; controls ({theta}) deg")
         else:
             self.get_logger().error(f"NOT trimmed: {status}; controls ({theta}) deg")
 

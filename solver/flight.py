@@ -211,6 +211,9 @@ class TrimmedRotor:
     flight: Flight
     wall_time_s: float
     message: str = ""
+    on_target: bool = False
+    """The last revolution met the targets (C_T and tilts within the tolerances): when not
+    ``converged``, the response was still settling (not yet periodic), the controls right."""
 
     def to_json(self) -> dict[str, Any]:
         """The ``rotor-sim trim --json`` object (N m, m, deg; NaN as None)."""
@@ -353,7 +356,7 @@ def trim_rotor(
             previous, summary = summary, done
             change = periodic_change(previous, summary, periodic_index, floors)
 
-    converged = False
+    converged = on_target = False
     pushing = 0  # revolutions in a row that Eq. 16 pushed a control past its limit
     same_controls = False  # the revolution flown had the controls of the one before
     for revolution in range(1, max_revolutions + 1):
@@ -406,6 +409,8 @@ def trim_rotor(
                     extrapolated = True
         same_controls = bool(np.array_equal(x_next, x))
         x = x_next
+    # on target when the revolutions ran out (not stopped by a failure or the envelope)
+    on_target = converged or (on_target and bool(history) and not message)
     if converged:
         result = trim_result(True, np.asarray(history[-1].controls_rad), y, history, message)
     elif not history:
@@ -430,6 +435,7 @@ def trim_rotor(
         flight=flight,
         wall_time_s=time.perf_counter() - started,
         message=message,
+        on_target=on_target,
     )
 
 

@@ -12,6 +12,7 @@ transient has rung out: issue 16's first item).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -165,3 +166,23 @@ def test_a_flight_state_the_step_refuses_takes_its_trim_request_with_it(model) -
     assert session.take("flight_state", message) == ""
     result = session.run_requested_trim(steps.append)
     assert result is not None and result.summary is not None
+
+
+def test_a_trim_on_target_but_still_settling_flies_on(model, monkeypatch) -> None:
+    """A trim whose revolutions ran out on target but before the response was periodic (seen
+    from a disturbed state: a torsion transient the fuzzing in air excited) keeps its
+    controls and flies on, not kept as a good flight yet; one off target returns to the last
+    good flight. The trim's own verdicts are `trim_rotor`'s (``on_target``)."""
+    session = FlightSession(model, STEP_DEG, "trim")
+    trimmed = session.trim(session.flight)
+    assert trimmed.converged and trimmed.on_target
+    settling = dataclasses.replace(trimmed, converged=False, on_target=True, message="settling")
+    monkeypatch.setattr(session.sim, "trim", lambda flight, progress=None: settling)
+    recoveries = session.counters.recoveries
+    session.trim(session.flight)
+    assert session.counters.recoveries == recoveries
+    assert session.trim_outcome(settling)[1].startswith("on target, not yet periodic")
+    off = dataclasses.replace(settling, on_target=False, message="out of reach")
+    monkeypatch.setattr(session.sim, "trim", lambda flight, progress=None: off)
+    session.trim(session.flight)
+    assert session.counters.recoveries == recoveries + 1

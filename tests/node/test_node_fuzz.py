@@ -645,3 +645,175 @@ def test_an_int_beyond_the_float_range_raises_input_error() -> None:
     )
     with pytest.raises(InputError, match="collective_rad"):
         cv.pitch_inputs(msg)
+
+
+# --- level 2 in air: the trimmed rotor, fuzzed flight states, and back --------------------
+AIR_NODE = {"azimuth_step_deg": 4.0, "air_loads": True, "control_mode": "trim", "lockstep": True}
+REVOLUTION_STEPS = 90  # at 4 deg
+
+
+def air_bursts(other: str) -> Any:
+    """Bursts of flight states (valid ones, which reach the aerodynamics and, with
+    ``trim_enabled``, the trim, and fuzzed ones) and ``other`` messages (pitch controls,
+    ignored in trim mode, or absorber commands, valid and fuzzed)."""
+    flight = flight_values().flatmap(
+        lambda v: node_rotor_speed().map(lambda w: {**v, "rotor_speed_rad_s": w})
+    )
+    fuzzed = {"pitch_controls": pitch_values(), "absorber_command": absorber_values()}
+    one = st.one_of(
+        st.tuples(st.just("flight_state"), st.one_of(valid_values("flight_state"), flight)),
+        st.tuples(st.just(other), st.one_of(valid_values(other), fuzzed[other])),
+    )
+    return st.lists(one, min_size=1, max_size=6)
+
+
+def _baseline_flight_state(sim_node: Any) -> FlightState:
+    """The preset's flight state as a trim request, at the model's rotor speed."""
+    flight, model = sim_node.session.model.flight, sim_node.session.model
+    return FlightState(
+        advance_ratio=flight.advance_ratio,
+        shaft_angle_rad=flight.shaft_angle_rad,
+        rotor_speed_rad_s=model.rotor.rotor_speed_rad_s,
+        air_density_kg_m3=flight.air_density_kg_m3,
+        trim_enabled=True,
+        thrust_coefficient_target=flight.thrust_coefficient,
+        beta_1c_target_rad=flight.beta_1c_rad,
+        beta_1s_target_rad=flight.beta_1s_rad,
+    )
+
+
+def _one_per_rev(trimmed: Any) -> float:
+    return float(trimmed.to_json()["root_lag_moment_harmonics"]["1"])
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+@settings(NODE_SETTINGS, max_examples=10)
+@given(burst=air_bursts("pitch_controls"), steps=st.integers(1, 2 * REVOLUTION_STEPS))
+def test_node_in_air_takes_fuzzed_flight_states_and_comes_back(
+    ros_context: Context,
+    executor: SingleThreadedExecutor,
+    client: Client,
+    burst: list[tuple[str, dict[str, Any]]],
+    steps: int,
+) -> None:
+    run_air_burst(ros_context, executor, client, "stiff-inplane-baseline", burst, steps)
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+@settings(NODE_SETTINGS, max_examples=10)
+@given(burst=air_bursts("absorber_command"), steps=st.integers(1, 2 * REVOLUTION_STEPS))
+def test_node_with_an_absorber_in_air_takes_fuzzed_commands_and_comes_back(
+    ros_context: Context,
+    executor: SingleThreadedExecutor,
+    client: Client,
+    burst: list[tuple[str, dict[str, Any]]],
+    steps: int,
+) -> None:
+    """As above with the 1/rev absorber preset and fuzzed absorber commands (a tuning below
+    the rotor speed runs away: the envelope returns the node); back with its preset tuning."""
+    run_air_burst(ros_context, executor, client, "stiff-inplane-1rev-absorber", burst, steps)
+
+
+def run_air_burst(
+    ros_context: Context,
+    executor: SingleThreadedExecutor,
+    client: Client,
+    preset: str,
+    burst: list[tuple[str, dict[str, Any]]],
+    steps: int,
+) -> None:
+    """The baseline rotor with the air loads on, trimmed at start (control_mode trim): a burst
+    of flight states (advance ratio, shaft angle, density and rotor speed reach the
+    aerodynamics; ``trim_enabled`` ones the trim, targets in reach or not) and pitch controls,
+    then ``advance``. It answers, with finite loads; every refusal is counted as at level 2; a
+    step it cannot take or a flight beyond the envelope returns it to a good flight (counted),
+    never a crash. Then the preset's flight state as a trim request (and the preset's absorber
+    tuning): the node comes back, the trim on target (converged, or still settling when its
+    revolutions ran out: a torsion transient at 13/rev the burst excited decays by only 1.6 %
+    a revolution at 4 deg, `FlightSession.trim` flies on) and the 1/rev root lag moment the
+    start-up trim's within 2 %: the trim's periodicity test bounds the change per revolution
+    by 1e-3, and 1L (1 % damping) shrinks a transient by only 1.1 a revolution, so up to
+    1e-3 / (1 - 1 / 1.1) = 1.1 % of one may remain (seen: 1.1 %), plus 0.2 % between trims."""
+    from rotor_sim_node.ros_node import RotorSimNode
+
+    params = {**AIR_NODE, "preset": preset}
+    sim_node = RotorSimNode(
+        context=ros_context, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()]
+    )
+    executor.add_node(sim_node)
+    try:
+        session = sim_node.session
+        has_absorber = session.has_absorber
+        assert session.last_trim is not None and session.last_trim.converged
+        start_nm = _one_per_rev(session.last_trim)
+        handled = _count_callbacks(sim_node)
+        assert spin_until(
+            executor,
+            lambda: (
+                all(p.get_subscription_count() > 0 for p in client.publishers.values())
+                and client.advance.service_is_ready()
+            ),
+        )
+        rejected_before = dict(sim_node.counters.rejected)
+        refused: Counter = Counter()
+        for topic, values in burst:
+            if isinstance(expected_reception(topic, values, has_absorber), str):
+                refused[topic] += 1
+            client.publishers[topic].publish(_message(TYPES[topic], values))
+        sent = Counter(topic for topic, _ in burst)
+        assert spin_until(executor, lambda: handled == sent), (handled, sent)
+        for topic in TYPES:
+            got = sim_node.counters.rejected[topic] - rejected_before[topic]
+            assert got == refused[topic], (topic, got, refused[topic], burst)
+
+        future = client.advance.call_async(Advance.Request(steps=steps))
+        assert spin_until(executor, future.done, 300.0), "advance did not answer"
+        reply = future.result()
+        assert reply.success or reply.message, reply
+        for name, value in vars_of(reply.loads).items():
+            assert math.isfinite(value), (name, value)
+        counters = sim_node.counters
+        if counters.recoveries:
+            _event("returned to a good flight")
+        if session.last_trim is not None and not session.last_trim.converged:
+            _event("a trim that did not converge")
+
+        # sane inputs again: the node comes back
+        client.publishers["flight_state"].publish(_baseline_flight_state(sim_node))
+        sane = Counter({"flight_state": 1})
+        absorber = session.model.absorber
+        if absorber is not None:
+            tuning = AbsorberCommand(
+                tuning_mode=AbsorberCommand.TUNE_BY_FREQUENCY,
+                natural_frequency_hz=absorber.natural_frequency_hz,
+                damping_ratio=absorber.damping_ratio,
+            )
+            client.publishers["absorber_command"].publish(tuning)
+            sane["absorber_command"] = 1
+        assert spin_until(executor, lambda: handled == sent + sane), (handled, sent + sane)
+        future = client.advance.call_async(Advance.Request(steps=REVOLUTION_STEPS))
+        assert spin_until(executor, future.done, 300.0), "advance did not answer"
+        reply = future.result()
+        assert reply.success, reply.message
+        assert session.last_trim is not None and session.last_trim.on_target, (
+            session.last_trim.message if session.last_trim else None
+        )
+        if not session.last_trim.converged:
+            _event("back on target, not yet periodic")
+        flight = session.model.flight
+        inputs = sim_node.sim.inputs
+        assert inputs.advance_ratio == flight.advance_ratio
+        assert inputs.shaft_angle_rad == flight.shaft_angle_rad
+        assert inputs.air_density_kg_m3 == flight.air_density_kg_m3
+        assert inputs.rotor_speed_rad_s == session.model.rotor.rotor_speed_rad_s
+        if absorber is not None:
+            assert inputs.absorber_natural_frequency_hz == absorber.natural_frequency_hz
+            assert inputs.absorber_damping_ratio == absorber.damping_ratio
+        assert _one_per_rev(session.last_trim) == pytest.approx(start_nm, rel=0.02)
+        for name, value in vars_of(reply.loads).items():
+            assert math.isfinite(value), (name, value)
+    finally:
+        executor.remove_node(sim_node)
+        sim_node.destroy_node()
