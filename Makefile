@@ -51,8 +51,13 @@ lint: setup
 typecheck: setup
 	$(BIN)/mypy
 
+# The tests without a ROS graph on both cores (pytest-xdist, a test file per worker: a module's
+# fixtures are built once), then those with one (marker `ros`) in one process: their graphs,
+# real-time pacing and subprocesses are not shared between workers.
+PYTEST_WORKERS ?= 2
 pytest: setup
-	$(BIN)/pytest
+	$(BIN)/pytest -m "not ros" -n $(PYTEST_WORKERS) --dist loadfile
+	$(BIN)/pytest -m ros
 
 # The numerics-sensitive tests (marker `numerics`: eigen solves, stability, LAPACK results
 # compared within their error bounds, the sample recording's resimulation) again under forced
@@ -62,7 +67,8 @@ PORTABLE_CORETYPES ?= Sandybridge Prescott
 test-portable: setup
 	@for coretype in $(PORTABLE_CORETYPES); do \
 	  echo "OPENBLAS_CORETYPE=$$coretype $(BIN)/pytest -m numerics"; \
-	  OPENBLAS_CORETYPE=$$coretype $(BIN)/pytest -q -m numerics || exit 1; \
+	  OPENBLAS_CORETYPE=$$coretype $(BIN)/pytest -q -m numerics -n $(PYTEST_WORKERS) \
+	    --dist loadfile || exit 1; \
 	done
 
 test: lint typecheck pytest test-portable

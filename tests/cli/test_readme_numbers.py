@@ -321,7 +321,17 @@ def test_reproduce_all_differs_from_the_paper_only_where_the_readme_says(
          ["1/rev moment ratio, 6.6 Hz, 1 % damping"]),
         ("| Fig. 27: ratio, largest load state | about 50 % | (N) %",
          ["1/rev moment ratio in the largest load state swept"]),
-        ("| 10.75 Hz (0.25 Hz grid); (N) % |", ["2/rev moment absorbed at 10.5 Hz, 5 % damping"]),
+        ("| 10.5 Hz; about 94 % | (N) Hz (0.25 Hz grid); (N) % |",
+         ["2/rev absorber tuning frequency (smallest ratio of the sweep)",
+          "2/rev moment absorbed at 10.5 Hz, 5 % damping"]),
+        ("| 2.22 / 13.2 / 6.68 / 41.8 / 23.8 Hz | (N) / (N) / (N) / (N) / (N) |",
+         [f"Table 2, {mode}" for mode in ("1F", "2F", "1L", "2L", "1T")]),
+        ("| 5 Hz (the excitation) | (N) Hz (best of 0.5 Hz grid)",
+         ["tuning frequency (smallest ratio of the sweep)"]),
+        ("| about 6.6 Hz | (N) Hz (best of 0.2 Hz grid)",
+         ["1/rev absorber tuning frequency f_a0 (smallest ratio of the sweep)"]),
+        ("| 10-15 % chord backward | (N) % |",
+         ["static backward offset of the absorber, 1 % damping"]),
         ("| Fig. 32: absorbed, largest load state | about 90 % | (N) % |",
          ["2/rev moment absorbed in the largest load state swept"]),
         ("| the formula | (N) N m, the formula's within 0.5 % |",
@@ -330,6 +340,15 @@ def test_reproduce_all_differs_from_the_paper_only_where_the_readme_says(
     for pattern, quantities in rows:
         for figure, quantity in zip(stated(doc, pattern), quantities, strict=True):
             assert figure.holds(ours[quantity], rel=2e-3), (quantity, figure, ours[quantity])
+    # Fig. 19's ratio is the Sec. IV trims' (tests/solver/test_section4.py checks the figure
+    # docs/section-iv.md states against its cold trims): within 1.5 %, as the sweep starts
+    # trims warm (within their tolerances, about 1 % of the 1/rev moment, solver.sweep)
+    (section_iv_ratio,) = stated(
+        DOCS / "section-iv.md", "| 1/rev ratio, 6.6 Hz, 1 % (Figs. 19, 21) | about 0.50 | (N) ("
+    )
+    fig19 = ours["1/rev moment ratio, 6.6 Hz, 1 % damping"] / 100.0
+    assert fig19 == pytest.approx(section_iv_ratio, rel=0.015)
+    assert (tmp_path / "report" / "fig19.png").stat().st_size > 10_000
 
 
 def test_the_out_of_reach_example_of_the_docs() -> None:

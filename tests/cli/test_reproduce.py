@@ -11,7 +11,6 @@ Fig. 15's stroke against `shake_command` (tests/solver/test_shake.py), and (slow
 from __future__ import annotations
 
 import json
-import math
 import struct
 from pathlib import Path
 
@@ -198,18 +197,3 @@ def test_all_covers_the_issue_list() -> None:
     assert [n for kind, n in items if kind == "table"] == [2, 4]
     assert [n for n in wanted if FIGURES[n].compute is None] == [22, 33]
     assert all(TABLES[n].compute is not None for n in (2, 4))
-
-
-@pytest.mark.slow
-def test_fig19_ratio_is_the_section4_trims(tmp_path: Path) -> None:
-    """Fig. 19 (coarse, 5 dampings + the baseline, serial): the 1 % ratio beside the paper's
-    'about 50 %' equals tests/reference/section4_cases.py's within 1.5 % (the sweep starts
-    trims warm: within their tolerances, about 1 % of the 1/rev moment, solver.sweep)."""
-    from tests.reference.section4_cases import ABSORBER_1REV, TrimCache
-
-    summary = reproduce([("figure", 19)], tmp_path, workers=0)
-    (claim,) = summary["items"][0]["claims"]
-    reference = TrimCache().ratio(ABSORBER_1REV, 1, absorber_damping=0.01)
-    assert claim["ours"] / 100.0 == pytest.approx(reference, rel=0.015)
-    assert claim["agrees"] and math.isfinite(claim["difference"])
-    _check_png(tmp_path / "fig19.png")
