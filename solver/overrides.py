@@ -31,6 +31,8 @@ def model_to_dict(model: BladeModel) -> dict[str, Any]:
     out["hinges"] = data.pop("hinges")
     absorber = data.pop("absorber")
     if absorber is not None:
+        if absorber["stroke_limit_m"] is None:  # derived from the section (TOML has no null)
+            del absorber["stroke_limit_m"]
         out["absorber"] = absorber
     damping = data.pop("damping")
     out["damping"] = {"modes": list(damping["modes"]), "ratio": damping["ratio"]}

@@ -127,6 +127,16 @@ class Hinges:
         return self.d_of_m + self.d_fl_m + self.d_lp_m
 
 
+STOP_STIFFNESS_N_M1_5 = 2.0e7
+"""Default contact stiffness of the absorber's end stops (N/m^1.5): a 6 kg absorber pressed
+on its stop by its centrifugal force at 300 rpm and 0.1 m, ``m_a Omega^2 eta`` = 592 N,
+penetrates ``(592 / k_c)^(2/3)`` = 0.96 mm (1 % of a 0.1 m stroke limit); the contact's
+tangent stiffness there, ``3/2 k_c d^(1/2)`` = 9.3e5 N/m, makes a 63 Hz oscillation of the
+mass on the stop, 29 steps of 1 deg at 300 rpm per period (docs/aeroelastic-rotor.md)."""
+STOP_DAMPING_S_M = 0.2
+"""Default Hunt-Crossley damping of the end stops (s/m): restitution about 0.8 at 1 m/s."""
+
+
 @dataclass(frozen=True)
 class Absorber:
     """The 1-DOF chordwise absorber (Sec. II-D, Eq. 14)."""
@@ -140,6 +150,16 @@ class Absorber:
     """Span station x_a from the pitch hinge (m)."""
     initial_offset_m: float = 0.0
     """Initial chordwise position y_a0 from the pitch axis, toward the leading edge (m)."""
+    stroke_limit_m: float | None = None
+    """Half-width of the cavity the mass moves in, about y_a0 (m): its end stops are at
+    ``y_a = +/- stroke_limit_m`` (`solver.terms.end_stops`). None: the distance from y_a0 to
+    the nearer edge of the section (`BladeModel.absorber_stroke_limit_m`)."""
+    stop_stiffness_n_m1_5: float = STOP_STIFFNESS_N_M1_5
+    """Contact stiffness k_c of the end stops (N/m^1.5): ``F = k_c d^(3/2) (1 + 3/2 alpha
+    d_dot)``, d the penetration beyond a stop (m)."""
+    stop_damping_s_m: float = STOP_DAMPING_S_M
+    """Hunt-Crossley damping alpha of the end stops (s/m): the coefficient of restitution of
+    an impact at speed v is about ``1 - alpha v``; 0 for an elastic stop."""
 
     def __post_init__(self) -> None:
         check_positive(self.mass_kg, "mass_kg")
@@ -147,6 +167,10 @@ class Absorber:
         check_non_negative(self.damping_ratio, "damping_ratio")
         check_non_negative(self.station_m, "station_m")
         check_real(self.initial_offset_m, "initial_offset_m")
+        if self.stroke_limit_m is not None:
+            check_positive(self.stroke_limit_m, "stroke_limit_m")
+        check_positive(self.stop_stiffness_n_m1_5, "stop_stiffness_n_m1_5")
+        check_non_negative(self.stop_damping_s_m, "stop_damping_s_m")
 
     @property
     def stiffness_n_m(self) -> float:
@@ -353,6 +377,15 @@ class BladeModel:
                 "absorber.station_m",
                 f"{self.absorber.station_m} m is beyond the blade tip at {self.length_m} m",
             )
+            if self.absorber.stroke_limit_m is None:
+                leading, trailing = self.section_edges_m
+                require(
+                    -trailing < self.absorber.initial_offset_m < leading,
+                    "absorber.initial_offset_m",
+                    f"{self.absorber.initial_offset_m} m is outside the section (leading edge "
+                    f"{leading:g} m ahead of the pitch axis, trailing edge {trailing:g} m "
+                    "behind): give absorber.stroke_limit_m",
+                )
         require(
             isinstance(self.point_masses, tuple)
             and all(isinstance(p, PointMass) for p in self.point_masses),
@@ -382,6 +415,29 @@ class BladeModel:
     def length_m(self) -> float:
         """Beam length from the pitch hinge to the tip (m)."""
         return self.segments[-1].x_end_m
+
+    @property
+    def section_edges_m(self) -> tuple[float, float]:
+        """Distances of the leading edge ahead of and the trailing edge behind the pitch axis
+        (m): ``c/4 + ac_offset`` and ``3c/4 - ac_offset`` (the aerodynamic centre at the
+        quarter chord, ``aerodynamic_center_offset_m`` ahead of the pitch axis)."""
+        c, ac = self.rotor.chord_m, self.aerodynamic_center_offset_m
+        return 0.25 * c + ac, 0.75 * c - ac
+
+    @property
+    def absorber_stroke_limit_m(self) -> float:
+        """Half-width of the absorber's cavity about y_a0 (m): ``absorber.stroke_limit_m``, or
+        by default the distance from y_a0 to the nearer edge of the section
+        (`section_edges_m`), so that the mass stays inside the section: 0.1 m for the Sec. IV
+        presets (chord 0.4 m, y_a0 = 0 on the pitch axis at the quarter chord). NaN without
+        absorber."""
+        a = self.absorber
+        if a is None:
+            return math.nan
+        if a.stroke_limit_m is not None:
+            return a.stroke_limit_m
+        leading, trailing = self.section_edges_m
+        return min(leading - a.initial_offset_m, trailing + a.initial_offset_m)
 
     @property
     def blade_mass_kg(self) -> float:

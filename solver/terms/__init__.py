@@ -48,6 +48,7 @@ TERMS = (
     "elastic",
     "inertia",
     "absorber",
+    "end_stops",
     "aerodynamics",
     "point_masses",
     "hinges",

@@ -14,6 +14,7 @@ from solver.terms import (
     aerodynamics,
     applied,
     elastic,
+    end_stops,
     hinges,
     inertia,
     point_masses,
@@ -26,6 +27,7 @@ SEGMENTS = (
     "elastic",
     "inertia",
     "absorber",
+    "end_stops",
     "aerodynamics",
     "point_masses",
     "hinges",
@@ -52,18 +54,21 @@ def residual(floats, ints, q, qd, qdd, r):  # pragma: no cover - numba
         absorber.residual(f, i, step, q, qd, qdd, r)
     if is_active(ints, 4):
         f, i = segment(floats, ints, 4)
-        aerodynamics.residual(f, i, step, q, qd, qdd, r)
+        end_stops.residual(f, i, step, q, qd, qdd, r)
     if is_active(ints, 5):
         f, i = segment(floats, ints, 5)
-        point_masses.residual(f, i, step, q, qd, qdd, r)
+        aerodynamics.residual(f, i, step, q, qd, qdd, r)
     if is_active(ints, 6):
         f, i = segment(floats, ints, 6)
-        hinges.residual(f, i, step, q, qd, qdd, r)
+        point_masses.residual(f, i, step, q, qd, qdd, r)
     if is_active(ints, 7):
         f, i = segment(floats, ints, 7)
-        structural_damping.residual(f, i, step, q, qd, qdd, r)
+        hinges.residual(f, i, step, q, qd, qdd, r)
     if is_active(ints, 8):
         f, i = segment(floats, ints, 8)
+        structural_damping.residual(f, i, step, q, qd, qdd, r)
+    if is_active(ints, 9):
+        f, i = segment(floats, ints, 9)
         applied.residual(f, i, step, q, qd, qdd, r)
 
 
@@ -86,8 +91,8 @@ def residual_tangent(floats, ints, q, qd, qdd, r, M, C, K):  # pragma: no cover 
     on2 = is_active(ints, 2)
     f3, i3 = segment(floats, ints, 3)  # absorber
     on3 = is_active(ints, 3)
-    f4, i4 = segment(floats, ints, 4)  # aerodynamics
-    on4 = is_active(ints, 4)
+    f5, i5 = segment(floats, ints, 5)  # aerodynamics
+    on5 = is_active(ints, 5)
     for e in range(_elements.n_elements(i0)):
         _elements.gather(f0, i0, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc)
         if on1:
@@ -102,20 +107,23 @@ def residual_tangent(floats, ints, q, qd, qdd, r, M, C, K):  # pragma: no cover 
             absorber.element_residual_tangent(
                 f3, i3, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
             )
-        if on4:
+        if on5:
             aerodynamics.element_residual_tangent(
-                f4, i4, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
+                f5, i5, step, e, q, qd, qdd, local, local_dofs, f_loc, X_loc
             )
         _elements.scatter_tangent(local_dofs, f_loc, X_loc, r, M, C, K)
-    if is_active(ints, 5):
-        f, i = segment(floats, ints, 5)
-        point_masses.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
+    if is_active(ints, 4):
+        f, i = segment(floats, ints, 4)
+        end_stops.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
     if is_active(ints, 6):
         f, i = segment(floats, ints, 6)
-        hinges.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
+        point_masses.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
     if is_active(ints, 7):
         f, i = segment(floats, ints, 7)
-        structural_damping.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
+        hinges.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
     if is_active(ints, 8):
         f, i = segment(floats, ints, 8)
+        structural_damping.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)
+    if is_active(ints, 9):
+        f, i = segment(floats, ints, 9)
         applied.residual_tangent(f, i, step, q, qd, qdd, r, M, C, K)

@@ -56,7 +56,8 @@ RPM300 = 300.0 * math.pi / 30.0  # rad/s
 
 
 def _model(rotor_speed_rad_s: float) -> BladeModel:
-    """Uniform blade, 6 elements, undamped absorber (6 kg, 6.6 Hz) at 5.7 m, y_a0 = 3 cm.
+    """Uniform blade, 6 elements, undamped absorber (6 kg, 6.6 Hz) at 5.7 m, y_a0 = 3 cm, its
+    cavity (1 m) wider than its motion (the end stops' energy: tests/solver/test_end_stops.py).
 
     (At 300 rpm a 5 Hz absorber would have zero net chordwise stiffness, ``k_a = m_a Omega^2``;
     6.6 Hz is the paper's 1/rev tuning, Sec. IV-B.)
@@ -64,7 +65,7 @@ def _model(rotor_speed_rad_s: float) -> BladeModel:
     base = load_preset("uniform-blade")
     return base.with_changes(
         damping=StructuralDamping(),
-        absorber=Absorber(6.0, 6.6, 0.0, 5.7, initial_offset_m=0.03),
+        absorber=Absorber(6.0, 6.6, 0.0, 5.7, initial_offset_m=0.03, stroke_limit_m=1.0),
         rotor=Rotor(radius_m=6.0, rotor_speed_rad_s=rotor_speed_rad_s, n_blades=4, chord_m=0.4),
         n_elements=6,
     )

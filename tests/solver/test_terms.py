@@ -29,6 +29,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 
 import numpy as np
@@ -61,7 +62,12 @@ FD_CASES = [
     "rich",
     "dense-damping",
     "aerodynamics",
+    "absorber-forward-stop",
+    "absorber-rear-stop",
 ]
+STOP_CASES = {"absorber-forward-stop": 1.0, "absorber-rear-stop": -1.0}
+"""The absorber case with its stroke 4 mm beyond the forward (+) or rear (-) stop of a 3 cm
+cavity, moving into it at 0.5 m/s (`solver.terms.end_stops`: damped, unclamped)."""
 
 
 def _dense_damping() -> tuple[BladeSystem, float]:
@@ -86,6 +92,13 @@ def _case(name: str) -> tuple[BladeSystem, float]:
         aero = BladeSystem(model)
         aero.controls = system.controls
         return aero, t
+    if name in STOP_CASES:
+        system, t = _system("absorber")
+        assert system.model.absorber is not None
+        absorber = dataclasses.replace(system.model.absorber, stroke_limit_m=0.03)
+        on_stop = BladeSystem(system.model.with_changes(absorber=absorber))
+        on_stop.controls = system.controls
+        return on_stop, t
     return _system(name)
 
 
@@ -131,12 +144,18 @@ def _term_functions(packed: PackedTerms, name: str, n: int):
     return residual, tangent
 
 
-def _state(system: BladeSystem, seed: int):
+def _state(system: BladeSystem, seed: int, stop: float = 0.0):
+    """Random moderate state (``test_system``'s sizes); ``stop`` +1 / -1: the stroke 4 mm
+    beyond that stop of the cavity (`STOP_CASES`), moving into it at 0.5 m/s."""
     rng = np.random.default_rng(seed)
     s = np.array([SIZE[k] for k in system.dofs.kinds])
     q = s * rng.uniform(-1.0, 1.0, s.size)
     qd = 10.0 * s * rng.uniform(-1.0, 1.0, s.size)
     qdd = 100.0 * s * rng.uniform(-1.0, 1.0, s.size)
+    if stop:
+        ia = system.dofs.absorber_index
+        q[ia] = stop * (system.model.absorber_stroke_limit_m + 0.004)
+        qd[ia] = stop * 0.5
     return s, q, qd, qdd
 
 
@@ -151,7 +170,7 @@ def test_each_term_tangent_matches_finite_differences_of_its_residual(case: str)
     system, t = _case(case)
     packed = _packed(system, t)
     n = system.n_dof
-    s, q, qd, qdd = _state(system, FD_CASES.index(case) + 31)
+    s, q, qd, qdd = _state(system, FD_CASES.index(case) + 31, STOP_CASES.get(case, 0.0))
     checked = []
     for name in TERMS:
         if not packed.is_active(name) or name == "applied":
@@ -160,6 +179,9 @@ def test_each_term_tangent_matches_finite_differences_of_its_residual(case: str)
         r_tan, M, C, K = tangent(q, qd, qdd)
         r_plain = residual(q, qd, qdd)
         size_r = float(np.max(np.abs(r_tan)))
+        if name == "end_stops" and case not in STOP_CASES:  # inside the cavity: no force
+            assert not (np.any(r_tan) or np.any(r_plain) or np.any(M) or np.any(C) or np.any(K))
+            continue
         assert size_r > 0.0, name
         assert float(np.max(np.abs(r_plain - r_tan))) <= 1e-12 * size_r, name
         for key, A in (("M", M), ("C", C), ("K", K)):
