@@ -332,6 +332,11 @@ def trim_cli(
                 f"absorber stroke p-p   {100 * d['absorber_stroke_peak_to_peak']:.2f} cm,"
                 f" mean position {100 * d['absorber_offset_mean']:.2f} cm (+ toward the LE)"
             )
+        if d.get("absorber_on_stop_fraction") is not None:
+            typer.echo(
+                f"absorber on stops     {100 * d['absorber_on_stop_fraction']:.1f} % of the last"
+                " revolution"
+            )
         typer.echo(f"wall time {d['wall_time_s']:.1f} s; {d['message']}")
         if d.get("saved_state"):
             typer.echo(f"saved the state to {d['saved_state']}")
@@ -441,6 +446,13 @@ def sweep_cli(
 
     def render(d: dict[str, Any]) -> None:
         typer.echo(f"{len(d['rows'])} points, {d['failed']} failed, {d['cancelled']} cancelled")
+        on_stops = [r for r in d["rows"] if r.get("absorber_on_stop_fraction")]
+        if on_stops:
+            typer.echo(
+                f"{len(on_stops)} points with the absorber on its end stops (up to"
+                f" {100 * max(r['absorber_on_stop_fraction'] for r in on_stops):.1f} % of the last"
+                " revolution)"
+            )
         for row in d["rows"]:
             if row["error"] and row["error"] != CANCELLED:
                 typer.echo(f"failed: {row['error']}", err=True)
@@ -835,10 +847,17 @@ def design_cli(
                 f" {100 * d['max_stroke_m']:.2f} cm,"
                 f" stroke p-p {100 * o['stroke_peak_to_peak_m']:.2f} cm"
             )
+            if o.get("absorber_on_stop_fraction"):
+                typer.echo(
+                    f"absorber on stops {100 * o['absorber_on_stop_fraction']:.1f} % of the last"
+                    " revolution (the worst state)"
+                )
             for s in o["states"]:
+                on_stop = s.get("absorber_on_stop_fraction")
                 typer.echo(
                     f"  {state_label(s['state'])}: {s['moment_nm']:.1f} N m, excursion"
                     f" {100 * s['excursion_m']:.2f} cm"
+                    + (f", on stops {100 * on_stop:.1f} %" if on_stop else "")
                 )
         typer.echo("trade-off (worst excursion cm -> worst moment N m, f_a0 Hz, zeta_a):")
         for p in d["pareto"]:

@@ -333,7 +333,9 @@ def trim_command(
     ``controls_deg``, ``thrust_coefficient``, ``beta1c_deg``, ``beta1s_deg``,
     ``root_lag_moment_harmonics`` (N m, 1..4/rev, hub frame), ``tip_lag_moment_mean`` (N m),
     ``absorber_stroke_peak_to_peak`` and ``absorber_offset_mean`` (m, None without absorber),
-    ``wall_time_s``, the history of every revolution and a ``message``) plus ``preset`` and,
+    ``absorber_on_stop_fraction`` (of the last revolution on the end stops, -),
+    ``wall_time_s``, the history of every revolution, a ``message`` and, unconverged, its
+    ``cause`` (`solver.flight.unperiodic_cause`)) plus ``preset`` and,
     with ``save_state``, ``saved_state`` (the file: `solver.snapshots`). A target out of
     reach ends with ``converged`` false and the history, not an exception.
     ``progress(solver.flight.TrimProgress)`` after every revolution. ``initial_controls_deg``
@@ -681,6 +683,11 @@ def design_command(
             "worst_moment_nm": best.worst_moment_nm,
             "worst_excursion_m": best.worst_excursion_m,
             "stroke_peak_to_peak_m": max(s["stroke_peak_to_peak_m"] for s in best.states),
+            "absorber_on_stop_fraction": max(
+                (s["absorber_on_stop_fraction"] or 0.0 for s in best.states), default=0.0
+            )
+            if analysis == "trim"
+            else None,
             "worst_state": None if worst is None else best.states[worst]["state"],
             "stage": best.stage,
             "states": best.states,

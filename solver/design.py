@@ -153,7 +153,9 @@ class Evaluation:
         Per state, in the order of the state set: ``state`` (its options), ``moment_nm``
         (the harmonic's amplitude, N m), ``stroke_peak_to_peak_m``, ``offset_mean_m`` (m),
         ``excursion_m`` (m, module docstring), ``moment_ratio`` (shake: against the blade
-        without absorber; None for trim) and ``error`` ("" if it ran).
+        without absorber; None for trim), ``absorber_on_stop_fraction`` (trim: of the last
+        revolution on the absorber's end stops, -; None for shake) and ``error`` ("" if it
+        ran).
     error : str
         "" when every state ran, else the first state's failure.
     """
@@ -361,7 +363,8 @@ class _Evaluator:
     ) -> dict[str, Any]:
         result: dict[str, Any] = {
             "state": dict(state), "moment_nm": None, "stroke_peak_to_peak_m": None,
-            "offset_mean_m": None, "excursion_m": None, "moment_ratio": None, "error": "",
+            "offset_mean_m": None, "excursion_m": None, "moment_ratio": None,
+            "absorber_on_stop_fraction": None, "error": "",
         }  # fmt: skip
         if row is None:
             result["error"] = "not run (interrupted)"
@@ -382,6 +385,7 @@ class _Evaluator:
             if mean is None:
                 result["error"] = "no absorber offset in the output"
                 return result
+            result["absorber_on_stop_fraction"] = row.get("absorber_on_stop_fraction")
         else:  # nonrotating: no centrifugal offset, the absorber moves about its initial place
             mean = self.preset_offset if design.chord_offset_m is None else design.chord_offset_m
             result["moment_ratio"] = row.get("moment_ratio")
@@ -708,6 +712,7 @@ def design_rows(result: DesignResult, max_stroke_m: float) -> list[dict[str, Any
             row[f"excursion_m[{label}]"] = s["excursion_m"]
             row[f"stroke_peak_to_peak_m[{label}]"] = s["stroke_peak_to_peak_m"]
             row[f"offset_mean_m[{label}]"] = s["offset_mean_m"]
+            row[f"absorber_on_stop_fraction[{label}]"] = s["absorber_on_stop_fraction"]
         row["error"] = e.error
         rows.append(row)
     return rows

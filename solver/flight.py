@@ -31,6 +31,7 @@ blade in vacuum (`solver.modes`).
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import time
 from collections.abc import Callable
@@ -71,9 +72,10 @@ TRIM_CHANNELS = (
     "tip_lag_moment_nm",
     "stroke_m",
     "chordwise_position_m",
+    "on_stop",
 )
-"""The outputs summarized per revolution while trimming (N m, m; the last two only with an
-absorber)."""
+"""The outputs summarized per revolution while trimming (N m, m, and 0 / 1 for on a stop;
+the last three only with an absorber)."""
 PERIODIC_CHANNELS = TRIM_CHANNELS[:4]
 """The channels whose harmonics must settle (the chordwise position is the stroke moved)."""
 PERIODIC_FLOOR = {
@@ -208,13 +210,18 @@ class TrimmedRotor:
     flight: Flight
     wall_time_s: float
     message: str = ""
+    cause: str = ""
+    """Unconverged: what kept the response from being periodic (`unperiodic_cause`), also at
+    the end of ``message``; empty when trimmed or when none was found."""
+    max_stroke_m: float = math.nan
+    """The largest ``|y_a|`` of the last revolution (m; NaN without absorber)."""
 
     def to_json(self) -> dict[str, Any]:
         """The ``rotor-sim trim --json`` object (N m, m, deg; NaN as None)."""
         t, s = self.trim, self.summary
         harmonics: dict[str, float | None] = {}
         phases: dict[str, float | None] = {}
-        tip_mean = stroke_pp = offset_mean = None
+        tip_mean = stroke_pp = offset_mean = on_stop = None
         if s is not None:
             lag = s.of("root_lag_moment_hub_nm")
             amplitude, phase = lag["amplitude"], lag["phase_rad"]
@@ -228,6 +235,7 @@ class TrimmedRotor:
             if "stroke_m" in k:
                 stroke_pp = _number(float(h.peak_to_peak[k["stroke_m"]]))
                 offset_mean = _number(float(h.mean[k["chordwise_position_m"]]))
+                on_stop = _number(s.on_stop_fraction)
         f = self.flight
         return {
             "converged": self.converged,
@@ -245,9 +253,11 @@ class TrimmedRotor:
             "tip_lag_moment_mean": tip_mean,
             "absorber_stroke_peak_to_peak": stroke_pp,
             "absorber_offset_mean": offset_mean,
+            "absorber_on_stop_fraction": on_stop,
             "wall_time_s": self.wall_time_s,
             "periodic_change": _number(self.change),
             "message": self.message,
+            "cause": self.cause,
             "flight": {
                 "advance_ratio": f.advance_ratio,
                 "thrust_coefficient_target": f.thrust_coefficient,
@@ -291,7 +301,70 @@ def trim_rotor(
     ``thrust_tolerance``, both tilts within ``tilt_tolerance_rad`` (the issue's 1e-5 and
     0.01 deg by default). The simulation is left at the end
     of the last revolution, the controls in force. A step that fails ends the trim
-    unconverged with its message; it never raises for a target out of reach."""
+    unconverged with its message; it never raises for a target out of reach.
+
+    With an absorber (its end stops on), the trim is first flown with the stops off: the
+    start from rest throws the absorber about, and a lightly damped one that meets its stops
+    there can keep rattling between them, a periodic motion of its own beside the one of the
+    free absorber (6.6 Hz, 1 %: the free periodic stroke stays 4 mm inside its 0.1 m
+    cavity, stable with the stops on, but the start reaches 0.102 m and the trim with the
+    stops rattles on; docs/aeroelastic-rotor.md). When that free trim converges with the
+    stroke of its last revolution inside the cavity, its periodic state is the one with the
+    stops too (they exert no force inside) and it is the result. Otherwise (the stroke beyond
+    the cavity, or more than `RUNAWAY_STROKE_LIMITS` limits on the way: it stops there) the
+    simulation returns to where it started and the trim is flown again with the stops on,
+    from the free trim's controls when it converged; the result is that trim's, its wall
+    time both."""
+    started = time.perf_counter()
+    options: dict[str, Any] = dict(
+        initial_controls_rad=initial_controls_rad, max_revolutions=max_revolutions,
+        periodic_rtol=periodic_rtol, accelerate=accelerate, thrust_tolerance=thrust_tolerance,
+        tilt_tolerance_rad=tilt_tolerance_rad, progress=progress,
+    )  # fmt: skip
+    model = sim.model
+    if model.absorber is None or not sim.end_stops_active:
+        return _trim(sim, flight, **options)
+    limit = model.absorber_stroke_limit_m
+    start = sim.snapshot()
+    sim.end_stops_active = False
+    try:
+        free = _trim(sim, flight, runaway_m=RUNAWAY_STROKE_LIMITS * limit, **options)
+    finally:
+        sim.end_stops_active = True
+    if free.converged and free.max_stroke_m <= limit:
+        return dataclasses.replace(free, wall_time_s=time.perf_counter() - started)
+    sim.restore(start)
+    if free.converged:
+        options["initial_controls_rad"] = free.trim.controls_rad
+    result = _trim(sim, flight, **options)
+    return dataclasses.replace(result, wall_time_s=time.perf_counter() - started)
+
+
+RUNAWAY_STROKE_LIMITS = 3.0
+"""The free first attempt of a trim with an absorber (`trim_rotor`) ends when the stroke
+exceeds this many stroke limits (-): a static runaway, whose free trim would end in a failed
+step metres away."""
+
+
+class _Runaway(Exception):
+    """The absorber's stroke beyond ``runaway_m`` in a trim's free attempt."""
+
+
+def _trim(
+    sim: RotorSimulation,
+    flight: Flight | None = None,
+    *,
+    initial_controls_rad: Any = None,
+    max_revolutions: int = DEFAULT_MAX_REVOLUTIONS,
+    periodic_rtol: float = PERIODIC_RTOL,
+    accelerate: bool = True,
+    thrust_tolerance: float = THRUST_TOLERANCE,
+    tilt_tolerance_rad: float = TILT_TOLERANCE_RAD,
+    progress: Callable[[TrimProgress], None] | None = None,
+    runaway_m: float = math.inf,
+) -> TrimmedRotor:
+    """One trim of `trim_rotor` as the stops are set in ``sim``; ``runaway_m`` (m): a stroke
+    beyond it ends the trim unconverged (no cause sought: the free attempt)."""
     from solver.simulation import INPUT_LIMITS, NO_CHANGE, Inputs, StepFailedError
 
     started = time.perf_counter()
@@ -343,12 +416,19 @@ def trim_rotor(
     message = ""
     y = np.full(3, math.nan)
 
+    track = _Track("stroke_m" if model.absorber is not None else "tip_lag_moment_nm")
+    on_stop_fractions: list[float] = []  # of every completed revolution (NaN: no absorber)
+
     def record(out) -> None:
         nonlocal summary, previous, change
+        if abs(out.stroke_m) > runaway_m:
+            raise _Runaway
+        track.push(out)
         done = recorder.push(out)
         if done is not None:
             previous, summary = summary, done
             change = periodic_change(previous, summary, periodic_index, floors)
+            on_stop_fractions.append(done.on_stop_fraction)
 
     converged = False
     pushing = 0  # revolutions in a row that Eq. 16 pushed a control past its limit
@@ -365,11 +445,16 @@ def trim_rotor(
         start = state.vector() if mixing is not None else None
         coupling.restart_revolution()
         recorder.restart()
+        track.start(clean=same_controls and not extrapolated)
         try:
             sim.run(steps, _first_step_only(controls, NO_CHANGE), record)
         except StepFailedError as error:
             message = f"a step failed: {error}"
             break
+        except _Runaway:
+            message = f"the absorber ran beyond {runaway_m:g} m"
+            break
+        track.finish()
         c_t, _, b1c, b1s = coupling.last_revolution()
         y = np.array([c_t, b1c, b1s])
         step = measured_step(x, y, y_target)
@@ -403,11 +488,31 @@ def trim_rotor(
                     extrapolated = True
         same_controls = bool(np.array_equal(x_next, x))
         x = x_next
+    cause = ""
+    if not converged and history and math.isinf(runaway_m):
+        if not message:  # ran out of revolutions: fly on at the last controls to see why
+            last = history[-1].controls_rad
+            fixed = Inputs(
+                collective_rad=last[0], lateral_cyclic_rad=last[1], longitudinal_cyclic_rad=last[2]
+            )
+            for _ in range(max(0, DIAGNOSTIC_REVOLUTIONS - track.clean_revolutions)):
+                coupling.restart_revolution()
+                recorder.restart()
+                track.start(clean=True)
+                try:
+                    sim.run(steps, _first_step_only(fixed, NO_CHANGE), record)
+                except StepFailedError:
+                    break
+                track.finish()
+        cause = unperiodic_cause(
+            track, on_stop_fractions, model.absorber_stroke_limit_m, omega, change, periodic_rtol
+        )
     if converged:
         result = trim_result(True, np.asarray(history[-1].controls_rad), y, history, message)
     elif not history:
         result = trim_result(False, x, y, history, message)
-    elif message:
+    elif message:  # a step failed: and what the revolutions before it showed
+        message = f"{message}; before it, {cause}" if cause else message
         result = trim_result(False, np.asarray(history[-1].controls_rad), y, history, message)
     else:
         result = unconverged(
@@ -417,8 +522,15 @@ def trim_rotor(
             limits,
             thrust_tolerance,
             tilt_tolerance_rad,
+            cause,
         )
         message = result.message
+    if converged and summary is not None and summary.on_stop_fraction > 0.0:
+        message += (
+            f", the absorber on its end stops {100.0 * summary.on_stop_fraction:.0f} % of the "
+            "last one"
+        )
+        result = dataclasses.replace(result, message=message)
     return TrimmedRotor(
         converged=converged,
         trim=result,
@@ -427,6 +539,140 @@ def trim_rotor(
         flight=flight,
         wall_time_s=time.perf_counter() - started,
         message=message,
+        cause=cause,
+        max_stroke_m=float(np.max(np.abs(track.revolutions[-1][1])))
+        if track.revolutions and model.absorber is not None
+        else math.nan,
+    )
+
+
+DIAGNOSTIC_REVOLUTIONS = 4
+"""Revolutions at fixed controls, each starting where the one before ended, that an
+unconverged trim needs to say why (`unperiodic_cause`): it flies those missing at the last
+controls after its last revolution."""
+GROWTH_FACTOR = 1.01
+"""A departure from periodicity that grows by more than this factor per revolution is a
+growing response (-)."""
+
+
+class _Track:
+    """The samples of one output over the revolutions of a trim, and which of them were
+    flown at the controls of the revolution before from where it ended (``clean``: their
+    differences are the free motion of the response, no control change or extrapolation)."""
+
+    KEPT = DIAGNOSTIC_REVOLUTIONS
+
+    def __init__(self, channel: str) -> None:
+        self.channel = channel
+        self._time: list[float] = []
+        self._value: list[float] = []
+        self._clean = False
+        self.revolutions: list[tuple[np.ndarray, np.ndarray, bool]] = []
+        """The last completed revolutions: (times (s), values, clean)."""
+
+    def start(self, clean: bool) -> None:
+        self._time.clear()
+        self._value.clear()
+        self._clean = clean
+
+    def push(self, out) -> None:
+        self._time.append(float(out.time_s))
+        self._value.append(float(getattr(out, self.channel)))
+
+    def finish(self) -> None:
+        self.revolutions.append((np.array(self._time), np.array(self._value), self._clean))
+        del self.revolutions[: -self.KEPT]
+
+    @property
+    def clean_revolutions(self) -> int:
+        """How many of the last revolutions, counted back from the last, were clean (the
+        first of a run needs no clean start: it is the reference of the next)."""
+        n = 0
+        for _, _, clean in reversed(self.revolutions):
+            n += 1
+            if not clean:
+                break
+        return n
+
+    def trend(self) -> tuple[float, float]:
+        """`response_trend` of the last clean revolutions; NaN, NaN with fewer than 2."""
+        n = self.clean_revolutions
+        if n < 2:
+            return math.nan, math.nan
+        kept = self.revolutions[-n:]
+        return response_trend([t for t, _, _ in kept], [v for _, v, _ in kept])
+
+
+def response_trend(times: list[np.ndarray], values: list[np.ndarray]) -> tuple[float, float]:
+    """``(factor, frequency_hz)`` of the departure from periodicity of an output sampled
+    evenly over consecutive revolutions (``times`` (s) and ``values``, one array per
+    revolution of the same length, each starting where the one before ended, at the same
+    controls): the differences ``d_k = x_{k+1} - x_k`` of consecutive revolutions are the
+    response's free part (the periodic part cancels), fitted by one mode ``e^(s t)``
+    (Prony: least squares of ``d[j + 1] = a d[j] + b d[j - 1]`` over the differences,
+    sampled about 36 times a revolution, ``z^2 = a z + b`` the mode's ``e^(s dt)``, the
+    root of the larger modulus): ``factor = |z|^(samples per revolution)`` (-) and
+    ``frequency_hz = arg z / (2 pi dt)``, 0 for a real root (a response that grows or decays
+    without oscillating); exact for one mode. NaN, NaN with fewer than two revolutions or
+    no departure."""
+    diffs = [b - a for a, b in itertools.pairwise(values)]
+    if not diffs:
+        return math.nan, math.nan
+    per_revolution = diffs[0].size
+    stride = max(1, per_revolution // 36)
+    d = np.concatenate(diffs)[::stride]
+    t = np.concatenate(times[1:])[::stride]
+    if d.size < 4 or not np.any(d):
+        return math.nan, math.nan
+    A = np.column_stack([d[1:-1], d[:-2]])
+    (a, b), *_ = np.linalg.lstsq(A, d[2:], rcond=None)
+    roots = np.roots([1.0, -a, -b])
+    z = complex(roots[int(np.argmax(np.abs(roots)))])
+    dt = float(t[1] - t[0])
+    factor = abs(z) ** (per_revolution / stride)
+    frequency = abs(math.atan2(z.imag, z.real)) / (2.0 * math.pi * dt) if z.imag else 0.0
+    return float(factor), frequency
+
+
+def unperiodic_cause(
+    track: _Track,
+    on_stop_fractions: list[float],
+    stroke_limit_m: float,
+    rotor_speed_rad_s: float,
+    change: float,
+    periodic_rtol: float,
+) -> str:
+    """Why a trim's response is not periodic, from its last revolutions: the absorber on its
+    stops in each of the last `DIAGNOSTIC_REVOLUTIONS`; else the response growing by more
+    than `GROWTH_FACTOR` per revolution (`response_trend` of the track's channel), with its
+    frequency; else the factor it settles by and the revolutions that would take (from
+    ``change`` down to ``periodic_rtol``); "" when the last revolutions say nothing."""
+    last = on_stop_fractions[-DIAGNOSTIC_REVOLUTIONS:]
+    if last and all(f > 0.0 for f in last):
+        return (
+            f"the absorber hits its end stops ({stroke_limit_m:g} m either side of its initial "
+            f"position) every revolution: on them {100.0 * last[-1]:.0f} % of the last one"
+        )
+    factor, frequency = track.trend()
+    if not math.isfinite(factor):
+        return ""
+    per_rev = frequency / (rotor_speed_rad_s / (2.0 * math.pi))
+    at = (
+        f"at {frequency:.2f} Hz ({per_rev:.2f}/rev)"
+        if frequency > 0.0
+        else "without oscillating (a static divergence)"
+    )
+    if factor > GROWTH_FACTOR:
+        return f"the response ({track.channel}) grows by a factor {factor:.3g} per revolution {at}"
+    if factor < 1.0 and math.isfinite(change) and change > periodic_rtol:
+        more = math.ceil(math.log(periodic_rtol / change) / math.log(factor))
+        return (
+            f"the response ({track.channel}) settles by a factor {factor:.3g} per revolution "
+            f"{at}: about {more} more revolutions"
+        )
+    return (
+        f"the response ({track.channel}) neither grows nor settles ({factor:.3g} per "
+        f"revolution {at})"
     )
 
 

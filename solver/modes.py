@@ -152,7 +152,25 @@ def linearized_about_equilibrium(
     system: System, t: float = 0.0, *, tol: float = 1e-9, max_iter: int = 50
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(q0, M, C, K)``: the static equilibrium (:func:`static_equilibrium`) and the tangents
-    there, from the evaluation that accepted it (one tangent evaluation per Newton iterate)."""
+    there, from the evaluation that accepted it (one tangent evaluation per Newton iterate).
+
+    Newton's method as it is first; when that fails, again with each step halved until the
+    residual's 2-norm falls (up to `BACKTRACKS` halvings): a soft absorber pressed onto its
+    end stop (`solver.terms.end_stops`) has a negative stiffness in the cavity, and the full
+    step from rest lands deep in the stop."""
+    try:
+        return _newton_equilibrium(system, t, tol, max_iter, backtrack=False)
+    except EquilibriumError:
+        return _newton_equilibrium(system, t, tol, max_iter, backtrack=True)
+
+
+BACKTRACKS = 40
+"""Halvings of a Newton step at most in the backtracking retry of the static equilibrium."""
+
+
+def _newton_equilibrium(
+    system: System, t: float, tol: float, max_iter: int, backtrack: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     n = system.n_dof
     q = np.zeros(n)
     zero = np.zeros(n)
@@ -172,6 +190,13 @@ def linearized_about_equilibrium(
         _, _, step, info = dgesv(K, r)
         if info != 0:
             raise np.linalg.LinAlgError(f"singular tangent at Newton iterate {k}")
+        if backtrack:
+            size = float(np.linalg.norm(r))
+            for _ in range(BACKTRACKS):
+                system.evaluate(t, q - step, zero, zero, r, None, None, None)
+                if float(np.linalg.norm(r)) < size:
+                    break
+                step *= 0.5
         q -= step
     raise EquilibriumError(
         f"static equilibrium not found in {max_iter} Newton iterations "

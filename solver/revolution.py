@@ -64,6 +64,14 @@ class RevolutionSummary:
     harmonics: HarmonicContent
     change: float
 
+    @property
+    def on_stop_fraction(self) -> float:
+        """The fraction of the revolution's steps with the absorber beyond one of its stops
+        (-, the mean of the ``on_stop`` channel); NaN when that channel is not recorded."""
+        if "on_stop" not in self.channels:
+            return math.nan
+        return float(self.harmonics.mean[self.channels.index("on_stop")])
+
     def of(self, channel: str) -> dict[str, float | list[float]]:
         """Plain data of one channel: mean, amplitudes and phases of 1..H/rev, peak-to-peak."""
         k = self.channels.index(channel)

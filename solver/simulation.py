@@ -54,7 +54,7 @@ from solver.overrides import apply_changes
 from solver.params import BladeModel, Flight, load_preset
 from solver.settings import StepSettings, displacement_scale
 from solver.system import AppliedForce, BladeSystem, Controls, IterateForce
-from solver.terms import aerodynamics
+from solver.terms import aerodynamics, end_stops
 from solver.validation import check_positive, check_real
 
 FloatArray = NDArray[np.float64]
@@ -249,6 +249,12 @@ class Outputs:
     inflow_states: tuple[float, float, float] = (math.nan, math.nan, math.nan)
     """Pitt-Peters ``(lambda_0, lambda_1s, lambda_1c)`` (-) for the next step; NaN without
     air loads."""
+    stop_force_n: float = math.nan
+    """The end stops' force on the absorber along the chord, + toward the leading edge (N;
+    `solver.terms.end_stops`): negative on the forward stop, positive on the rear one, 0
+    between them (and with the stops switched off); NaN without absorber."""
+    on_stop: bool = False
+    """Whether the absorber is beyond one of its stops (``|y_a|`` > the stroke limit)."""
 
 
 @dataclass(frozen=True)
@@ -391,6 +397,12 @@ class RotorSimulation:
         self._backup = self._integrator.scratch.vectors.copy()
         self._ia = system.dofs.absorber_index
         self._y0 = model.absorber.initial_offset_m if model.absorber is not None else 0.0
+        a = model.absorber
+        self._stops = (  # stroke limit (m), k_c (N/m^1.5), alpha (s/m) of the end stops
+            (math.inf, 0.0, 0.0)
+            if a is None
+            else (model.absorber_stroke_limit_m, a.stop_stiffness_n_m1_5, a.stop_damping_s_m)
+        )
         self._coupling: InflowCoupling | None = None
         if model.aerodynamics_enabled:
             steps = 2.0 * math.pi / self._dpsi
@@ -470,6 +482,19 @@ class RotorSimulation:
         """The Pitt-Peters inflow and the tip-path plane (`solver.aero.coupling`); None
         without air loads."""
         return self._coupling
+
+    @property
+    def end_stops_active(self) -> bool:
+        """Whether the absorber's end stops act (`solver.terms.end_stops`): from the start
+        with an absorber; `solver.flight.trim_rotor` flies its first attempt without them."""
+        return self._system.terms.is_active("end_stops")
+
+    @end_stops_active.setter
+    def end_stops_active(self, active: bool) -> None:
+        if self.model.absorber is None:
+            raise ValueError(f"the model {self.model.name!r} has no absorber")
+        self._system.terms.set_active("end_stops", bool(active))
+        self._integrator.invalidate_tangent()
 
     @property
     def steps_per_revolution(self) -> float:
@@ -662,8 +687,16 @@ class RotorSimulation:
         if ia >= 0:
             stroke, velocity = float(st.q[ia]), float(st.q_dot[ia])
             position = self._y0 + stroke
+            limit, k_c, alpha = self._stops
+            on_stop = abs(stroke) > limit
+            stop_force = (
+                -end_stops.contact(stroke, velocity, limit, k_c, alpha)[0]
+                if on_stop and self.end_stops_active
+                else 0.0
+            )
         else:
-            stroke = velocity = position = math.nan
+            stroke = velocity = position = stop_force = math.nan
+            on_stop = False
         if out is None:
             d = self._deflections.copy()
             result = Outputs(
@@ -674,6 +707,7 @@ class RotorSimulation:
             )  # fmt: skip
             if self._coupling is not None:
                 result.thrust_coefficient, result.inflow_states = self._coupling.outputs()
+            result.stop_force_n, result.on_stop = stop_force, on_stop
             return result
         out.time_s, out.azimuth_rad = t, psi
         (
@@ -685,6 +719,7 @@ class RotorSimulation:
             out.root_vertical_force_hub_n,
         ) = v  # fmt: skip
         out.stroke_m, out.velocity_m_s, out.chordwise_position_m = stroke, velocity, position
+        out.stop_force_n, out.on_stop = stop_force, on_stop
         out.newton_iterations = iterations
         if self._coupling is not None:
             out.thrust_coefficient, out.inflow_states = self._coupling.outputs()

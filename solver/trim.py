@@ -238,28 +238,29 @@ def unconverged(
     limits: tuple[FloatArray, FloatArray] | None = None,
     thrust_tolerance: float = THRUST_TOLERANCE,
     tilt_tolerance_rad: float = TILT_TOLERANCE_RAD,
+    cause: str = "",
 ) -> TrimResult:
-    """The result of a trim that ran out of revolutions at controls x measuring y."""
+    """The result of a trim that ran out of revolutions at controls x measuring y; ``cause``
+    what kept its response from being periodic, if found (`solver.flight.unperiodic_cause`),
+    which then replaces the guesses (more revolutions, a target out of reach)."""
     last, n = history[-1], len(history)
     if is_on_target(last, thrust_tolerance, tilt_tolerance_rad):
-        return trim_result(
-            False,
-            x,
-            y,
-            history,
-            f"on target after {n} revolutions, but the response is not yet periodic: allow "
-            "more revolutions",
-        )
-    return trim_result(
-        False,
-        x,
-        y,
-        history,
-        f"not trimmed after {n} revolutions: C_T off by {last.thrust_error:.2e} "
-        f"(tolerance {thrust_tolerance:.0e}), tilts off by {math.degrees(last.tilt_error_rad):.3f}"
-        f" deg (tolerance {math.degrees(tilt_tolerance_rad):.3g} deg); the target may be out of "
-        "reach of the rotor" + _at_limits(x, limits),
+        why = cause or "allow more revolutions"
+        message = f"on target after {n} revolutions, but the response is not yet periodic: {why}"
+        return trim_result(False, x, y, history, message)
+    off = (
+        f"C_T off by {last.thrust_error:.2e} (tolerance {thrust_tolerance:.0e}), tilts off by "
+        f"{math.degrees(last.tilt_error_rad):.3f} deg (tolerance "
+        f"{math.degrees(tilt_tolerance_rad):.3g} deg)"
     )
+    if cause:
+        message = f"not trimmed after {n} revolutions ({off}): {cause}"
+    else:
+        message = (
+            f"not trimmed after {n} revolutions: {off}; the target may be out of reach of the "
+            "rotor" + _at_limits(x, limits)
+        )
+    return trim_result(False, x, y, history, message)
 
 
 def _at_limits(x: FloatArray, limits: tuple[FloatArray, FloatArray] | None) -> str:

@@ -403,7 +403,7 @@ def test_the_cli_writes_json_table_and_plot(tmp_path: Path, case: Case) -> None:
     assert set(data["optimum"]) == {
         "absorber_frequency_hz", "absorber_damping", "absorber_chord_offset_m",
         "worst_moment_nm", "worst_excursion_m", "stroke_peak_to_peak_m", "worst_state",
-        "stage", "states",
+        "stage", "states", "absorber_on_stop_fraction",
     }  # fmt: skip
     assert data["evaluations"] == 4 and data["runs"] == 8 and len(data["states"]) == 2
     with out.open() as f:
@@ -415,6 +415,9 @@ def test_the_cli_writes_json_table_and_plot(tmp_path: Path, case: Case) -> None:
         best = next(r for r in rows if r["optimum"] == "True")
         for key in ("moment_nm", "excursion_m", "stroke_peak_to_peak_m", "offset_mean_m"):
             assert float(best[f"{key}[{label}]"]) == state[key]
+        # shake: no end stops in the nonrotating runs, no fraction
+        assert state["absorber_on_stop_fraction"] is None
+        assert best[f"absorber_on_stop_fraction[{label}]"] == ""
     on_front = [r for r in rows if r["pareto"] == "True"]
     assert len(on_front) == len(data["pareto"])
     assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and figure.stat().st_size > 10_000

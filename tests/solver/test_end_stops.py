@@ -33,11 +33,13 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from solver.flight import _Track, response_trend, unperiodic_cause
 from solver.newmark import NewmarkIntegrator, NewmarkParams, State
 from solver.overrides import apply_changes, model_to_dict
 from solver.params import (
@@ -48,6 +50,7 @@ from solver.params import (
     load_preset,
     model_from_dict,
 )
+from solver.simulation import RotorSimulation
 from solver.system import BladeSystem
 from solver.terms import end_stops
 
@@ -189,3 +192,80 @@ def test_stroke_limit_set_through_the_toml_path_and_validated() -> None:
         model, {"absorber.initial_offset_m": 0.15, "absorber.stroke_limit_m": 0.05}
     )
     assert outside.absorber_stroke_limit_m == 0.05
+
+
+def test_outputs_give_the_stop_force_on_the_absorber_and_whether_it_is_on_a_stop() -> None:
+    """A soft absorber (4 Hz: k_a < m_a Omega^2 at 300 rpm) 5 cm ahead of the pitch axis in a
+    1 cm cavity rests on its forward stop in the static equilibrium: the stop's force on the
+    mass (toward the trailing edge, negative) is what the other terms leave on y_a, the
+    residual of the system with the stops off (to 1e-7 of it: the equilibrium is solved to
+    1e-9 of the largest force at rest; measured 4e-9); with a 10 cm cavity it is 0."""
+    model = load_preset("stiff-inplane-1rev-absorber")
+    assert model.absorber is not None
+    absorber = dataclasses.replace(
+        model.absorber, natural_frequency_hz=4.0, initial_offset_m=0.05, stroke_limit_m=0.01
+    )
+    sim = RotorSimulation(model.with_changes(absorber=absorber), 1.0)
+    out = sim.outputs()
+    assert out.on_stop and 0.01 < out.stroke_m < 0.011  # under 1 mm into the stop
+    assert out.stop_force_n < -100.0
+    system, state = sim.system, sim.state
+    n, ia = system.n_dof, system.dofs.absorber_index
+    r = np.zeros(n)
+    sim.end_stops_active = False
+    system.evaluate(state.t, state.q, state.q_dot, state.q_ddot, r, None, None, None)
+    sim.end_stops_active = True
+    assert r[ia] == pytest.approx(out.stop_force_n, rel=1e-7)
+    inside = RotorSimulation(model, 1.0).outputs()
+    assert not inside.on_stop and inside.stop_force_n == 0.0
+
+
+def _mode(t: np.ndarray, sigma: float, f_hz: float) -> np.ndarray:
+    return np.exp(sigma * t) * np.cos(2.0 * math.pi * f_hz * t + 0.3)
+
+
+def test_response_trend_of_one_mode_is_exact() -> None:
+    """A 1/rev periodic part plus one mode ``e^(sigma t) cos(omega t + phi)`` over four
+    revolutions of 0.2 s: the factor per revolution is e^(sigma T) and the frequency
+    omega / 2 pi, to 1e-9 (the differences of consecutive revolutions are that mode alone,
+    which Prony's fit recovers to round-off; measured 1e-14)."""
+    revolution = 0.2
+    t = np.arange(4 * 360) * revolution / 360
+    for sigma, f_hz in ((0.5, 7.3), (-1.5, 4.2)):
+        x = np.cos(2.0 * math.pi * t / revolution) + 0.1 * _mode(t, sigma, f_hz)
+        times = [t[k * 360 : (k + 1) * 360] for k in range(4)]
+        values = [x[k * 360 : (k + 1) * 360] for k in range(4)]
+        factor, frequency = response_trend(times, values)
+        assert factor == pytest.approx(math.exp(sigma * revolution), rel=1e-9)
+        assert frequency == pytest.approx(f_hz, rel=1e-9)
+    # a static divergence: no oscillation
+    growth = np.exp(0.4 * t)
+    factor, frequency = response_trend(
+        [t[k * 360 : (k + 1) * 360] for k in range(4)],
+        [growth[k * 360 : (k + 1) * 360] for k in range(4)],
+    )
+    assert factor == pytest.approx(math.exp(0.4 * revolution), rel=1e-9) and frequency == 0.0
+
+
+def test_unperiodic_cause_names_the_stops_the_growth_or_the_settling() -> None:
+    revolution = 0.2
+    t = np.arange(4 * 360) * revolution / 360
+    omega = 2.0 * math.pi / revolution
+
+    def track_of(x: np.ndarray) -> _Track:
+        track = _Track("stroke_m")
+        for k in range(4):
+            track.start(clean=True)
+            for tk, xk in zip(t[k * 360 : (k + 1) * 360], x[k * 360 : (k + 1) * 360], strict=True):
+                track.push(SimpleNamespace(time_s=tk, stroke_m=xk))
+            track.finish()
+        return track
+
+    growing = track_of(_mode(t, 0.5, 7.3))
+    stops = unperiodic_cause(growing, [0.1, 0.2, 0.05, 0.07], 0.1, omega, 0.5, 1e-3)
+    assert "end stops" in stops and "7 % of the last one" in stops
+    cause = unperiodic_cause(growing, [0.0, 0.0, 0.0, 0.0], 0.1, omega, 0.5, 1e-3)
+    assert "grows by a factor 1.11 per revolution at 7.30 Hz (1.46/rev)" in cause, cause
+    settling = unperiodic_cause(track_of(_mode(t, -1.5, 4.2)), [], 0.1, omega, 0.5, 1e-3)
+    assert "settles by a factor 0.741 per revolution at 4.20 Hz" in settling, settling
+    assert "about 21 more revolutions" in settling, settling  # ln(2e-3) / ln(0.741) = 20.7
