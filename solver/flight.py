@@ -310,11 +310,14 @@ def trim_rotor(
     cavity, stable with the stops on, but the start reaches 0.102 m and the trim with the
     stops rattles on; docs/aeroelastic-rotor.md). When that free trim converges with the
     stroke of its last revolution inside the cavity, its periodic state is the one with the
-    stops too (they exert no force inside) and it is the result. Otherwise (the stroke beyond
-    the cavity, or more than `RUNAWAY_STROKE_LIMITS` limits on the way: it stops there) the
-    simulation returns to where it started and the trim is flown again with the stops on,
-    from the free trim's controls when it converged; the result is that trim's, its wall
-    time both."""
+    stops too (they exert no force inside) and it is the result. Otherwise the trim is flown
+    again with the stops on: from where the free one ended, at its controls, when the
+    absorber is inside the cavity there (the stops then take over without a jolt: a free
+    periodic stroke a little beyond the cavity becomes one that touches the stops); else (it
+    ran beyond `RUNAWAY_STROKE_LIMITS` limits: the free trim stops there) from where the
+    simulation started. The result is that trim's, its wall
+    time both, and when it does not converge its message and cause say what the free trim
+    found (its periodic stroke beyond the cavity, or its own end)."""
     started = time.perf_counter()
     options: dict[str, Any] = dict(
         initial_controls_rad=initial_controls_rad, max_revolutions=max_revolutions,
@@ -333,11 +336,31 @@ def trim_rotor(
         sim.end_stops_active = True
     if free.converged and free.max_stroke_m <= limit:
         return dataclasses.replace(free, wall_time_s=time.perf_counter() - started)
-    sim.restore(start)
-    if free.converged:
+    if free.trim.history and abs(sim.outputs().stroke_m) < limit:
+        # inside the cavity at the end: the stops take over from there without a jolt
         options["initial_controls_rad"] = free.trim.controls_rad
+    else:
+        sim.restore(start)
     result = _trim(sim, flight, **options)
-    return dataclasses.replace(result, wall_time_s=time.perf_counter() - started)
+    wall_time = time.perf_counter() - started
+    if result.converged:
+        return dataclasses.replace(result, wall_time_s=wall_time)
+    if free.converged:
+        free_note = (
+            f"without the stops its periodic stroke reaches {free.max_stroke_m:.3g} m, beyond "
+            f"its {limit:g} m cavity"
+        )
+    else:
+        free_note = f"without the stops: {free.message}"
+    cause = f"{result.cause} ({free_note})" if result.cause else free_note
+    message = f"{result.message} ({free_note})"
+    return dataclasses.replace(
+        result,
+        trim=dataclasses.replace(result.trim, message=message),
+        message=message,
+        cause=cause,
+        wall_time_s=wall_time,
+    )
 
 
 RUNAWAY_STROKE_LIMITS = 3.0
@@ -525,7 +548,12 @@ def _trim(
             cause,
         )
         message = result.message
-    if converged and summary is not None and summary.on_stop_fraction > 0.0:
+    if (
+        converged
+        and summary is not None
+        and summary.on_stop_fraction > 0.0
+        and sim.end_stops_active
+    ):
         message += (
             f", the absorber on its end stops {100.0 * summary.on_stop_fraction:.0f} % of the "
             "last one"

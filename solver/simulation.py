@@ -486,15 +486,17 @@ class RotorSimulation:
     @property
     def end_stops_active(self) -> bool:
         """Whether the absorber's end stops act (`solver.terms.end_stops`): from the start
-        with an absorber; `solver.flight.trim_rotor` flies its first attempt without them."""
+        with an absorber; `solver.flight.trim_rotor` flies its first attempt without them.
+        Switching keeps the Newton tangents (they differ only on a stop, and the residual
+        test decides convergence), so that a flight that never reaches the stops is the same
+        to the bit with them on or off."""
         return self._system.terms.is_active("end_stops")
 
     @end_stops_active.setter
     def end_stops_active(self, active: bool) -> None:
         if self.model.absorber is None:
             raise ValueError(f"the model {self.model.name!r} has no absorber")
-        self._system.terms.set_active("end_stops", bool(active))
-        self._integrator.invalidate_tangent()
+        self._system.terms.set_active("end_stops", bool(active))  # kept tangents: see above
 
     @property
     def steps_per_revolution(self) -> float:

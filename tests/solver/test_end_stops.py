@@ -39,6 +39,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+from solver.commands import trim_command
 from solver.flight import _Track, response_trend, unperiodic_cause
 from solver.newmark import NewmarkIntegrator, NewmarkParams, State
 from solver.overrides import apply_changes, model_to_dict
@@ -269,3 +270,32 @@ def test_unperiodic_cause_names_the_stops_the_growth_or_the_settling() -> None:
     settling = unperiodic_cause(track_of(_mode(t, -1.5, 4.2)), [], 0.1, omega, 0.5, 1e-3)
     assert "settles by a factor 0.741 per revolution at 4.20 Hz" in settling, settling
     assert "about 21 more revolutions" in settling, settling  # ln(2e-3) / ln(0.741) = 20.7
+
+
+@pytest.mark.slow
+def test_soft_absorbers_trim_on_their_stops_or_are_refused_with_the_cause() -> None:
+    """``rotor-sim trim stiff-inplane-1rev-absorber`` at 1 % absorber damping
+    (docs/aeroelastic-rotor.md, "The absorber's cavity"): at 5.0 Hz (k_a = m_a Omega^2: no
+    static stiffness left) the absorber runs away to its rear stop and trims resting on it;
+    at 5.6 Hz it rattles on its stops and the trim (20 revolutions here) says so, never "no
+    Newton convergence"; at 6.6 Hz (the Sec. IV tuning) the free trim stays inside the
+    cavity: the same loads as with a 1 m cavity, to the bit."""
+    rested = trim_command(
+        "stiff-inplane-1rev-absorber", absorber_frequency=5.0, absorber_damping=0.01
+    )
+    assert rested["converged"] and rested["absorber_on_stop_fraction"] == 1.0
+    assert -0.101 < rested["absorber_offset_mean"] < -0.1  # under 1 mm into the stop
+    refused = trim_command(
+        "stiff-inplane-1rev-absorber", absorber_frequency=5.6, absorber_damping=0.01,
+        max_revolutions=20,
+    )  # fmt: skip
+    assert not refused["converged"]
+    assert "the absorber hits its end stops" in refused["cause"], refused["message"]
+    assert refused["cause"] in refused["message"] and "Newton" not in refused["message"]
+    tuned = trim_command("stiff-inplane-1rev-absorber", absorber_damping=0.01)
+    wide = trim_command(
+        "stiff-inplane-1rev-absorber", absorber_damping=0.01,
+        changes={"absorber.stroke_limit_m": 1.0},
+    )  # fmt: skip
+    assert tuned["converged"] and tuned["absorber_on_stop_fraction"] == 0.0
+    assert tuned["root_lag_moment_harmonics"] == wide["root_lag_moment_harmonics"]
