@@ -215,6 +215,8 @@ class TrimmedRotor:
     the end of ``message``; empty when trimmed or when none was found."""
     max_stroke_m: float = math.nan
     """The largest ``|y_a|`` of the last revolution (m; NaN without absorber)."""
+    peak_stroke_m: float = math.nan
+    """The largest ``|y_a|`` of the whole trim (m; NaN without absorber)."""
 
     def to_json(self) -> dict[str, Any]:
         """The ``rotor-sim trim --json`` object (N m, m, deg; NaN as None)."""
@@ -315,7 +317,9 @@ def trim_rotor(
     absorber is inside the cavity there (the stops then take over without a jolt: a free
     periodic stroke a little beyond the cavity becomes one that touches the stops); else (it
     ran beyond `RUNAWAY_STROKE_LIMITS` limits: the free trim stops there) from where the
-    simulation started. The result is that trim's, its wall
+    simulation started; a free trim that never left the cavity is the result whether it
+    converged or not (the stops would change nothing). Each attempt flies up to
+    ``max_revolutions``. The result is that trim's, its revolutions and wall
     time both, and when it does not converge its message and cause say what the free trim
     found (its periodic stroke beyond the cavity, or its own end)."""
     started = time.perf_counter()
@@ -334,7 +338,7 @@ def trim_rotor(
         free = _trim(sim, flight, runaway_m=RUNAWAY_STROKE_LIMITS * limit, **options)
     finally:
         sim.end_stops_active = True
-    if free.converged and free.max_stroke_m <= limit:
+    if free.peak_stroke_m <= limit or (free.converged and free.max_stroke_m <= limit):
         return dataclasses.replace(free, wall_time_s=time.perf_counter() - started)
     if free.trim.history and abs(sim.outputs().stroke_m) < limit:
         # inside the cavity at the end: the stops take over from there without a jolt
@@ -343,8 +347,20 @@ def trim_rotor(
         sim.restore(start)
     result = _trim(sim, flight, **options)
     wall_time = time.perf_counter() - started
+    flown = dataclasses.replace(  # the free attempt's revolutions counted too
+        result.trim,
+        revolutions=free.trim.revolutions + result.trim.revolutions,
+        history=free.trim.history + result.trim.history,
+    )
+    result = dataclasses.replace(result, trim=flown)
     if result.converged:
-        return dataclasses.replace(result, wall_time_s=wall_time)
+        message = f"{result.message} (after {free.trim.revolutions} with the stops off)"
+        return dataclasses.replace(
+            result,
+            trim=dataclasses.replace(flown, message=message),
+            message=message,
+            wall_time_s=wall_time,
+        )
     if free.converged:
         free_note = (
             f"without the stops its periodic stroke reaches {free.max_stroke_m:.3g} m, beyond "
@@ -442,8 +458,11 @@ def _trim(
     track = _Track("stroke_m" if model.absorber is not None else "tip_lag_moment_nm")
     on_stop_fractions: list[float] = []  # of every completed revolution (NaN: no absorber)
 
+    peak = [0.0 if model.absorber is not None else math.nan]  # the largest |y_a| (m)
+
     def record(out) -> None:
         nonlocal summary, previous, change
+        peak[0] = max(peak[0], abs(out.stroke_m))
         if abs(out.stroke_m) > runaway_m:
             raise _Runaway
         track.push(out)
@@ -512,7 +531,7 @@ def _trim(
         same_controls = bool(np.array_equal(x_next, x))
         x = x_next
     cause = ""
-    if not converged and history and math.isinf(runaway_m):
+    if not converged and history:
         if not message:  # ran out of revolutions: fly on at the last controls to see why
             last = history[-1].controls_rad
             fixed = Inputs(
@@ -571,6 +590,7 @@ def _trim(
         max_stroke_m=float(np.max(np.abs(track.revolutions[-1][1])))
         if track.revolutions and model.absorber is not None
         else math.nan,
+        peak_stroke_m=peak[0],
     )
 
 

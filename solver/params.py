@@ -130,7 +130,8 @@ class Hinges:
 STOP_STIFFNESS_N_M1_5 = 2.0e7
 """Default contact stiffness of the absorber's end stops (N/m^1.5): a 6 kg absorber pressed
 on its stop by its centrifugal force at 300 rpm and 0.1 m, ``m_a Omega^2 eta`` = 592 N,
-penetrates ``(592 / k_c)^(2/3)`` = 0.96 mm (1 % of a 0.1 m stroke limit); the contact's
+penetrates ``(592 / k_c)^(2/3)`` = 0.96 mm (1 % of a 0.1 m stroke limit; at the default
+0.4 m of the Sec. IV presets, 2368 N, 2.4 mm, 0.6 %); the contact's
 tangent stiffness there, ``3/2 k_c d^(1/2)`` = 9.3e5 N/m, makes a 63 Hz oscillation of the
 mass on the stop, 29 steps of 1 deg at 300 rpm per period (docs/aeroelastic-rotor.md)."""
 STOP_DAMPING_S_M = 0.2
@@ -152,8 +153,8 @@ class Absorber:
     """Initial chordwise position y_a0 from the pitch axis, toward the leading edge (m)."""
     stroke_limit_m: float | None = None
     """Half-width of the cavity the mass moves in, about y_a0 (m): its end stops are at
-    ``y_a = +/- stroke_limit_m`` (`solver.terms.end_stops`). None: the distance from y_a0 to
-    the nearer edge of the section (`BladeModel.absorber_stroke_limit_m`)."""
+    ``y_a = +/- stroke_limit_m`` (`solver.terms.end_stops`). None: the chord
+    (`BladeModel.absorber_stroke_limit_m`)."""
     stop_stiffness_n_m1_5: float = STOP_STIFFNESS_N_M1_5
     """Contact stiffness k_c of the end stops (N/m^1.5): ``F = k_c d^(3/2) (1 + 3/2 alpha
     d_dot)``, d the penetration beyond a stop (m)."""
@@ -377,15 +378,6 @@ class BladeModel:
                 "absorber.station_m",
                 f"{self.absorber.station_m} m is beyond the blade tip at {self.length_m} m",
             )
-            if self.absorber.stroke_limit_m is None:
-                leading, trailing = self.section_edges_m
-                require(
-                    -trailing < self.absorber.initial_offset_m < leading,
-                    "absorber.initial_offset_m",
-                    f"{self.absorber.initial_offset_m} m is outside the section (leading edge "
-                    f"{leading:g} m ahead of the pitch axis, trailing edge {trailing:g} m "
-                    "behind): give absorber.stroke_limit_m",
-                )
         require(
             isinstance(self.point_masses, tuple)
             and all(isinstance(p, PointMass) for p in self.point_masses),
@@ -417,27 +409,21 @@ class BladeModel:
         return self.segments[-1].x_end_m
 
     @property
-    def section_edges_m(self) -> tuple[float, float]:
-        """Distances of the leading edge ahead of and the trailing edge behind the pitch axis
-        (m): ``c/4 + ac_offset`` and ``3c/4 - ac_offset`` (the aerodynamic centre at the
-        quarter chord, ``aerodynamic_center_offset_m`` ahead of the pitch axis)."""
-        c, ac = self.rotor.chord_m, self.aerodynamic_center_offset_m
-        return 0.25 * c + ac, 0.75 * c - ac
-
-    @property
     def absorber_stroke_limit_m(self) -> float:
         """Half-width of the absorber's cavity about y_a0 (m): ``absorber.stroke_limit_m``, or
-        by default the distance from y_a0 to the nearer edge of the section
-        (`section_edges_m`), so that the mass stays inside the section: 0.1 m for the Sec. IV
-        presets (chord 0.4 m, y_a0 = 0 on the pitch axis at the quarter chord). NaN without
-        absorber."""
+        by default the chord (0.4 m for the Sec. IV presets): it keeps a runaway absorber
+        within a chord of its place, and lies beyond every motion of the paper's absorbers
+        (the Sec. III shaker test moves the 6 kg tip absorber 33 cm peak to peak, 16 cm
+        either way; the Sec. IV free periodic strokes reach 12.5 cm), which therefore never
+        meet it. A cavity inside the section is a choice of geometry to be given: 0.1 m, the
+        leading edge's distance ahead of the pitch axis of the Sec. IV blades, would stop the
+        1/rev absorber from 6.8 Hz (docs/aeroelastic-rotor.md). NaN without absorber."""
         a = self.absorber
         if a is None:
             return math.nan
         if a.stroke_limit_m is not None:
             return a.stroke_limit_m
-        leading, trailing = self.section_edges_m
-        return min(leading - a.initial_offset_m, trailing + a.initial_offset_m)
+        return self.rotor.chord_m
 
     @property
     def blade_mass_kg(self) -> float:

@@ -281,7 +281,7 @@ def preset_text(key: str, model: BladeModel, achieved: dict[str, float]) -> str:
             "damping_ratio = 0.05          # 5 % critical (Sec. IV-B)\n"
             "station_m = 6.0               # blade tip\n"
             "initial_offset_m = 0.0        # on the pitch axis\n"
-            "# stroke_limit_m: by default 0.1 m, the distance to the leading edge (c/4 ahead)\n"
+            "# stroke_limit_m: by default the chord, 0.4 m either way (a cavity: set it)\n"
         )
         if key == "2rev":
             head += (

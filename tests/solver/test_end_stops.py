@@ -160,18 +160,14 @@ def test_term_is_inactive_without_absorber() -> None:
     assert not system.terms.is_active("end_stops")
 
 
-def test_stroke_limit_default_keeps_the_mass_inside_the_section() -> None:
-    """Sec. IV presets: chord 0.4 m, pitch axis at the quarter chord, y_a0 = 0: 0.1 m to the
-    leading edge (the nearer one); with y_a0 = +2 cm, 8 cm; -2 cm, 12 cm."""
+def test_stroke_limit_default_is_the_chord() -> None:
+    """Sec. IV presets: chord 0.4 m; the default does not follow y_a0."""
     model = load_preset("stiff-inplane-1rev-absorber")
     assert model.absorber is not None and model.absorber.stroke_limit_m is None
-    assert model.absorber_stroke_limit_m == pytest.approx(0.1)
-    assert model.section_edges_m == pytest.approx((0.1, 0.3))
+    assert model.absorber_stroke_limit_m == pytest.approx(0.4)
     forward = apply_changes(model, {"absorber.initial_offset_m": 0.02})
-    assert forward.absorber_stroke_limit_m == pytest.approx(0.08)
-    behind = dataclasses.replace(model.absorber, initial_offset_m=-0.02)
-    assert model.with_changes(absorber=behind).absorber_stroke_limit_m == pytest.approx(0.12)
-    assert load_preset("uniform-blade").absorber_stroke_limit_m != 0.1  # NaN: no absorber
+    assert forward.absorber_stroke_limit_m == pytest.approx(0.4)
+    assert math.isnan(load_preset("uniform-blade").absorber_stroke_limit_m)  # no absorber
 
 
 def test_stroke_limit_set_through_the_toml_path_and_validated() -> None:
@@ -186,13 +182,6 @@ def test_stroke_limit_set_through_the_toml_path_and_validated() -> None:
     for bad in (0.0, -0.1, math.inf, math.nan):
         with pytest.raises(ParameterError, match="stroke_limit_m"):
             apply_changes(model, {"absorber.stroke_limit_m": bad})
-    with pytest.raises(ParameterError, match="outside the section"):
-        apply_changes(model, {"absorber.initial_offset_m": 0.1})
-    # a cavity given explicitly may hold an absorber outside the section
-    outside = apply_changes(
-        model, {"absorber.initial_offset_m": 0.15, "absorber.stroke_limit_m": 0.05}
-    )
-    assert outside.absorber_stroke_limit_m == 0.05
 
 
 def test_outputs_give_the_stop_force_on_the_absorber_and_whether_it_is_on_a_stop() -> None:
@@ -273,29 +262,25 @@ def test_unperiodic_cause_names_the_stops_the_growth_or_the_settling() -> None:
 
 
 @pytest.mark.slow
-def test_soft_absorbers_trim_on_their_stops_or_are_refused_with_the_cause() -> None:
+def test_soft_absorbers_are_refused_with_the_cause_and_the_tuned_one_keeps_its_loads() -> None:
     """``rotor-sim trim stiff-inplane-1rev-absorber`` at 1 % absorber damping
     (docs/aeroelastic-rotor.md, "The absorber's cavity"): at 5.0 Hz (k_a = m_a Omega^2: no
-    static stiffness left) the absorber runs away to its rear stop and trims resting on it;
-    at 5.6 Hz it rattles on its stops and the trim (20 revolutions here) says so, never "no
-    Newton convergence"; at 6.6 Hz (the Sec. IV tuning) the free trim stays inside the
-    cavity: the same loads as with a 1 m cavity, to the bit."""
-    rested = trim_command(
-        "stiff-inplane-1rev-absorber", absorber_frequency=5.0, absorber_damping=0.01
-    )
-    assert rested["converged"] and rested["absorber_on_stop_fraction"] == 1.0
-    assert -0.101 < rested["absorber_offset_mean"] < -0.1  # under 1 mm into the stop
+    static stiffness left) the free absorber runs away and, held by its stops (0.4 m), rattles
+    on the rear one; the trim (20 revolutions here) says so, never "no Newton convergence".
+    At 6.6 Hz (the Sec. IV tuning) the free trim stays inside the cavity, also inside a 0.1 m
+    one (its stroke reaches 9.6 cm; from rest with the stops on it would rattle): the loads
+    of a 1 m cavity, to the bit."""
+    preset = "stiff-inplane-1rev-absorber"
     refused = trim_command(
-        "stiff-inplane-1rev-absorber", absorber_frequency=5.6, absorber_damping=0.01,
-        max_revolutions=20,
-    )  # fmt: skip
+        preset, absorber_frequency=5.0, absorber_damping=0.01, max_revolutions=20
+    )
     assert not refused["converged"]
     assert "the absorber hits its end stops" in refused["cause"], refused["message"]
+    assert "without the stops: the absorber ran beyond 1.2 m" in refused["cause"]
     assert refused["cause"] in refused["message"] and "Newton" not in refused["message"]
-    tuned = trim_command("stiff-inplane-1rev-absorber", absorber_damping=0.01)
-    wide = trim_command(
-        "stiff-inplane-1rev-absorber", absorber_damping=0.01,
-        changes={"absorber.stroke_limit_m": 1.0},
-    )  # fmt: skip
-    assert tuned["converged"] and tuned["absorber_on_stop_fraction"] == 0.0
-    assert tuned["root_lag_moment_harmonics"] == wide["root_lag_moment_harmonics"]
+    wide = trim_command(preset, absorber_damping=0.01, changes={"absorber.stroke_limit_m": 1.0})
+    for limit in (None, 0.1):
+        changes = None if limit is None else {"absorber.stroke_limit_m": limit}
+        tuned = trim_command(preset, absorber_damping=0.01, changes=changes)
+        assert tuned["converged"] and tuned["absorber_on_stop_fraction"] == 0.0
+        assert tuned["root_lag_moment_harmonics"] == wide["root_lag_moment_harmonics"]
