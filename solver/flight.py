@@ -361,13 +361,14 @@ def trim_rotor(
             message=message,
             wall_time_s=wall_time,
         )
+    first = f"without the stops ({free.trim.revolutions} revolutions first)"
     if free.converged:
         free_note = (
-            f"without the stops its periodic stroke reaches {free.max_stroke_m:.3g} m, beyond "
-            f"its {limit:g} m cavity"
+            f"{first} its periodic stroke reaches {free.max_stroke_m:.3g} m, beyond its "
+            f"{limit:g} m cavity"
         )
     else:
-        free_note = f"without the stops: {free.message}"
+        free_note = f"{first}: {free.message}"
     cause = f"{result.cause} ({free_note})" if result.cause else free_note
     message = f"{result.message} ({free_note})"
     return dataclasses.replace(
@@ -472,7 +473,7 @@ def _trim(
             change = periodic_change(previous, summary, periodic_index, floors)
             on_stop_fractions.append(done.on_stop_fraction)
 
-    converged = False
+    converged = ran_away = False
     pushing = 0  # revolutions in a row that Eq. 16 pushed a control past its limit
     same_controls = False  # the revolution flown had the controls of the one before
     for revolution in range(1, max_revolutions + 1):
@@ -495,6 +496,7 @@ def _trim(
             break
         except _Runaway:
             message = f"the absorber ran beyond {runaway_m:g} m"
+            ran_away = True
             break
         track.finish()
         c_t, _, b1c, b1s = coupling.last_revolution()
@@ -531,7 +533,7 @@ def _trim(
         same_controls = bool(np.array_equal(x_next, x))
         x = x_next
     cause = ""
-    if not converged and history:
+    if not converged and history and not ran_away:
         if not message:  # ran out of revolutions: fly on at the last controls to see why
             last = history[-1].controls_rad
             fixed = Inputs(
