@@ -217,6 +217,8 @@ class TrimmedRotor:
     """The largest ``|y_a|`` of the last revolution (m; NaN without absorber)."""
     peak_stroke_m: float = math.nan
     """The largest ``|y_a|`` of the whole trim (m; NaN without absorber)."""
+    out_of_reach: bool = False
+    """Ended because the target is out of reach of the controls' envelope."""
 
     def to_json(self) -> dict[str, Any]:
         """The ``rotor-sim trim --json`` object (N m, m, deg; NaN as None)."""
@@ -318,7 +320,8 @@ def trim_rotor(
     periodic stroke a little beyond the cavity becomes one that touches the stops); else (it
     ran beyond `RUNAWAY_STROKE_LIMITS` limits: the free trim stops there) from where the
     simulation started; a free trim that never left the cavity is the result whether it
-    converged or not (the stops would change nothing). Each attempt flies up to
+    converged or not (the stops would change nothing), and so is one that found the target
+    out of reach. Each attempt flies up to
     ``max_revolutions``. The result is that trim's, its revolutions and wall
     time both, and when it does not converge its message and cause say what the free trim
     found (its periodic stroke beyond the cavity, or its own end)."""
@@ -338,7 +341,11 @@ def trim_rotor(
         free = _trim(sim, flight, runaway_m=RUNAWAY_STROKE_LIMITS * limit, **options)
     finally:
         sim.end_stops_active = True
-    if free.peak_stroke_m <= limit or (free.converged and free.max_stroke_m <= limit):
+    if (
+        free.out_of_reach  # a verdict on the controls, which the stops do not change
+        or free.peak_stroke_m <= limit
+        or (free.converged and free.max_stroke_m <= limit)
+    ):
         return dataclasses.replace(free, wall_time_s=time.perf_counter() - started)
     if free.trim.history and abs(sim.outputs().stroke_m) < limit:
         # inside the cavity at the end: the stops take over from there without a jolt
@@ -361,7 +368,8 @@ def trim_rotor(
             message=message,
             wall_time_s=wall_time,
         )
-    first = f"without the stops ({free.trim.revolutions} revolutions first)"
+    n_free = free.trim.revolutions
+    first = f"without the stops ({n_free} revolution{'s' if n_free != 1 else ''} first)"
     if free.converged:
         free_note = (
             f"{first} its periodic stroke reaches {free.max_stroke_m:.3g} m, beyond its "
@@ -473,7 +481,7 @@ def _trim(
             change = periodic_change(previous, summary, periodic_index, floors)
             on_stop_fractions.append(done.on_stop_fraction)
 
-    converged = ran_away = False
+    converged = ran_away = beyond_reach = False
     pushing = 0  # revolutions in a row that Eq. 16 pushed a control past its limit
     same_controls = False  # the revolution flown had the controls of the one before
     for revolution in range(1, max_revolutions + 1):
@@ -518,6 +526,7 @@ def _trim(
         pushing = pushing + 1 if pushed.any() and not on_target else 0
         if pushing >= OUT_OF_REACH_REVOLUTIONS:
             message = out_of_reach(x, y, y_target, pushed)
+            beyond_reach = True
             break
         extrapolated = False
         if settled:
@@ -533,7 +542,7 @@ def _trim(
         same_controls = bool(np.array_equal(x_next, x))
         x = x_next
     cause = ""
-    if not converged and history and not ran_away:
+    if not converged and history and not (ran_away or beyond_reach):
         if not message:  # ran out of revolutions: fly on at the last controls to see why
             last = history[-1].controls_rad
             fixed = Inputs(
@@ -549,8 +558,9 @@ def _trim(
                     break
                 track.finish()
         cause = unperiodic_cause(
-            track, on_stop_fractions, model.absorber_stroke_limit_m, omega, change, periodic_rtol
-        )
+            track, on_stop_fractions, model.absorber_stroke_limit_m, omega, change, periodic_rtol,
+            stops_active=sim.end_stops_active,
+        )  # fmt: skip
     if converged:
         result = trim_result(True, np.asarray(history[-1].controls_rad), y, history, message)
     elif not history:
@@ -593,6 +603,7 @@ def _trim(
         if track.revolutions and model.absorber is not None
         else math.nan,
         peak_stroke_m=peak[0],
+        out_of_reach=beyond_reach,
     )
 
 
@@ -691,13 +702,21 @@ def unperiodic_cause(
     rotor_speed_rad_s: float,
     change: float,
     periodic_rtol: float,
+    stops_active: bool = True,
 ) -> str:
     """Why a trim's response is not periodic, from its last revolutions: the absorber on its
     stops in each of the last `DIAGNOSTIC_REVOLUTIONS`; else the response growing by more
     than `GROWTH_FACTOR` per revolution (`response_trend` of the track's channel), with its
     frequency; else the factor it settles by and the revolutions that would take (from
-    ``change`` down to ``periodic_rtol``); "" when the last revolutions say nothing."""
+    ``change`` down to ``periodic_rtol``); "" when the last revolutions say nothing. With the
+    stops off (``stops_active`` false: a trim's free attempt) the first is the absorber
+    beyond the cavity's limit."""
     last = on_stop_fractions[-DIAGNOSTIC_REVOLUTIONS:]
+    if last and all(f > 0.0 for f in last) and not stops_active:
+        return (
+            f"the absorber goes beyond its cavity's limit ({stroke_limit_m:g} m either side) "
+            f"every revolution: {100.0 * last[-1]:.0f} % of the last one"
+        )
     if last and all(f > 0.0 for f in last):
         return (
             f"the absorber hits its end stops ({stroke_limit_m:g} m either side of its initial "
@@ -719,6 +738,12 @@ def unperiodic_cause(
         return (
             f"the response ({track.channel}) settles by a factor {factor:.3g} per revolution "
             f"{at}: about {more} more revolutions"
+        )
+    if factor < 1.0:  # periodic by the end of the revolutions flown on to see why
+        return (
+            f"the response ({track.channel}) settles by a factor {factor:.3g} per revolution "
+            f"{at}, periodic after the revolutions flown on at the last controls: allow more "
+            "revolutions"
         )
     return (
         f"the response ({track.channel}) neither grows nor settles ({factor:.3g} per "

@@ -276,7 +276,7 @@ def test_soft_absorbers_are_refused_with_the_cause_and_the_tuned_one_keeps_its_l
     )
     assert not refused["converged"]
     assert "the absorber hits its end stops" in refused["cause"], refused["message"]
-    assert "revolutions first): the absorber ran beyond 1.2 m" in refused["cause"]
+    assert " first): the absorber ran beyond 1.2 m" in refused["cause"]
     assert refused["cause"] in refused["message"] and "Newton" not in refused["message"]
     wide = trim_command(preset, absorber_damping=0.01, changes={"absorber.stroke_limit_m": 1.0})
     for limit in (None, 0.1):
