@@ -124,6 +124,8 @@ def fill_absorber_state(msg: Any, out: Outputs) -> Any:
     msg.chordwise_position_m = out.chordwise_position_m
     msg.spring_stiffness_n_m = out.spring_stiffness_n_m
     msg.damping_ratio = out.damping_ratio
+    msg.stop_force_n = out.stop_force_n
+    msg.on_stop = bool(out.on_stop)
     return msg
 
 

@@ -167,6 +167,10 @@ class FlightSession:
         self.last_revolution: RevolutionSummary | None = None
         """The last completed revolution (`REVOLUTION_CHANNELS`)."""
         self.last_trim: TrimmedRotor | None = None
+        self.last_on_stop_fraction = math.nan
+        """The fraction of the last completed revolution's steps with the absorber beyond
+        its end stops (-; NaN before one, 0 without absorber)."""
+        self._stop_steps = 0
         rotor = model.rotor
         self.moment_limit_nm = ENVELOPE_MOMENT * model.blade_mass_kg * rotor.radius_m**2
         """Times Omega^2 (the larger of the model's and the one in force): `ENVELOPE_MOMENT`."""
@@ -264,6 +268,7 @@ class FlightSession:
         self.counters.trim_converged = result.converged
         self.counters.trim_message = result.message
         self.recorder.restart()
+        self._stop_steps = 0
         self.last_trim = result
         self._steady = 0
         if result.converged:
@@ -326,6 +331,7 @@ class FlightSession:
         self.sim.restore(good.shifted(shift))
         self.flight = flight
         self.recorder.restart()
+        self._stop_steps = 0
         self._steady = 0
         c = self.counters
         c.recoveries += 1
@@ -411,9 +417,12 @@ class FlightSession:
         self._out = out
         c.stalled = False
         c.steps += 1
+        self._stop_steps += bool(out.on_stop)
         summary = self.recorder.push(out)
         if summary is not None:
             self.last_revolution = summary
+            self.last_on_stop_fraction = self._stop_steps / self.recorder.steps
+            self._stop_steps = 0
             self._steady = self._steady + 1 if summary.change <= STEADY_CHANGE else 0
             if self._steady >= STEADY_REVOLUTIONS:
                 self._keep_good()

@@ -986,6 +986,14 @@ class RotorSimNode(Node):
             self.rerun.close()  # the file complete; a viewer stays up until the node ends
 
     # --- diagnostics -----------------------------------------------------------------------
+    def _on_stop_fraction(self) -> str:
+        """The fraction of the last completed revolution the absorber spent beyond its end
+        stops (-); '' without absorber or before a revolution completed."""
+        fraction = self.session.last_on_stop_fraction
+        if not self.session.has_absorber or math.isnan(fraction):
+            return ""
+        return f"{fraction:.3f}"
+
     def diagnostics_values(self) -> dict[str, str]:
         """The /diagnostics key-value pairs over the window since the last publication."""
         w, c = self._window, self.counters
@@ -1009,6 +1017,7 @@ class RotorSimNode(Node):
             "last_failed_step": c.last_failure,
             "retried_steps": str(c.retried_steps),
             "last_retried_step": c.last_retry,
+            "absorber_on_stop_fraction": self._on_stop_fraction(),
             "returns_to_good_flight": str(c.recoveries),
             "last_return_to_good_flight": c.last_recovery,
             "incompatible_qos_publishers": ", ".join(

@@ -9,3 +9,5 @@ float64 velocity_m_s          # d(y_a)/dt, chordwise velocity relative to the bl
 float64 chordwise_position_m  # y_a0 + y_a, absolute chordwise position from the pitch axis (m)
 float64 spring_stiffness_n_m  # k_a in force at this instant (N/m)
 float64 damping_ratio         # zeta_a in force at this instant (-)
+float64 stop_force_n          # the end stops' force on it along the chord, + toward the leading edge (N): 0 between them
+bool on_stop                  # beyond one of its stops (|y_a| > [absorber] stroke_limit_m) at this instant

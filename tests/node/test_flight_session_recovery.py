@@ -186,3 +186,30 @@ def test_a_trim_on_target_but_still_settling_flies_on(model, monkeypatch) -> Non
     monkeypatch.setattr(session.sim, "trim", lambda flight, progress=None: off)
     session.trim(session.flight)
     assert session.counters.recoveries == recoveries + 1
+
+
+def test_absorber_state_and_the_revolution_say_when_the_absorber_is_on_a_stop() -> None:
+    """A soft absorber (4 Hz, below the rotor speed) in a 1 cm cavity rests on its forward
+    stop (tests/solver/test_end_stops.py): each step's AbsorberState carries the stops' force
+    and ``on_stop`` as the outputs give them, and a revolution on the stop is a fraction 1 of
+    it (``last_on_stop_fraction``, /diagnostics' ``absorber_on_stop_fraction``); the preset's
+    absorber in its default cavity, 0."""
+    from rotor_sim_msgs.msg import AbsorberState
+
+    from rotor_sim_node import conversions as cv
+
+    preset = load_preset("stiff-inplane-1rev-absorber")
+    assert preset.absorber is not None
+    soft = dataclasses.replace(
+        preset.absorber, natural_frequency_hz=4.0, initial_offset_m=0.05, stroke_limit_m=0.01
+    )
+    for absorber, fraction in ((soft, 1.0), (preset.absorber, 0.0)):
+        session = FlightSession(preset.with_changes(absorber=absorber), STEP_DEG, "external")
+        assert math.isnan(session.last_on_stop_fraction)
+        for _ in range(STEPS):
+            result = session.step()
+            assert result.out is not None
+            msg = cv.fill_absorber_state(AbsorberState(), result.out)
+            assert (msg.stop_force_n, msg.on_stop) == (result.out.stop_force_n, result.out.on_stop)
+            assert msg.on_stop == (fraction == 1.0)
+        assert session.last_on_stop_fraction == fraction

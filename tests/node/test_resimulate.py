@@ -119,11 +119,12 @@ def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
-def _rewrite(source: Path, target: Path, change: Any) -> None:
-    """Copy a recording, each message through ``change(topic, msg) -> msg or None (drop)``."""
+def _rewrite(source: Path, target: Path, change: Any, chunk_size: int = 1024 * 1024) -> None:
+    """Copy a recording, each message through ``change(topic, msg) -> msg or None (drop)``,
+    in chunks of ``chunk_size`` bytes."""
     with source.open("rb") as stream:
         reader = make_reader(stream)
-        with McapRecorder(target) as out:
+        with McapRecorder(target, chunk_size=chunk_size) as out:
             for m in reader.iter_metadata():
                 out.add_metadata(m.name, dict(m.metadata))
             for schema, channel, message in reader.iter_messages(log_time_order=True):
@@ -219,9 +220,11 @@ def test_a_truncated_recording_is_compared_up_to_its_last_complete_message(
     """As a killed writer leaves it: without its summary (the last 500 bytes), and cut inside
     its data (at 70 %: the chunk being written lost). Each resimulates up to the last complete
     message and matches the recording there; the full file's comparison covers the cut one's."""
-    whole = SAMPLE.read_bytes()
-    full = resimulate(SAMPLE)
-    assert full.truncated_at_s is None
+    chunked = tmp_path / "chunked.mcap"  # the sample in 64 kB chunks: a cut loses only one
+    _rewrite(SAMPLE, chunked, lambda topic, msg: msg, chunk_size=64 * 1024)
+    whole = chunked.read_bytes()
+    full = resimulate(chunked)
+    assert full.matches and full.truncated_at_s is None
     compared = []
     for keep in (len(whole) - 500, len(whole) * 7 // 10):
         cut = tmp_path / f"cut-{keep}.mcap"
