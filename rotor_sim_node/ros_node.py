@@ -148,9 +148,8 @@ give identical responses. A minimal client (the node started with ``-p lockstep:
 
 (Publish a command only once the node's subscription matched it, e.g. wait until
 ``pitch.get_subscription_count() > 0``, or it may be lost. Jazzy's
-``rclpy.spin_until_future_complete`` busy-loops over tasks while it waits: about 6 ms a call
-here against 0.3 ms for the plain ``spin_once`` loop above, which is what the lockstep
-latency of ``benchmarks/bench_node.py`` measures.)
+``rclpy.spin_until_future_complete`` busy-loops over tasks while it waits, far slower than
+the plain ``spin_once`` loop above: benchmarks/README.md, "The node".)
 """
 
 from __future__ import annotations

@@ -142,10 +142,10 @@ def flap_frequency_per_rev(model: BladeModel, rotor_speed_rad_s: float) -> float
 def jacobian_for(model: BladeModel, flight: Flight, rotor_speed_rad_s: float) -> np.ndarray:
     """The approximate Jacobian of Eq. 17 (`solver.trim.approximate_jacobian`) for this rotor:
     the thrust row of Eq. 19 as it stands (no inflow feedback: within the one revolution a
-    measurement spans, the rotor's thrust answers a collective change by more than Eq. 19
-    says, 0.129 against 0.102 per rad measured, because the inflow catches up only over a
-    quarter revolution; dividing by the steady momentum feedback, 0.061, made Eq. 16
-    overshoot and swing at low speed)."""
+    measurement spans, the inflow catches up with a collective change only over a quarter
+    revolution, so the thrust answers it by more than Eq. 19 says; dividing the row by the
+    steady momentum feedback made Eq. 16 overshoot and swing at low speed: the figures are
+    in benchmarks/README.md, "Trim: the revolutions it takes")."""
     return approximate_jacobian(
         flight.advance_ratio,
         solidity(model),
@@ -316,9 +316,8 @@ def trim_rotor(
     With an absorber (its end stops on), the trim is first flown with the stops off: the
     start from rest throws the absorber about, and a lightly damped one that meets its stops
     there can keep rattling between them, a periodic motion of its own beside the one of the
-    free absorber (6.6 Hz, 1 %: the free periodic stroke stays 4 mm inside its 0.1 m
-    cavity, stable with the stops on, but the start reaches 0.102 m and the trim with the
-    stops rattles on; docs/aeroelastic-rotor.md). When that free trim converges with the
+    free absorber (docs/aeroelastic-rotor.md, "The absorber's cavity and its end stops").
+    When that free trim converges with the
     stroke of its last revolution inside the cavity, its periodic state is the one with the
     stops too (they exert no force inside) and it is the result. Otherwise the trim is flown
     again with the stops on: from where the free one ended, at its controls, when the

@@ -21,7 +21,7 @@ geometrically); when it says the run will not settle within ``max_periods`` (or 
 ``max_periods``) the periodic state is found directly by Newton-Krylov shooting from the last
 state (`solver.periodic`, on a twin simulation with `solver.periodic.shooting_settings`), and
 the harmonics are those of a period marched from it. Two periods are marched: their harmonics
-must agree within ``rtol``, as a settled march's do (measured 2e-11). A failed shooting solve
+must agree within ``rtol``, as a settled march's do. A failed shooting solve
 lets the march go on (once per run). Every result says how it was obtained (``method``:
 ``"march"`` or ``"shooting"``) and whether it is steady; `run_shake` raises
 :class:`NotSteadyError` when neither gives a steady state (unless ``require_steady=False``).
