@@ -74,16 +74,23 @@ PROGRESS_PERIOD_S = 0.5
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 
 
+def magic_bytes(path: Path) -> tuple[bool, bool]:
+    """Whether the file starts and whether it ends with the MCAP magic bytes (a finished MCAP
+    file does both; one its writer did not finish only starts with them). Raises OSError."""
+    size = path.stat().st_size
+    with path.open("rb") as stream:
+        starts_well = stream.read(len(MCAP_MAGIC)) == MCAP_MAGIC
+        stream.seek(max(0, size - len(MCAP_MAGIC)))
+        return starts_well, stream.read() == MCAP_MAGIC
+
+
 def damage_description(path: Path, error: Exception) -> str:
     """What is wrong with a file the mcap reader failed on: not MCAP (no opening magic bytes),
     truncated (no closing ones: the writer never finished, e.g. it was killed or the disk
     filled) or corrupt, with its size and the reader's error."""
     try:
         size = path.stat().st_size
-        with path.open("rb") as stream:
-            starts_well = stream.read(len(MCAP_MAGIC)) == MCAP_MAGIC
-            stream.seek(max(0, size - len(MCAP_MAGIC)))
-            ends_well = stream.read() == MCAP_MAGIC
+        starts_well, ends_well = magic_bytes(path)
     except OSError as problem:
         return f"recording: cannot read {str(path)!r}: {problem}"
     reason = f"{type(error).__name__}: {error}"

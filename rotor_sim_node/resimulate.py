@@ -45,7 +45,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rotor_sim_node import conversions as cv
 from rotor_sim_node.flight_session import INPUT_TOPICS, FlightSession, StepResult
 from rotor_sim_node.interfaces import message_class
-from rotor_sim_node.replay import damage_description
+from rotor_sim_node.replay import damage_description, magic_bytes
 from solver.overrides import model_to_dict
 from solver.params import BladeModel, ParameterError, model_from_dict
 
@@ -186,7 +186,9 @@ class _Recorded:
         self.sequences: dict[str, deque[tuple[int, bytes]]] = defaultdict(deque)
         self.last_output_ns = 0
         try:
-            messages = self._read_truncated() if _truncated(path) else self._read()
+            starts_well, ends_well = magic_bytes(path)
+            truncated = starts_well and not ends_well
+            messages = self._read_truncated() if truncated else self._read()
         except (McapError, OSError, EOFError, ValueError, struct.error) as error:
             raise ResimulationError(damage_description(path, error)) from error
         if not self.metadata:
@@ -261,18 +263,6 @@ class _Recorded:
         messages.sort(key=lambda m: m[2])
         self.truncated_at_ns = messages[-1][2] if messages else 0
         return messages
-
-
-def _truncated(path: Path) -> bool:
-    """An MCAP file that starts with the magic bytes and does not end with them."""
-    from rotor_sim_node.replay import MCAP_MAGIC
-
-    size = path.stat().st_size
-    with path.open("rb") as stream:
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-            return False
-        stream.seek(max(0, size - len(MCAP_MAGIC)))
-        return stream.read() != MCAP_MAGIC
 
 
 def _relative(topic: str, namespace: str) -> str:

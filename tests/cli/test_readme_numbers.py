@@ -149,14 +149,16 @@ def test_the_design_table_of_the_docs() -> None:
     """docs/design.md's table of the README's two optima, as printed, and the 1/rev absorber
     without the limit: the designs flown from cold trims (moments within the 1 % a cold trim
     repeats the search's warm one, positions within 1 %)."""
-    one = _flown("stiff-inplane-1rev-absorber", 1, 0.10, (), 6.514, 0.0752)
-    two = _flown(
-        "stiff-inplane-2rev-absorber", 2, 0.05, ("mu=0.15,ct=0.006", "mu=0.2,ct=0.008"), 10.553,
-        0.0413,
-    )  # fmt: skip
     f1, f2 = stated(DESIGN_MD, '| f_a0 | **(N) Hz** (paper: "about 6.6 Hz", Fig. 18) | **(N) Hz**')
     z1, z2 = stated(DESIGN_MD, "| zeta_a | (N) (the stroke limit active) | (N) (paper: 5 %;")
-    assert (f1, f2, z1, z2) == (6.514, 10.553, 0.0752, 0.0413)  # the designs flown here
+    one = _flown("stiff-inplane-1rev-absorber", 1, 0.10, (), f1, z1)
+    two = _flown(
+        "stiff-inplane-2rev-absorber", 2, 0.05, ("mu=0.15,ct=0.006", "mu=0.2,ct=0.008"), f2, z2
+    )
+    # the same designs as the README states (flown once: `_flown` keeps them)
+    for sentence, (f, z) in zip((s for *_, s in DESIGNS), ((f1, z1), (f2, z2)), strict=True):
+        readme_f, readme_z = stated(README, sentence)[:2]
+        assert (readme_f, readme_z / 100.0) == pytest.approx((f, z), rel=1e-12)
     a, b, c, d, e = stated(
         DESIGN_MD,
         "| worst-case moment | (N) N m 1/rev, at mu 0.10 ((N) and (N) N m at mu 0.15, 0.20) |"
@@ -421,13 +423,10 @@ def test_the_model_constants_the_readme_states() -> None:
     assert rho_inf == BLADE_RHO_INF
     substeps = stated(README, "tried again cut into (N), (N) and (N) substeps")
     assert substeps == RETRY_SUBSTEPS and substeps[-1] == MAX_SUBSTEPS
-    moment, chords = (
-        stated(
-            README, "(a root moment over (N) m Omega^2 R^2, the absorber more than a chord from its"
-        )[0],
-        ENVELOPE_STROKE_CHORDS,
+    (moment,) = stated(
+        README, "(a root moment over (N) m Omega^2 R^2, the absorber more than a chord from its"
     )
-    assert moment == ENVELOPE_MOMENT and chords == 1.0
+    assert moment == ENVELOPE_MOMENT and ENVELOPE_STROKE_CHORDS == 1.0  # "a chord"
     (scale,) = stated(README, "(elastic deflections scaled (N)x for visibility)")
     assert scale == inspect.signature(RerunStream).parameters["deflection_scale"].default
     (depth,) = stated(README, "*command* reliable, keep last (N), volatile;")

@@ -152,11 +152,10 @@ def test_fig20_the_absorber_sits_behind_the_pitch_axis(rotor: TrimCache) -> None
     assert law_low.holds(law[0]) and law_high.holds(law[1])
     for s, c in zip(scaled, law, strict=True):
         assert abs(s / c - 1.0) <= 0.05, (scaled, law)
-    for pattern in ("| C_T 0.004 / 0.008 | (N) / (N) m | (N) / (N) |",):
-        y_low, y_high, p_low, p_high = _row(pattern)
-        assert y_low.holds(offsets[0], rel=POSITION) and y_high.holds(offsets[2], rel=POSITION)
-        assert p_low.holds(-100 * offsets[0] / CHORD_M, rel=POSITION)
-        assert p_high.holds(-100 * offsets[2] / CHORD_M, rel=POSITION)
+    y_low, y_high, p_low, p_high = _row("| C_T 0.004 / 0.008 | (N) / (N) m | (N) / (N) |")
+    assert y_low.holds(offsets[0], rel=POSITION) and y_high.holds(offsets[2], rel=POSITION)
+    assert p_low.holds(-100 * offsets[0] / CHORD_M, rel=POSITION)
+    assert p_high.holds(-100 * offsets[2] / CHORD_M, rel=POSITION)
     shipped_m, shipped_percent = _row(
         "| as shipped (shaft angle -1 deg, rho 1.225) | (N) m | (N) |"
     )
